@@ -1,0 +1,226 @@
+/* Ray traversal of the two-level scene, written once over a packet width.
+ *
+ * SCL_PACKET rays travel together through the BVH in one work-item, every
+ * operation on `realN` (floatN) acting on all of them: PoCL does not vectorise
+ * divergent work-items, so on CPUs SIMD must be explicit (SCL_PACKET 16 maps
+ * to one AVX-512 register). On GPUs SCL_PACKET 1 gives one ray per work-item
+ * from the same code. Device code only: include after scene_types.h. */
+#ifndef SENSORCL_KERNELS_RAYCAST_H
+#define SENSORCL_KERNELS_RAYCAST_H
+#include "scene_types.h"
+
+/* Watertightness relies on exact negation of shared-edge terms: no FMA fusion. */
+#pragma OPENCL FP_CONTRACT OFF
+
+#ifndef SCL_PACKET
+#define SCL_PACKET 1
+#endif
+
+#define SCL_CAT_(a, b) a##b
+#define SCL_CAT(a, b) SCL_CAT_(a, b)
+#if SCL_PACKET == 1
+typedef float realN;
+typedef int intN;
+#define SCL_ANY(m) (m)
+#define SCL_LANE0(v) (v)
+#define SCL_LOADN(p) ((p)[0])
+#define SCL_STOREN(v, p) ((p)[0] = (v))
+#else
+typedef SCL_CAT(float, SCL_PACKET) realN;
+typedef SCL_CAT(int, SCL_PACKET) intN;
+#define SCL_ANY(m) any(m)
+#define SCL_LANE0(v) ((v).s0)
+#define SCL_LOADN(p) SCL_CAT(vload, SCL_PACKET)(0, (p))
+#define SCL_STOREN(v, p) SCL_CAT(vstore, SCL_PACKET)((v), 0, (p))
+#endif
+
+#define SCL_STACK 96
+/* Robust slab test (Ize 2013): widen the exit distance by 2 gamma(3) so that
+ * rounding never culls a box that the ray grazes. */
+#define SCL_BOX_SLACK 1.0000008f
+
+/* The scene as kernels see it; built from SCL_SCENE_PARAMS by scl_scene(). */
+typedef struct SceneView {
+  global const BvhNode* top;
+  uint top_count;
+  global const DeviceInstance* instances;
+  global const BvhNode* nodes;
+  global const Triangle* tris;
+  global const uint* tri_ids;
+} SceneView;
+
+#define SCL_SCENE_PARAMS                                                                \
+  global const BvhNode *scene_top, uint scene_top_count,                               \
+      global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
+      global const Triangle *scene_tris, global const uint *scene_tri_ids
+#define SCL_SCENE_VIEW() \
+  ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids})
+
+typedef struct RayPacket {
+  realN ox, oy, oz, dx, dy, dz;
+  realN tmin;
+} RayPacket;
+
+/* Closest hit so far per lane: t (the lane's current tmax), barycentrics,
+ * triangle (global BVH-order index, -1: none) and instance slot. */
+typedef struct HitPacket {
+  realN t, u, v;
+  intN tri, slot;
+} HitPacket;
+
+/* Reciprocal direction with zero components nudged off zero, so slab
+ * distances stay finite (no 0 * inf NaN). */
+inline realN scl_safe_rcp(realN d) {
+  const realN tiny = (realN)(1e-20f);
+  return (realN)(1.0f) / select(d, copysign(tiny, d), fabs(d) < tiny);
+}
+
+inline intN scl_hit_box(global const BvhNode* n, const RayPacket* r, realN ix, realN iy, realN iz,
+                        realN tmax) {
+  const realN x0 = (n->lo[0] - r->ox) * ix, x1 = (n->hi[0] - r->ox) * ix;
+  const realN y0 = (n->lo[1] - r->oy) * iy, y1 = (n->hi[1] - r->oy) * iy;
+  const realN z0 = (n->lo[2] - r->oz) * iz, z1 = (n->hi[2] - r->oz) * iz;
+  const realN tn = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), r->tmin));
+  const realN tf = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), tmax));
+  return tn <= tf * SCL_BOX_SLACK;
+}
+
+/* Edge function of the edge (p, q) seen from the ray: the triple product
+ * d . (p x q) of origin-relative vertices. The neighbour triangle evaluates
+ * the same edge as (q, p), which is the exact negation, so a ray through a
+ * shared edge can never slip between two triangles. */
+inline realN scl_edge(const RayPacket* r, realN px, realN py, realN pz, realN qx, realN qy,
+                      realN qz) {
+  return r->dx * (py * qz - pz * qy) + r->dy * (pz * qx - px * qz) + r->dz * (px * qy - py * qx);
+}
+
+inline void scl_intersect_triangle(global const Triangle* tri, int index, int slot,
+                                   const RayPacket* r, HitPacket* h) {
+  const realN ax = tri->v0[0] - r->ox, ay = tri->v0[1] - r->oy, az = tri->v0[2] - r->oz;
+  const realN bx = tri->v1[0] - r->ox, by = tri->v1[1] - r->oy, bz = tri->v1[2] - r->oz;
+  const realN cx = tri->v2[0] - r->ox, cy = tri->v2[1] - r->oy, cz = tri->v2[2] - r->oz;
+  const realN e_ab = scl_edge(r, ax, ay, az, bx, by, bz);
+  const realN e_bc = scl_edge(r, bx, by, bz, cx, cy, cz);
+  const realN e_ca = scl_edge(r, cx, cy, cz, ax, ay, az);
+  const realN lo = min(min(e_ab, e_bc), e_ca), hi = max(max(e_ab, e_bc), e_ca);
+  const realN det = r->dx * tri->n[0] + r->dy * tri->n[1] + r->dz * tri->n[2];
+  const realN sum = e_ab + e_bc + e_ca;
+  const realN t = (ax * tri->n[0] + ay * tri->n[1] + az * tri->n[2]) / det;
+  const intN ok = ((lo >= 0.0f) | (hi <= 0.0f)) & (det != 0.0f) & (sum != 0.0f) & (t > r->tmin) &
+                  (t < h->t);
+  if (!SCL_ANY(ok)) return;
+  const realN inv = (realN)(1.0f) / sum;
+  h->t = select(h->t, t, ok);
+  h->u = select(h->u, e_ca * inv, ok);
+  h->v = select(h->v, e_ab * inv, ok);
+  h->tri = select(h->tri, (intN)(index), ok);
+  h->slot = select(h->slot, (intN)(slot), ok);
+}
+
+/* Lanes that hit nothing yet and may still hit: for any-hit queries a found
+ * hit sets t to -INFINITY, which fails every later box test. */
+inline void scl_traverse_mesh(const SceneView* s, global const DeviceInstance* inst, int slot,
+                              const RayPacket* r, HitPacket* h, int any_hit) {
+  const realN ix = scl_safe_rcp(r->dx), iy = scl_safe_rcp(r->dy), iz = scl_safe_rcp(r->dz);
+  int stack[SCL_STACK];
+  int sp = 0;
+  int node = (int)inst->root;
+  const int tri_base = (int)inst->triangle_base;
+  for (;;) {
+    global const BvhNode* n = s->nodes + node;
+    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, h->t))) {
+      if (n->count > 0) {
+        const int first = tri_base + n->first;
+        for (int i = 0; i < n->count; ++i) scl_intersect_triangle(s->tris + first + i, first + i, slot, r, h);
+        if (any_hit) {
+          h->t = select(h->t, (realN)(-INFINITY), h->tri >= 0);
+          if (!SCL_ANY(h->t >= r->tmin)) return;
+        }
+      } else {
+        /* Near child first, by the sign of lane 0's direction on the split axis. */
+        const int axis = -n->count;
+        const realN d = axis == 0 ? r->dx : (axis == 1 ? r->dy : r->dz);
+        const int far = SCL_LANE0(d) < 0.0f ? 0 : 1;
+        stack[sp++] = n->first + far;
+        node = n->first + (1 - far);
+        continue;
+      }
+    }
+    if (sp == 0) return;
+    node = stack[--sp];
+  }
+}
+
+inline RayPacket scl_to_object(const RayPacket* r, global const float* m) {
+  RayPacket o;
+  o.ox = m[0] * r->ox + m[1] * r->oy + m[2] * r->oz + m[3];
+  o.oy = m[4] * r->ox + m[5] * r->oy + m[6] * r->oz + m[7];
+  o.oz = m[8] * r->ox + m[9] * r->oy + m[10] * r->oz + m[11];
+  o.dx = m[0] * r->dx + m[1] * r->dy + m[2] * r->dz;
+  o.dy = m[4] * r->dx + m[5] * r->dy + m[6] * r->dz;
+  o.dz = m[8] * r->dx + m[9] * r->dy + m[10] * r->dz;
+  o.tmin = r->tmin;
+  return o;
+}
+
+/* Traces a packet through the top level and the meshes of the instances it
+ * meets. The direction is not renormalised in object space, so t is the same
+ * in both spaces for any affine instance transform. */
+inline void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit) {
+  if (s->top_count == 0) return;
+  const realN ix = scl_safe_rcp(r->dx), iy = scl_safe_rcp(r->dy), iz = scl_safe_rcp(r->dz);
+  int stack[SCL_STACK];
+  int sp = 0;
+  int node = 0;
+  for (;;) {
+    global const BvhNode* n = s->top + node;
+    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, h->t))) {
+      if (n->count > 0) {
+        for (int i = 0; i < n->count; ++i) {
+          global const DeviceInstance* inst = s->instances + n->first + i;
+          const RayPacket obj = scl_to_object(r, inst->world_to_object);
+          scl_traverse_mesh(s, inst, n->first + i, &obj, h, any_hit);
+        }
+        if (any_hit && !SCL_ANY(h->t >= r->tmin)) return;
+      } else {
+        const int axis = -n->count;
+        const realN d = axis == 0 ? r->dx : (axis == 1 ? r->dy : r->dz);
+        const int far = SCL_LANE0(d) < 0.0f ? 0 : 1;
+        stack[sp++] = n->first + far;
+        node = n->first + (1 - far);
+        continue;
+      }
+    }
+    if (sp == 0) return;
+    node = stack[--sp];
+  }
+}
+
+inline HitPacket scl_no_hit(realN tmax) {
+  HitPacket h;
+  h.t = tmax;
+  h.u = (realN)(0.0f);
+  h.v = (realN)(0.0f);
+  h.tri = (intN)(-1);
+  h.slot = (intN)(-1);
+  return h;
+}
+
+/* Unit geometric normal of a hit in world space, facing the ray (n_w = W^T n_o
+ * with W the world-to-object map). */
+inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, float dy, float dz,
+                             float* out) {
+  global const float* w = s->instances[slot].world_to_object;
+  global const float* n = s->tris[tri].n;
+  float x = w[0] * n[0] + w[4] * n[1] + w[8] * n[2];
+  float y = w[1] * n[0] + w[5] * n[1] + w[9] * n[2];
+  float z = w[2] * n[0] + w[6] * n[1] + w[10] * n[2];
+  float len = sqrt(x * x + y * y + z * z);
+  float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
+  float inv = len > 0.0f ? sgn / len : 0.0f;
+  out[0] = x * inv;
+  out[1] = y * inv;
+  out[2] = z * inv;
+}
+
+#endif

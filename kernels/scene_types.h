@@ -1,0 +1,82 @@
+/* Device-visible scene and ray records, shared by host and kernels.
+ * Only scalars and fixed arrays: no float3 (its size differs between host and
+ * device), no pointers. Layouts are checked by kernels/layout_probe.cl. */
+#ifndef SENSORCL_KERNELS_SCENE_TYPES_H
+#define SENSORCL_KERNELS_SCENE_TYPES_H
+#include "shared.h"
+
+SCL_NAMESPACE_BEGIN
+
+/* Binary BVH node, 32 bytes. Internal: children are nodes `first` and
+ * `first + 1`, `count` is -(split axis) (0, -1, -2). Leaf: `count` > 0
+ * primitives starting at `first`. */
+typedef struct BvhNode {
+  float lo[3];
+  int first;
+  float hi[3];
+  int count;
+} BvhNode;
+
+/* Triangle in BVH order: its vertices and unnormalised geometric normal
+ * n = (v1 - v0) x (v2 - v0), precomputed once on the host. */
+typedef struct Triangle {
+  float v0[3];
+  float v1[3];
+  float v2[3];
+  float n[3];
+} Triangle;
+
+/* An instance as the device sees it, in top-level BVH order: world-to-object
+ * affine map (row-major 3x4), the root of its mesh's BVH, where its triangles
+ * start, and its index in the Scene (what hits report). */
+typedef struct DeviceInstance {
+  float world_to_object[12];
+  uint root;
+  uint triangle_base;
+  uint mesh;
+  uint instance;
+} DeviceInstance;
+
+typedef struct Ray {
+  float org[3];
+  float tmin;
+  float dir[3];
+  float tmax;
+} Ray;
+
+#define SCL_NO_HIT 0xFFFFFFFFu
+
+/* Closest hit: distance along the (unnormalised) ray direction, barycentrics
+ * of v1 and v2, instance index in the scene, triangle index in its mesh's
+ * file order, unit geometric normal in world space facing the ray origin. */
+typedef struct Hit {
+  float t;
+  float u;
+  float v;
+  uint instance;
+  uint triangle;
+  float normal[3];
+} Hit;
+
+SCL_NAMESPACE_END
+
+/* One list of every shared struct field, expanded by the host test and by the
+ * device probe kernel so both report the same table. */
+#define SCL_LAYOUT_FIELDS(X)                                                       \
+  X(BvhNode, lo) X(BvhNode, first) X(BvhNode, hi) X(BvhNode, count)                \
+  X(Triangle, v0) X(Triangle, v1) X(Triangle, v2) X(Triangle, n)                   \
+  X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
+  X(DeviceInstance, triangle_base) X(DeviceInstance, mesh) X(DeviceInstance, instance) \
+  X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
+  X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(Ray) X(Hit)
+
+#ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
+static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
+static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
+static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);
+static_assert(sizeof(sensorcl::Hit) == 32 && offsetof(sensorcl::Hit, normal) == 20);
+#endif
+
+#endif

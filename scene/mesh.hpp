@@ -1,0 +1,45 @@
+#pragma once
+// Triangle meshes as plain arrays: what the loaders produce, what the
+// procedural builders produce, and what the BVH builder consumes.
+//
+// Every triangle of an input file is kept as it was (non-manifold, duplicate
+// and inconsistently oriented faces included): sensors must see what the asset
+// contains, not what a halfedge structure accepts.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace sensorcl {
+
+// Surface properties the sensors read. Plain struct: more fields come with
+// later sensors (radar cross-section, texture ids) without breaking callers.
+struct Material {
+  std::string name = "default";
+  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};  // linear diffuse RGB, 0..1
+  float lidar_reflectance = 0.5f;            // diffuse reflectance at the lidar wavelength, 0..1
+};
+
+struct Mesh {
+  std::vector<Eigen::Vector3f> positions;           // object space, metres
+  std::vector<std::array<uint32_t, 3>> triangles;   // indices into positions, file order
+  std::vector<Eigen::Vector3f> normals;             // per vertex, optional (empty or positions.size())
+  std::vector<Eigen::Vector3f> colors;              // per vertex linear RGB 0..1, optional
+  std::vector<uint32_t> face_materials;             // per triangle index into materials, optional
+  std::vector<Material> materials{Material{}};      // at least one; material 0 when face_materials is empty
+
+  size_t vertex_count() const { return positions.size(); }
+  size_t triangle_count() const { return triangles.size(); }
+  uint32_t material_of(size_t triangle) const {
+    return face_materials.empty() ? 0u : face_materials[triangle];
+  }
+  // Throws sensorcl::Error naming `where` if indices are out of range, a vertex
+  // is NaN/Inf, optional arrays have the wrong size, or there are no faces.
+  void validate(const std::string& where) const;
+  // Appends another mesh (its materials too), with indices shifted.
+  void append(const Mesh& other);
+};
+
+}  // namespace sensorcl

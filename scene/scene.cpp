@@ -1,0 +1,170 @@
+#include "scene/scene.hpp"
+
+#include "engine/error.hpp"
+#include "scene/bvh.hpp"
+
+namespace sensorcl {
+namespace {
+
+Aabb triangle_box(const Mesh& m, const std::array<uint32_t, 3>& t) {
+  Aabb b;
+  for (uint32_t v : t) b.grow(m.positions[v]);
+  return b;
+}
+
+Triangle device_triangle(const Mesh& m, const std::array<uint32_t, 3>& t) {
+  const Eigen::Vector3f& a = m.positions[t[0]];
+  const Eigen::Vector3f& b = m.positions[t[1]];
+  const Eigen::Vector3f& c = m.positions[t[2]];
+  const Eigen::Vector3f n = (b - a).cross(c - a);
+  Triangle out;
+  for (int k = 0; k < 3; ++k) {
+    out.v0[k] = a[k];
+    out.v1[k] = b[k];
+    out.v2[k] = c[k];
+    out.n[k] = n[k];
+  }
+  return out;
+}
+
+Aabb node_box(const BvhNode& n) {
+  Aabb b;
+  b.lo = Eigen::Vector3f(n.lo[0], n.lo[1], n.lo[2]);
+  b.hi = Eigen::Vector3f(n.hi[0], n.hi[1], n.hi[2]);
+  return b;
+}
+
+Aabb transformed_box(const Aabb& b, const Eigen::Affine3f& xf) {
+  Aabb out;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3f p((corner & 1) ? b.hi.x() : b.lo.x(), (corner & 2) ? b.hi.y() : b.lo.y(),
+                            (corner & 4) ? b.hi.z() : b.lo.z());
+    out.grow(xf * p);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct Scene::Impl {
+  std::vector<Mesh> meshes;
+  std::vector<std::string> names;
+  std::vector<Aabb> mesh_bounds;
+  std::vector<Instance> instances;
+  GeometryPack geometry;
+  uint64_t geometry_version = 0;
+  uint64_t top_version = 0;
+  mutable uint64_t built_top_version = ~uint64_t(0);
+  mutable TopLevelPack top;
+
+  void append_geometry(const Mesh& m, const BuiltBvh& bvh) {
+    const auto node_base = static_cast<int>(geometry.nodes.size());
+    const auto tri_base = static_cast<uint32_t>(geometry.triangles.size());
+    geometry.root_of_mesh.push_back(static_cast<uint32_t>(node_base));
+    geometry.triangle_base_of_mesh.push_back(tri_base);
+    for (BvhNode n : bvh.nodes) {
+      // Leaves index triangles relative to the mesh; internal nodes index nodes.
+      n.first += n.count > 0 ? 0 : node_base;
+      geometry.nodes.push_back(n);
+    }
+    for (uint32_t p : bvh.order) {
+      geometry.triangles.push_back(device_triangle(m, m.triangles[p]));
+      geometry.triangle_ids.push_back(p);
+    }
+  }
+
+  void rebuild_top() const {
+    top = {};
+    std::vector<Aabb> boxes;
+    for (const auto& inst : instances)
+      boxes.push_back(transformed_box(mesh_bounds[inst.mesh], inst.object_to_world));
+    BvhBuildOptions opt;
+    opt.max_leaf_size = 2;
+    const BuiltBvh bvh = build_bvh(boxes, opt);
+    top.nodes = bvh.nodes;
+    for (uint32_t idx : bvh.order) {
+      const Instance& inst = instances[idx];
+      const Eigen::Matrix<float, 3, 4> w2o = inst.object_to_world.inverse().matrix().topRows<3>();
+      DeviceInstance d{};
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) d.world_to_object[r * 4 + c] = w2o(r, c);
+      d.root = geometry.root_of_mesh[inst.mesh];
+      d.triangle_base = geometry.triangle_base_of_mesh[inst.mesh];
+      d.mesh = inst.mesh;
+      d.instance = idx;
+      top.instances.push_back(d);
+    }
+    built_top_version = top_version;
+  }
+};
+
+Scene::Scene() : impl_(std::make_unique<Impl>()) {}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+MeshId Scene::add_mesh(Mesh mesh, const std::string& name) {
+  mesh.validate(name);
+  std::vector<Aabb> boxes;
+  boxes.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) boxes.push_back(triangle_box(mesh, t));
+  const BuiltBvh bvh = build_bvh(boxes);
+  impl_->append_geometry(mesh, bvh);
+  impl_->mesh_bounds.push_back(node_box(bvh.nodes.front()));
+  impl_->meshes.push_back(std::move(mesh));
+  impl_->names.push_back(name);
+  impl_->geometry_version++;
+  return static_cast<MeshId>(impl_->meshes.size() - 1);
+}
+
+InstanceId Scene::add_instance(MeshId mesh, const Eigen::Affine3f& object_to_world, uint32_t user_id,
+                               uint32_t class_id) {
+  if (mesh >= impl_->meshes.size())
+    throw Error("no mesh " + std::to_string(mesh) + " (scene has " +
+                    std::to_string(impl_->meshes.size()) + ")",
+                "Scene::add_instance");
+  if (!object_to_world.matrix().allFinite() || std::abs(object_to_world.linear().determinant()) < 1e-12f)
+    throw Error("instance transform is not finite or not invertible", "Scene::add_instance");
+  impl_->instances.push_back({mesh, object_to_world, user_id, class_id});
+  impl_->top_version++;
+  return static_cast<InstanceId>(impl_->instances.size() - 1);
+}
+
+void Scene::set_transform(InstanceId id, const Eigen::Affine3f& object_to_world) {
+  if (id >= impl_->instances.size())
+    throw Error("no instance " + std::to_string(id), "Scene::set_transform");
+  if (!object_to_world.matrix().allFinite() || std::abs(object_to_world.linear().determinant()) < 1e-12f)
+    throw Error("instance transform is not finite or not invertible", "Scene::set_transform");
+  impl_->instances[id].object_to_world = object_to_world;
+  impl_->top_version++;
+}
+
+size_t Scene::mesh_count() const { return impl_->meshes.size(); }
+size_t Scene::instance_count() const { return impl_->instances.size(); }
+const Mesh& Scene::mesh(MeshId id) const { return impl_->meshes.at(id); }
+const std::string& Scene::mesh_name(MeshId id) const { return impl_->names.at(id); }
+const Instance& Scene::instance(InstanceId id) const { return impl_->instances.at(id); }
+uint64_t Scene::geometry_version() const { return impl_->geometry_version; }
+uint64_t Scene::top_level_version() const { return impl_->top_version; }
+const GeometryPack& Scene::geometry() const { return impl_->geometry; }
+
+const TopLevelPack& Scene::top_level() const {
+  if (impl_->built_top_version != impl_->top_version) impl_->rebuild_top();
+  return impl_->top;
+}
+
+Mesh Scene::flatten() const {
+  Mesh out;
+  out.materials.clear();
+  for (const auto& inst : impl_->instances) {
+    Mesh m = impl_->meshes[inst.mesh];
+    for (auto& p : m.positions) p = inst.object_to_world * p;
+    const Eigen::Matrix3f nrm = inst.object_to_world.linear().inverse().transpose();
+    for (auto& n : m.normals) n = (nrm * n).normalized();
+    out.append(m);
+  }
+  if (out.materials.empty()) out.materials.push_back(Material{});
+  return out;
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,81 @@
+#pragma once
+// A two-level scene: mesh assets (each with a bottom-level BVH, built once when
+// the mesh is added) and instances (a mesh placed with an affine transform and
+// ids for segmentation). Moving an instance only marks the top level dirty;
+// commit() rebuilds it, over instance boxes, in well under a millisecond for
+// thousands of instances.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "kernels/scene_types.h"
+#include "scene/mesh.hpp"
+
+namespace sensorcl {
+
+using MeshId = uint32_t;
+using InstanceId = uint32_t;
+
+struct Instance {
+  MeshId mesh = 0;
+  Eigen::Affine3f object_to_world = Eigen::Affine3f::Identity();
+  uint32_t user_id = 0;   // free for the user (segmentation instance id)
+  uint32_t class_id = 0;  // semantic class for segmentation outputs
+};
+
+// Device-ready geometry of all meshes: bottom-level BVHs concatenated, their
+// triangles in BVH order, and each triangle's index in its mesh's file order.
+struct GeometryPack {
+  std::vector<BvhNode> nodes;
+  std::vector<Triangle> triangles;
+  std::vector<uint32_t> triangle_ids;
+  std::vector<uint32_t> root_of_mesh;         // node index of each mesh's root
+  std::vector<uint32_t> triangle_base_of_mesh;
+};
+
+// Device-ready top level: BVH over instance boxes and the instance records.
+struct TopLevelPack {
+  std::vector<BvhNode> nodes;        // empty for a scene without instances
+  std::vector<DeviceInstance> instances;
+};
+
+class Scene {
+public:
+  Scene();
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
+  // Validates the mesh (throws sensorcl::Error naming `name`) and builds its BVH.
+  MeshId add_mesh(Mesh mesh, const std::string& name = "mesh");
+  InstanceId add_instance(MeshId mesh, const Eigen::Affine3f& object_to_world = Eigen::Affine3f::Identity(),
+                          uint32_t user_id = 0, uint32_t class_id = 0);
+  void set_transform(InstanceId id, const Eigen::Affine3f& object_to_world);
+
+  size_t mesh_count() const;
+  size_t instance_count() const;
+  const Mesh& mesh(MeshId id) const;
+  const std::string& mesh_name(MeshId id) const;
+  const Instance& instance(InstanceId id) const;
+
+  // Versions tell device copies what to upload: geometry changes only when a
+  // mesh is added, the top level whenever an instance is added or moved.
+  uint64_t geometry_version() const;
+  uint64_t top_level_version() const;
+
+  const GeometryPack& geometry() const;
+  // Rebuilds the top level if an instance changed since the last call.
+  const TopLevelPack& top_level() const;
+
+  // All instances in world space as one mesh (for PLY export to other tools).
+  Mesh flatten() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sensorcl

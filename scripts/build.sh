@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs dependencies, configures (Release) and builds everything into build/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bash "$root/scripts/deps.sh"
+jobs=${JOBS:-2}
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$root/build" -j"$jobs"
