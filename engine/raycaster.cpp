@@ -71,7 +71,11 @@ cl::Event RayCaster::launch(cl::Kernel& kernel, const char* name, const DeviceSc
   kernel.setArg(2, out);
   scene.set_args(kernel, 3);
   const size_t packets = (count + packet_ - 1) / packet_;
-  return device_->launch(name, kernel, cl::NDRange(std::max<size_t>(packets, 1)));
+  // Small explicit work-groups: PoCL otherwise picks huge ones, leaving a few
+  // groups for many cores (packets are heavy work-items).
+  const size_t local = packet_ > 1 ? 4 : 64;
+  const size_t global = (std::max<size_t>(packets, 1) + local - 1) / local * local;
+  return device_->launch(name, kernel, cl::NDRange(global), cl::NDRange(local));
 }
 
 cl::Event RayCaster::cast(const DeviceScene& scene, const cl::Buffer& rays, uint32_t count,

@@ -28,13 +28,22 @@ typedef int intN;
 #else
 typedef SCL_CAT(float, SCL_PACKET) realN;
 typedef SCL_CAT(int, SCL_PACKET) intN;
+/* PoCL's any() on int16 is a chain of shuffles and branches; a reduction
+ * compiles to one mask test (kortest) on AVX-512. */
+#if defined(__clang__) && __has_builtin(__builtin_reduce_or)
+#define SCL_ANY(m) (__builtin_reduce_or(m) != 0)
+#else
 #define SCL_ANY(m) any(m)
+#endif
 #define SCL_LANE0(v) ((v).s0)
 #define SCL_LOADN(p) SCL_CAT(vload, SCL_PACKET)(0, (p))
 #define SCL_STOREN(v, p) SCL_CAT(vstore, SCL_PACKET)((v), 0, (p))
 #endif
 
 #define SCL_STACK 96
+/* PoCL does not inline the traversal helpers on its own; calls would spill
+ * the packet to memory at every triangle. */
+#define SCL_INLINE inline __attribute__((always_inline))
 /* Robust slab test (Ize 2013): widen the exit distance by 2 gamma(3) so that
  * rounding never culls a box that the ray grazes. */
 #define SCL_BOX_SLACK 1.0000008f
@@ -70,16 +79,19 @@ typedef struct HitPacket {
 
 /* Reciprocal direction with zero components nudged off zero, so slab
  * distances stay finite (no 0 * inf NaN). */
-inline realN scl_safe_rcp(realN d) {
+SCL_INLINE realN scl_safe_rcp(realN d) {
   const realN tiny = (realN)(1e-20f);
   return (realN)(1.0f) / select(d, copysign(tiny, d), fabs(d) < tiny);
 }
 
-inline intN scl_hit_box(global const BvhNode* n, const RayPacket* r, realN ix, realN iy, realN iz,
-                        realN tmax) {
-  const realN x0 = (n->lo[0] - r->ox) * ix, x1 = (n->hi[0] - r->ox) * ix;
-  const realN y0 = (n->lo[1] - r->oy) * iy, y1 = (n->hi[1] - r->oy) * iy;
-  const realN z0 = (n->lo[2] - r->oz) * iz, z1 = (n->hi[2] - r->oz) * iz;
+/* Slab test with origin pre-scaled (oi = o * inv_dir) so each slab costs one
+ * fused multiply-add. Its rounding error (about an ulp of the origin) is
+ * covered by the host padding every box (scene/bvh.cpp). */
+SCL_INLINE intN scl_hit_box(global const BvhNode* n, const RayPacket* r, realN ix, realN iy, realN iz,
+                            realN oix, realN oiy, realN oiz, realN tmax) {
+  const realN x0 = fma((realN)(n->lo[0]), ix, -oix), x1 = fma((realN)(n->hi[0]), ix, -oix);
+  const realN y0 = fma((realN)(n->lo[1]), iy, -oiy), y1 = fma((realN)(n->hi[1]), iy, -oiy);
+  const realN z0 = fma((realN)(n->lo[2]), iz, -oiz), z1 = fma((realN)(n->hi[2]), iz, -oiz);
   const realN tn = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), r->tmin));
   const realN tf = min(min(max(x0, x1), max(y0, y1)), min(max(z0, z1), tmax));
   return tn <= tf * SCL_BOX_SLACK;
@@ -89,13 +101,15 @@ inline intN scl_hit_box(global const BvhNode* n, const RayPacket* r, realN ix, r
  * d . (p x q) of origin-relative vertices. The neighbour triangle evaluates
  * the same edge as (q, p), which is the exact negation, so a ray through a
  * shared edge can never slip between two triangles. */
-inline realN scl_edge(const RayPacket* r, realN px, realN py, realN pz, realN qx, realN qy,
+SCL_INLINE realN scl_edge(const RayPacket* r, realN px, realN py, realN pz, realN qx, realN qy,
                       realN qz) {
   return r->dx * (py * qz - pz * qy) + r->dy * (pz * qx - px * qz) + r->dz * (px * qy - py * qx);
 }
 
-inline void scl_intersect_triangle(global const Triangle* tri, int index, int slot,
-                                   const RayPacket* r, HitPacket* h) {
+/* The distance test runs on the numerator and |det| (no division) so that
+ * the common miss costs no vdivps; only packets with a hit divide. */
+SCL_INLINE void scl_intersect_triangle(global const Triangle* tri, int index, int slot,
+                                       const RayPacket* r, HitPacket* h) {
   const realN ax = tri->v0[0] - r->ox, ay = tri->v0[1] - r->oy, az = tri->v0[2] - r->oz;
   const realN bx = tri->v1[0] - r->ox, by = tri->v1[1] - r->oy, bz = tri->v1[2] - r->oz;
   const realN cx = tri->v2[0] - r->ox, cy = tri->v2[1] - r->oy, cz = tri->v2[2] - r->oz;
@@ -104,31 +118,35 @@ inline void scl_intersect_triangle(global const Triangle* tri, int index, int sl
   const realN e_ca = scl_edge(r, cx, cy, cz, ax, ay, az);
   const realN lo = min(min(e_ab, e_bc), e_ca), hi = max(max(e_ab, e_bc), e_ca);
   const realN det = r->dx * tri->n[0] + r->dy * tri->n[1] + r->dz * tri->n[2];
+  const realN num = ax * tri->n[0] + ay * tri->n[1] + az * tri->n[2];
   const realN sum = e_ab + e_bc + e_ca;
-  const realN t = (ax * tri->n[0] + ay * tri->n[1] + az * tri->n[2]) / det;
-  const intN ok = ((lo >= 0.0f) | (hi <= 0.0f)) & (det != 0.0f) & (sum != 0.0f) & (t > r->tmin) &
-                  (t < h->t);
+  const realN adet = fabs(det), snum = select(num, -num, det < 0.0f); /* t = snum / adet */
+  const intN ok = ((lo >= 0.0f) | (hi <= 0.0f)) & (det != 0.0f) & (sum != 0.0f) &
+                  (snum > r->tmin * adet) & (snum < h->t * adet);
   if (!SCL_ANY(ok)) return;
+  const realN t = num / det;
+  const intN take = ok & (t > r->tmin) & (t < h->t);  /* exact recheck after rounding */
   const realN inv = (realN)(1.0f) / sum;
-  h->t = select(h->t, t, ok);
-  h->u = select(h->u, e_ca * inv, ok);
-  h->v = select(h->v, e_ab * inv, ok);
-  h->tri = select(h->tri, (intN)(index), ok);
-  h->slot = select(h->slot, (intN)(slot), ok);
+  h->t = select(h->t, t, take);
+  h->u = select(h->u, e_ca * inv, take);
+  h->v = select(h->v, e_ab * inv, take);
+  h->tri = select(h->tri, (intN)(index), take);
+  h->slot = select(h->slot, (intN)(slot), take);
 }
 
 /* Lanes that hit nothing yet and may still hit: for any-hit queries a found
  * hit sets t to -INFINITY, which fails every later box test. */
-inline void scl_traverse_mesh(const SceneView* s, global const DeviceInstance* inst, int slot,
+SCL_INLINE void scl_traverse_mesh(const SceneView* s, global const DeviceInstance* inst, int slot,
                               const RayPacket* r, HitPacket* h, int any_hit) {
   const realN ix = scl_safe_rcp(r->dx), iy = scl_safe_rcp(r->dy), iz = scl_safe_rcp(r->dz);
+  const realN oix = r->ox * ix, oiy = r->oy * iy, oiz = r->oz * iz;
   int stack[SCL_STACK];
   int sp = 0;
   int node = (int)inst->root;
   const int tri_base = (int)inst->triangle_base;
   for (;;) {
     global const BvhNode* n = s->nodes + node;
-    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, h->t))) {
+    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, oix, oiy, oiz, h->t))) {
       if (n->count > 0) {
         const int first = tri_base + n->first;
         for (int i = 0; i < n->count; ++i) scl_intersect_triangle(s->tris + first + i, first + i, slot, r, h);
@@ -151,7 +169,7 @@ inline void scl_traverse_mesh(const SceneView* s, global const DeviceInstance* i
   }
 }
 
-inline RayPacket scl_to_object(const RayPacket* r, global const float* m) {
+SCL_INLINE RayPacket scl_to_object(const RayPacket* r, global const float* m) {
   RayPacket o;
   o.ox = m[0] * r->ox + m[1] * r->oy + m[2] * r->oz + m[3];
   o.oy = m[4] * r->ox + m[5] * r->oy + m[6] * r->oz + m[7];
@@ -166,15 +184,16 @@ inline RayPacket scl_to_object(const RayPacket* r, global const float* m) {
 /* Traces a packet through the top level and the meshes of the instances it
  * meets. The direction is not renormalised in object space, so t is the same
  * in both spaces for any affine instance transform. */
-inline void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit) {
+SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit) {
   if (s->top_count == 0) return;
   const realN ix = scl_safe_rcp(r->dx), iy = scl_safe_rcp(r->dy), iz = scl_safe_rcp(r->dz);
+  const realN oix = r->ox * ix, oiy = r->oy * iy, oiz = r->oz * iz;
   int stack[SCL_STACK];
   int sp = 0;
   int node = 0;
   for (;;) {
     global const BvhNode* n = s->top + node;
-    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, h->t))) {
+    if (SCL_ANY(scl_hit_box(n, r, ix, iy, iz, oix, oiy, oiz, h->t))) {
       if (n->count > 0) {
         for (int i = 0; i < n->count; ++i) {
           global const DeviceInstance* inst = s->instances + n->first + i;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace sensorcl {
 namespace {
@@ -150,8 +151,26 @@ private:
 
 }  // namespace
 
+// The device's slab test computes lo * inv_dir - origin * inv_dir with a
+// fused multiply-add: its rounding error, about one ulp of the origin's
+// coordinates, is covered by padding each box by a few ulps of its own
+// coordinates (sensors sit among the geometry they see).
+void pad_boxes(std::vector<BvhNode>& nodes) {
+  for (BvhNode& n : nodes) {
+    float mag = 1.0f;
+    for (int k = 0; k < 3; ++k) mag = std::max({mag, std::abs(n.lo[k]), std::abs(n.hi[k])});
+    const float pad = 1e-6f * mag;
+    for (int k = 0; k < 3; ++k) {
+      n.lo[k] -= pad;
+      n.hi[k] += pad;
+    }
+  }
+}
+
 BuiltBvh build_bvh(const std::vector<Aabb>& boxes, const BvhBuildOptions& options) {
-  return Builder(boxes, options).build();
+  BuiltBvh bvh = Builder(boxes, options).build();
+  pad_boxes(bvh.nodes);
+  return bvh;
 }
 
 }  // namespace sensorcl

@@ -1,0 +1,327 @@
+// Study `raycast`: SensorCL's ray caster against Embree 3 on the same rays of
+// the reference scene. A 1280x720 pinhole camera (primary rays, 4x4 tiles)
+// and a 3800x48 spinning lidar (HDL-32E-like elevations -30.67..+10.67 deg),
+// both 2 m above the ground at the scene centre. Embree runs on all cores
+// through rtcIntersect1 and through rtcIntersect16 on the same 16-ray tiles.
+// Also: BVH build time of the scene and top-level rebuild for 1000 moving
+// instances.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <thread>
+
+#include "bench/study.hpp"
+#include "engine/raycaster.hpp"
+#include "scene/procedural.hpp"
+
+#ifdef SENSORCL_HAVE_EMBREE
+#include <embree3/rtcore.h>
+#endif
+
+namespace sensorcl::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr float kPi = 3.14159265358979f;
+
+Ray ray_from(const Eigen::Vector3f& o, const Eigen::Vector3f& d) {
+  return Ray{{o.x(), o.y(), o.z()}, 0.0f, {d.x(), d.y(), d.z()}, INFINITY};
+}
+
+// Rays of tiles tw x th in row-major tile order, so 16 consecutive rays form
+// one coherent tile (what a packet traces together).
+template <class DirFn>
+std::vector<Ray> tiled_rays(int w, int h, int tw, int th, const Eigen::Vector3f& origin, DirFn dir) {
+  std::vector<Ray> rays;
+  rays.reserve(size_t(w) * h);
+  for (int ty = 0; ty < h; ty += th)
+    for (int tx = 0; tx < w; tx += tw)
+      for (int y = ty; y < std::min(ty + th, h); ++y)
+        for (int x = tx; x < std::min(tx + tw, w); ++x) rays.push_back(ray_from(origin, dir(x, y)));
+  return rays;
+}
+
+std::vector<Ray> camera_rays(const Eigen::Vector3f& origin, int w, int h) {
+  const float hfov = 90.0f * kPi / 180.0f;
+  const float fx = 0.5f * w / std::tan(0.5f * hfov);
+  return tiled_rays(w, h, 4, 4, origin, [&](int x, int y) {
+    // Looking along +x, image x to the right (-y world), image y down (-z).
+    const float px = (x + 0.5f - 0.5f * w) / fx, py = (y + 0.5f - 0.5f * h) / fx;
+    return Eigen::Vector3f(1.0f, -px, -py).normalized();
+  });
+}
+
+std::vector<Ray> lidar_rays(const Eigen::Vector3f& origin, int columns, int channels) {
+  const float lo = -30.67f * kPi / 180.0f, hi = 10.67f * kPi / 180.0f;
+  // 8 columns x 2 channels per packet measured fastest (16x1, 4x4 and 2x8 are slower).
+  return tiled_rays(columns, channels, 8, 2, origin, [&](int c, int ch) {
+    const float az = 2.0f * kPi * c / columns;
+    const float el = hi - (hi - lo) * ch / (channels - 1);
+    return Eigen::Vector3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  });
+}
+
+struct Measure {
+  std::string set, engine;
+  size_t rays = 0;
+  double seconds = 0;
+  double mrays() const { return rays / seconds * 1e-6; }
+};
+
+// Best of `reps` after one warm-up: the machine is shared, the minimum is the
+// least disturbed run.
+template <class Fn>
+double best_time(int reps, Fn fn) {
+  fn();
+  double best = 1e30;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = Clock::now();
+    fn();
+    best = std::min(best, seconds_since(t0));
+  }
+  return best;
+}
+
+double sensorcl_time(RayCaster& caster, const DeviceScene& ds, const std::vector<Ray>& rays, int reps,
+                     std::vector<Hit>& hits) {
+  Device& dev = caster.device();
+  cl::Buffer rb(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rays.size() * sizeof(Ray),
+                const_cast<Ray*>(rays.data()));
+  cl::Buffer hb(dev.context(), CL_MEM_WRITE_ONLY, rays.size() * sizeof(Hit));
+  const auto n = static_cast<uint32_t>(rays.size());
+  const double t = best_time(reps, [&] { caster.cast(ds, rb, n, hb).wait(); });
+  hits.resize(rays.size());
+  dev.queue().enqueueReadBuffer(hb, CL_TRUE, 0, hits.size() * sizeof(Hit), hits.data());
+  return t;
+}
+
+#ifdef SENSORCL_HAVE_EMBREE
+RTCScene embree_mesh_scene(RTCDevice device, const Mesh& mesh) {
+      RTCScene s = rtcNewScene(device);
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), mesh.positions.size()));
+      for (size_t i = 0; i < mesh.positions.size(); ++i)
+        for (int k = 0; k < 3; ++k) v[3 * i + k] = mesh.positions[i][k];
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), mesh.triangles.size()));
+      for (size_t t = 0; t < mesh.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) idx[3 * t + k] = mesh.triangles[t][k];
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(s, g);
+      rtcReleaseGeometry(g);
+      rtcCommitScene(s);
+      return s;
+}
+
+// The scene in Embree, either as the same two levels (a scene per mesh,
+// instanced) or flattened into one world-space mesh, Embree's fastest form.
+struct EmbreeScene {
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;
+  std::vector<RTCScene> meshes;
+
+  EmbreeScene(const Scene& scene, bool flat) {
+    device = rtcNewDevice(nullptr);
+    if (flat) {
+      top = embree_mesh_scene(device, scene.flatten());
+      return;
+    }
+    for (MeshId m = 0; m < scene.mesh_count(); ++m) meshes.push_back(embree_mesh_scene(device, scene.mesh(m)));
+    top = rtcNewScene(device);
+    for (InstanceId i = 0; i < scene.instance_count(); ++i) {
+      const Instance& inst = scene.instance(i);
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(g, meshes[inst.mesh]);
+      const Eigen::Matrix<float, 3, 4> m = inst.object_to_world.matrix().topRows<3>();
+      float colmajor[12];
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 3; ++r) colmajor[c * 3 + r] = m(r, c);
+      rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, colmajor);
+      rtcCommitGeometry(g);
+      rtcAttachGeometryByID(top, g, i);
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(top);
+  }
+  ~EmbreeScene() {
+    rtcReleaseScene(top);
+    for (auto s : meshes) rtcReleaseScene(s);
+    rtcReleaseDevice(device);
+  }
+};
+
+// Runs fn(begin, end) over [0, n) in chunks on every hardware thread.
+template <class Fn>
+void parallel_chunks(size_t n, size_t chunk, Fn fn) {
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> pool;
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  for (unsigned t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      for (size_t b; (b = next.fetch_add(chunk)) < n;) fn(b, std::min(n, b + chunk));
+    });
+  for (auto& th : pool) th.join();
+}
+
+void embree_single(const EmbreeScene& es, const std::vector<Ray>& rays, std::vector<float>& t) {
+  parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (size_t i = b; i < e; ++i) {
+      RTCRayHit rh{};
+      const Ray& r = rays[i];
+      rh.ray.org_x = r.org[0], rh.ray.org_y = r.org[1], rh.ray.org_z = r.org[2];
+      rh.ray.dir_x = r.dir[0], rh.ray.dir_y = r.dir[1], rh.ray.dir_z = r.dir[2];
+      rh.ray.tnear = r.tmin, rh.ray.tfar = r.tmax, rh.ray.mask = ~0u;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(es.top, &ctx, &rh);
+      t[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar;
+    }
+  });
+}
+
+void embree_packet16(const EmbreeScene& es, const std::vector<Ray>& rays, std::vector<float>& t) {
+  parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (size_t p = b; p < e; p += 16) {
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) int valid[16];
+      for (int l = 0; l < 16; ++l) {
+        const size_t i = p + l;
+        valid[l] = i < e ? -1 : 0;
+        const Ray& r = rays[std::min(i, e - 1)];
+        rh.ray.org_x[l] = r.org[0], rh.ray.org_y[l] = r.org[1], rh.ray.org_z[l] = r.org[2];
+        rh.ray.dir_x[l] = r.dir[0], rh.ray.dir_y[l] = r.dir[1], rh.ray.dir_z[l] = r.dir[2];
+        rh.ray.tnear[l] = r.tmin, rh.ray.tfar[l] = r.tmax, rh.ray.mask[l] = ~0u;
+        rh.ray.time[l] = 0, rh.ray.id[l] = 0, rh.ray.flags[l] = 0;
+        rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, es.top, &ctx, &rh);
+      for (int l = 0; l < 16 && p + l < e; ++l)
+        t[p + l] = rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar[l];
+    }
+  });
+}
+#endif
+
+// Fraction of rays where two engines agree on hit/miss and, for hits, on t.
+double agreement(const std::vector<Hit>& ours, const std::vector<float>& theirs) {
+  size_t same = 0;
+  for (size_t i = 0; i < ours.size(); ++i) {
+    const bool a = ours[i].triangle != SCL_NO_HIT, b = std::isfinite(theirs[i]);
+    if (a == b && (!a || std::abs(ours[i].t - theirs[i]) <= 1e-4f * std::max(1.0f, theirs[i]))) ++same;
+  }
+  return ours.empty() ? 1.0 : double(same) / ours.size();
+}
+
+double top_level_rebuild_ms(const Scene& reference, int instances) {
+  Scene scene;
+  const MeshId tree = scene.add_mesh(reference.mesh(reference.instance(1).mesh), "tree");
+  for (int i = 0; i < instances; ++i)
+    scene.add_instance(tree, Eigen::Affine3f(Eigen::Translation3f(float(i % 40) * 5, float(i / 40) * 5, 0)));
+  scene.top_level();
+  const int reps = 20;
+  const auto t0 = Clock::now();
+  for (int r = 0; r < reps; ++r) {
+    for (int i = 0; i < instances; ++i)
+      scene.set_transform(i, Eigen::Affine3f(Eigen::Translation3f(float(i % 40) * 5 + 0.1f * r, float(i / 40) * 5, 0)));
+    scene.top_level();
+  }
+  return seconds_since(t0) / reps * 1e3;
+}
+
+}  // namespace
+
+int run_raycast(const StudyOptions& opt) {
+  const auto t_build = Clock::now();
+  Scene scene;
+  const ReferenceSceneInfo info = build_reference_scene(scene, opt.seed);
+  const double build_s = seconds_since(t_build);
+  const Eigen::Vector3f origin(0.0f, 0.0f, info.ground_height(0.0f, 0.0f) + 2.0f);
+
+  DeviceSelector sel;
+  sel.kind = parse_device_kind(opt.device_kind);
+  sel.max_devices = 1;
+  DeviceSet devices = DeviceSet::open(sel);
+  Device& dev = devices[0];
+  DeviceScene ds(dev);
+  ds.sync(scene);
+  RayCaster caster(dev);
+
+  const int cw = opt.quick ? 640 : 1280, chh = opt.quick ? 360 : 720;
+  const int lc = opt.quick ? 1900 : 3800, lch = 48;
+  const int reps = opt.quick ? 2 : 5;
+  const std::pair<std::string, std::vector<Ray>> sets[] = {{"camera", camera_rays(origin, cw, chh)},
+                                                           {"lidar", lidar_rays(origin, lc, lch)}};
+  std::vector<Measure> results;
+  std::vector<std::string> ratio_lines, notes;
+  for (const auto& [name, rays] : sets) {
+    std::vector<Hit> hits;
+    const double ours = sensorcl_time(caster, ds, rays, reps, hits);
+    results.push_back({name, "sensorcl", rays.size(), ours});
+    size_t hit_count = 0;
+    for (const Hit& h : hits) hit_count += h.triangle != SCL_NO_HIT;
+    notes.push_back(name + ": " + std::to_string(rays.size()) + " rays, " +
+                    std::to_string(100.0 * hit_count / rays.size()).substr(0, 5) + "% hit");
+#ifdef SENSORCL_HAVE_EMBREE
+    static const EmbreeScene flat(scene, true), instanced(scene, false);
+    std::vector<float> t1(rays.size()), t16(rays.size());
+    for (const EmbreeScene* es : {&flat, &instanced}) {
+      const std::string suffix = es == &flat ? "" : "-instanced";
+      const double e1 = best_time(reps, [&] { embree_single(*es, rays, t1); });
+      const double e16 = best_time(reps, [&] { embree_packet16(*es, rays, t16); });
+      results.push_back({name, "embree1" + suffix, rays.size(), e1});
+      results.push_back({name, "embree16" + suffix, rays.size(), e16});
+      ratio_lines.push_back("ratio " + name + " embree1" + suffix + " " + std::to_string(e1 / ours));
+      ratio_lines.push_back("ratio " + name + " embree16" + suffix + " " + std::to_string(e16 / ours));
+      notes.push_back(name + ": agreement with Embree" + suffix + " (hit/miss and t within 1e-4) " +
+                      std::to_string(100.0 * agreement(hits, t1)) + "%");
+    }
+#endif
+  }
+  const double tlas_ms = top_level_rebuild_ms(scene, 1000);
+
+  std::ofstream csv(opt.out / "raycast.csv");
+  csv << "ray_set,engine,rays,seconds,mrays_per_s,device\n";
+  for (const auto& m : results)
+    csv << m.set << ',' << m.engine << ',' << m.rays << ',' << m.seconds << ',' << m.mrays() << ",\""
+        << (m.engine == "sensorcl" ? dev.info().name : std::string("embree (all cores)")) << "\"\n";
+  std::ofstream md(opt.out / "raycast.md");
+  md << "# raycast\n\nReference scene: " << info.terrain_triangles + info.tree_triangles << " triangles, "
+     << info.instance_count << " instances; device: " << dev.info().name << "; packet width "
+     << caster.packet_width() << (opt.quick ? "; quick run" : "") << ".\n\n| rays | engine | Mrays/s |\n|---|---|---|\n";
+  std::cout << std::fixed << std::setprecision(2);
+  for (const auto& m : results) {
+    std::cout << m.set << ' ' << m.engine << ' ' << m.mrays() << " Mrays/s\n";
+    md << "| " << m.set << " | " << m.engine << " | " << m.mrays() << " |\n";
+  }
+  for (const auto& l : ratio_lines) {
+    std::cout << l << "\n";
+    md << "\n    " << l;
+  }
+  std::cout << "scene build (meshes + BVHs) " << build_s * 1e3 << " ms\n"
+            << "top-level rebuild, 1000 moving instances " << tlas_ms << " ms\n";
+  md << "\n\nScene build (meshes + BVHs): " << build_s * 1e3 << " ms. Top-level rebuild for 1000 moving instances: "
+     << tlas_ms << " ms.\n";
+  for (const auto& n : notes) {
+    std::cout << n << "\n";
+    md << "\n- " << n;
+  }
+  md << "\n";
+  return 0;
+}
+
+}  // namespace sensorcl::bench

@@ -1,0 +1,24 @@
+#pragma once
+// The benchmark runner's study interface: one study per file, registered in
+// the single table of bench/main.cpp.
+#include <filesystem>
+#include <string>
+
+namespace sensorcl::bench {
+
+struct StudyOptions {
+  std::filesystem::path out = "out/bench";
+  bool quick = false;
+  uint64_t seed = 1;
+  std::string device_kind = "any";
+};
+
+struct Study {
+  const char* name;
+  const char* summary;
+  int (*run)(const StudyOptions&);
+};
+
+int run_raycast(const StudyOptions&);
+
+}  // namespace sensorcl::bench
