@@ -49,7 +49,7 @@ file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/engine/*.cpp ${CMAKE_SOURCE_DIR}/scene/*.cpp
      ${CMAKE_SOURCE_DIR}/sensors/*.cpp)
 add_library(sensorcl STATIC ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
-target_include_directories(sensorcl PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(sensorcl PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/engine/include)
 target_compile_options(sensorcl PRIVATE ${SENSORCL_WARNINGS})
 target_link_libraries(sensorcl PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
                       PRIVATE OpenMeshCore)
@@ -65,6 +65,8 @@ file(GLOB SENSORCL_SAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/*.cpp)
 foreach(src ${SENSORCL_SAMPLES})
   get_filename_component(name ${src} NAME_WE)
   sensorcl_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE PNG::PNG)
+  target_compile_definitions(${name} PRIVATE SENSORCL_HAVE_PNG=1)
 endforeach()
 
 # --- Benchmark runner ----------------------------------------------------------

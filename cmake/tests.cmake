@@ -1,8 +1,8 @@
 # One ctest entry per test file (doctest's --source-file filter), so ctest -j
 # runs files in parallel while each process builds its kernels only once.
 # Test cases in the doctest suite "multi-device" run in a separate entry on
-# three single-core PoCL devices.
-set(SENSORCL_MULTI_DEVICE_ENV "POCL_DEVICES=pthread pthread pthread" "POCL_MAX_PTHREAD_COUNT=1")
+# four single-core PoCL devices (ctest label device-sweep).
+set(SENSORCL_MULTI_DEVICE_ENV "POCL_DEVICES=pthread pthread pthread pthread" "POCL_MAX_PTHREAD_COUNT=1")
 foreach(src ${SENSORCL_TEST_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   get_filename_component(file ${src} NAME)
@@ -14,4 +14,5 @@ foreach(src ${SENSORCL_TEST_SOURCES})
   set_tests_properties(${stem} PROPERTIES TIMEOUT 600)
 endforeach()
 add_test(NAME multi_device COMMAND sensorcl-tests --test-suite=multi-device)
+set_tests_properties(multi_device PROPERTIES LABELS "device-sweep")
 set_tests_properties(multi_device PROPERTIES TIMEOUT 600 ENVIRONMENT "${SENSORCL_MULTI_DEVICE_ENV}")

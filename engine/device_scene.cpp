@@ -3,8 +3,13 @@
 #include "engine/error.hpp"
 
 namespace sensorcl {
+namespace {
+// Keys of top levels that come from Scene::top_level() (not from snapshots).
+constexpr uint64_t kSceneTopKey = ~uint64_t(0) - 1;
+}  // namespace
 
-DeviceScene::DeviceScene(Device& device) : device_(&device) {}
+DeviceScene::DeviceScene(Device& device, size_t resident_top_levels)
+    : device_(&device), slots_(std::max<size_t>(resident_top_levels, 1)) {}
 
 // Grows the buffer when needed (never to zero bytes: OpenCL forbids empty
 // buffers, and kernels never read past the counts they are given).
@@ -26,30 +31,56 @@ void DeviceScene::upload(cl::Buffer& buffer, size_t& capacity, const std::vector
   uploaded_bytes_ += data.size() * sizeof(T);
 }
 
+void DeviceScene::sync_geometry(const Scene& scene) {
+  if (scene.geometry_version() == geometry_version_) return;
+  const GeometryPack& g = scene.geometry();
+  upload(nodes_, nodes_cap_, g.nodes);
+  upload(tris_, tris_cap_, g.triangles);
+  upload(tri_ids_, tri_ids_cap_, g.triangle_ids);
+  geometry_version_ = scene.geometry_version();
+  for (Slot& s : slots_) s.key = ~uint64_t(0);  // instances refer to mesh roots
+  scene_top_version_ = ~uint64_t(0);
+}
+
 void DeviceScene::sync(const Scene& scene) {
-  if (scene.geometry_version() != geometry_version_) {
-    const GeometryPack& g = scene.geometry();
-    upload(nodes_, nodes_cap_, g.nodes);
-    upload(tris_, tris_cap_, g.triangles);
-    upload(tri_ids_, tri_ids_cap_, g.triangle_ids);
-    geometry_version_ = scene.geometry_version();
-    top_version_ = ~uint64_t(0);  // instances refer to mesh roots
+  sync_geometry(scene);
+  if (scene.top_level_version() != scene_top_version_) {
+    for (Slot& s : slots_)
+      if (s.key == kSceneTopKey) s.key = ~uint64_t(0);
+    scene_top_version_ = scene.top_level_version();
   }
-  if (scene.top_level_version() != top_version_) {
-    const TopLevelPack& t = scene.top_level();
-    upload(top_, top_cap_, t.nodes);
-    upload(instances_, instances_cap_, t.instances);
-    top_count_ = static_cast<uint32_t>(t.nodes.size());
-    top_version_ = scene.top_level_version();
-  }
+  use_top_level(kSceneTopKey, scene.top_level());
+}
+
+bool DeviceScene::use_top_level(uint64_t key, const TopLevelPack& pack) {
+  ++clock_;
+  for (size_t i = 0; i < slots_.size(); ++i)
+    if (slots_[i].key == key) {
+      current_ = i;
+      slots_[i].last_used = clock_;
+      return false;
+    }
+  size_t victim = 0;
+  for (size_t i = 1; i < slots_.size(); ++i)
+    if (slots_[i].last_used < slots_[victim].last_used) victim = i;
+  Slot& s = slots_[victim];
+  upload(s.nodes, s.nodes_cap, pack.nodes);
+  upload(s.instances, s.instances_cap, pack.instances);
+  s.node_count = static_cast<uint32_t>(pack.nodes.size());
+  s.key = key;
+  s.last_used = clock_;
+  current_ = victim;
+  ++top_uploads_;
+  return true;
 }
 
 void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
-  if (geometry_version_ == ~uint64_t(0))
+  const Slot& s = slots_[current_];
+  if (geometry_version_ == ~uint64_t(0) || s.key == ~uint64_t(0))
     throw Error("scene used on a device before sync()", device_->label());
-  kernel.setArg(first + 0, top_);
-  kernel.setArg(first + 1, top_count_);
-  kernel.setArg(first + 2, instances_);
+  kernel.setArg(first + 0, s.nodes);
+  kernel.setArg(first + 1, s.node_count);
+  kernel.setArg(first + 2, s.instances);
   kernel.setArg(first + 3, nodes_);
   kernel.setArg(first + 4, tris_);
   kernel.setArg(first + 5, tri_ids_);

@@ -1,8 +1,11 @@
 #pragma once
-// A scene's buffers on one device. Each device holds its own copy; sync()
-// uploads the geometry only when meshes were added and the top level (a few
-// kilobytes) when instances moved.
+// A scene's buffers on one device. Each device holds its own copy: the
+// geometry (uploaded once, when meshes were added) and a few resident top
+// levels, each the instance transforms of one moment. Sensors whose frames
+// start at the same moment share a top level, so the device uploads it once
+// per update point, not once per sensor.
 #include <cstdint>
+#include <vector>
 
 #include "engine/device_set.hpp"
 #include "scene/scene.hpp"
@@ -11,27 +14,45 @@ namespace sensorcl {
 
 class DeviceScene {
 public:
-  explicit DeviceScene(Device& device);
+  explicit DeviceScene(Device& device, size_t resident_top_levels = 4);
 
-  // Blocking upload of whatever changed since the last sync.
+  // Blocking upload of whatever changed since the last sync, using the
+  // scene's own instance transforms (tools, tests, single-moment use).
   void sync(const Scene& scene);
+  // Geometry only; top levels come through use_top_level().
+  void sync_geometry(const Scene& scene);
+  // Makes the top level identified by `key` current, uploading `pack` only
+  // when it is not resident. Returns true when it uploaded.
+  bool use_top_level(uint64_t key, const TopLevelPack& pack);
+
   // Sets the six SCL_SCENE_PARAMS arguments of `kernel` starting at `first`.
   void set_args(cl::Kernel& kernel, cl_uint first) const;
 
   Device& device() const { return *device_; }
   uint64_t uploaded_bytes() const { return uploaded_bytes_; }
+  uint64_t top_level_uploads() const { return top_uploads_; }
 
 private:
+  struct Slot {
+    uint64_t key = ~uint64_t(0);
+    uint64_t last_used = 0;
+    uint32_t node_count = 0;
+    cl::Buffer nodes, instances;
+    size_t nodes_cap = 0, instances_cap = 0;
+  };
   template <class T>
   void upload(cl::Buffer& buffer, size_t& capacity, const std::vector<T>& data);
 
   Device* device_;
   uint64_t geometry_version_ = ~uint64_t(0);
-  uint64_t top_version_ = ~uint64_t(0);
-  uint32_t top_count_ = 0;
-  cl::Buffer top_, instances_, nodes_, tris_, tri_ids_;
-  size_t top_cap_ = 0, instances_cap_ = 0, nodes_cap_ = 0, tris_cap_ = 0, tri_ids_cap_ = 0;
+  uint64_t scene_top_version_ = ~uint64_t(0);
+  cl::Buffer nodes_, tris_, tri_ids_;
+  size_t nodes_cap_ = 0, tris_cap_ = 0, tri_ids_cap_ = 0;
+  std::vector<Slot> slots_;
+  size_t current_ = 0;
+  uint64_t clock_ = 0;
   uint64_t uploaded_bytes_ = 0;
+  uint64_t top_uploads_ = 0;
 };
 
 }  // namespace sensorcl

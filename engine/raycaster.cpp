@@ -25,6 +25,24 @@ uint32_t morton3(float x, float y, float z) {
 
 }  // namespace
 
+PacketTile packet_tile(int packet_width) {
+  switch (packet_width) {
+    case 16: return {4, 4};
+    case 8: return {4, 2};
+    case 4: return {2, 2};
+    default: return {packet_width, 1};
+  }
+}
+
+static size_t local_size(int packet_width) { return packet_width > 1 ? 4 : 64; }
+
+cl::NDRange packet_local_range(int packet_width) { return cl::NDRange(local_size(packet_width)); }
+
+cl::NDRange packet_global_range(size_t work_items, int packet_width) {
+  const size_t local = local_size(packet_width);
+  return cl::NDRange((std::max<size_t>(work_items, 1) + local - 1) / local * local);
+}
+
 std::vector<uint32_t> coherent_order(const std::vector<Ray>& rays) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (const Ray& r : rays)
@@ -71,11 +89,7 @@ cl::Event RayCaster::launch(cl::Kernel& kernel, const char* name, const DeviceSc
   kernel.setArg(2, out);
   scene.set_args(kernel, 3);
   const size_t packets = (count + packet_ - 1) / packet_;
-  // Small explicit work-groups: PoCL otherwise picks huge ones, leaving a few
-  // groups for many cores (packets are heavy work-items).
-  const size_t local = packet_ > 1 ? 4 : 64;
-  const size_t global = (std::max<size_t>(packets, 1) + local - 1) / local * local;
-  return device_->launch(name, kernel, cl::NDRange(global), cl::NDRange(local));
+  return device_->launch(name, kernel, packet_global_range(packets, packet_), packet_local_range(packet_));
 }
 
 cl::Event RayCaster::cast(const DeviceScene& scene, const cl::Buffer& rays, uint32_t count,

@@ -49,6 +49,16 @@ private:
   cl::Kernel any_;
 };
 
+// The image tile one packet traces (kernels/raycast.h, SCL_TILE_W/H).
+struct PacketTile {
+  int w, h;
+};
+PacketTile packet_tile(int packet_width);
+// Launch shape for `work_items` packets: small explicit work-groups on CPUs
+// (PoCL otherwise picks huge ones, leaving a few groups for many cores).
+cl::NDRange packet_local_range(int packet_width);
+cl::NDRange packet_global_range(size_t work_items, int packet_width);
+
 // A permutation that groups rays of similar origin and direction (Morton
 // order within direction octants), for packet tracing of incoherent rays.
 std::vector<uint32_t> coherent_order(const std::vector<Ray>& rays);

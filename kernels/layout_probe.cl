@@ -1,13 +1,16 @@
 /* Writes sizeof and offsetof of every shared struct, in the order of
- * SCL_LAYOUT_STRUCTS then SCL_LAYOUT_FIELDS, so the host can compare. */
+ * SCL_LAYOUT_STRUCTS, SCL_LAYOUT_FIELDS, then the sensor lists, so the host can compare. */
 #include "scene_types.h"
+#include "sensor_types.h"
 
-#define SCL_PROBE_SIZE(S) out[i++] = (uint)sizeof(S);
-#define SCL_PROBE_FIELD(S, f) out[i++] = (uint)__builtin_offsetof(S, f);
+#define SCL_PROBE_SIZE(S) if (i < count) out[i] = (uint)sizeof(S); ++i;
+#define SCL_PROBE_FIELD(S, f) if (i < count) out[i] = (uint)__builtin_offsetof(S, f); ++i;
 
-kernel void layout_probe(global uint* out) {
+kernel void layout_probe(global uint* out, uint count) {
   if (get_global_id(0) != 0) return;
-  int i = 0;
+  uint i = 0;
   SCL_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
   SCL_LAYOUT_FIELDS(SCL_PROBE_FIELD)
+  SCL_SENSOR_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
+  SCL_SENSOR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
 }

@@ -40,6 +40,21 @@ typedef SCL_CAT(int, SCL_PACKET) intN;
 #define SCL_STOREN(v, p) SCL_CAT(vstore, SCL_PACKET)((v), 0, (p))
 #endif
 
+/* Image tile traced as one packet: SCL_TILE_W x SCL_TILE_H pixels. */
+#if SCL_PACKET == 16
+#define SCL_TILE_W 4
+#define SCL_TILE_H 4
+#elif SCL_PACKET == 8
+#define SCL_TILE_W 4
+#define SCL_TILE_H 2
+#elif SCL_PACKET == 4
+#define SCL_TILE_W 2
+#define SCL_TILE_H 2
+#else
+#define SCL_TILE_W SCL_PACKET
+#define SCL_TILE_H 1
+#endif
+
 #define SCL_STACK 96
 /* PoCL does not inline the traversal helpers on its own; calls would spill
  * the packet to memory at every triangle. */

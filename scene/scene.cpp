@@ -73,18 +73,20 @@ struct Scene::Impl {
     }
   }
 
-  void rebuild_top() const {
-    top = {};
+  TopLevelPack build_top(const std::vector<Eigen::Affine3f>& xfs) const {
+    TopLevelPack pack;
     std::vector<Aabb> boxes;
-    for (const auto& inst : instances)
-      boxes.push_back(transformed_box(mesh_bounds[inst.mesh], inst.object_to_world));
+    boxes.reserve(instances.size());
+    for (size_t i = 0; i < instances.size(); ++i)
+      boxes.push_back(transformed_box(mesh_bounds[instances[i].mesh], xfs[i]));
     BvhBuildOptions opt;
     opt.max_leaf_size = 2;
     const BuiltBvh bvh = build_bvh(boxes, opt);
-    top.nodes = bvh.nodes;
+    pack.nodes = bvh.nodes;
+    pack.instances.reserve(bvh.order.size());
     for (uint32_t idx : bvh.order) {
       const Instance& inst = instances[idx];
-      const Eigen::Matrix<float, 3, 4> w2o = inst.object_to_world.inverse().matrix().topRows<3>();
+      const Eigen::Matrix<float, 3, 4> w2o = xfs[idx].inverse().matrix().topRows<3>();
       DeviceInstance d{};
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) d.world_to_object[r * 4 + c] = w2o(r, c);
@@ -92,8 +94,20 @@ struct Scene::Impl {
       d.triangle_base = geometry.triangle_base_of_mesh[inst.mesh];
       d.mesh = inst.mesh;
       d.instance = idx;
-      top.instances.push_back(d);
+      pack.instances.push_back(d);
     }
+    return pack;
+  }
+
+  std::vector<Eigen::Affine3f> current_transforms() const {
+    std::vector<Eigen::Affine3f> xfs;
+    xfs.reserve(instances.size());
+    for (const auto& inst : instances) xfs.push_back(inst.object_to_world);
+    return xfs;
+  }
+
+  void rebuild_top() const {
+    top = build_top(current_transforms());
     built_top_version = top_version;
   }
 };
@@ -152,6 +166,16 @@ const TopLevelPack& Scene::top_level() const {
   if (impl_->built_top_version != impl_->top_version) impl_->rebuild_top();
   return impl_->top;
 }
+
+TopLevelPack Scene::build_top_level(const std::vector<Eigen::Affine3f>& object_to_world) const {
+  if (object_to_world.size() != impl_->instances.size())
+    throw Error(std::to_string(object_to_world.size()) + " transforms for " +
+                    std::to_string(impl_->instances.size()) + " instances",
+                "Scene::build_top_level");
+  return impl_->build_top(object_to_world);
+}
+
+std::vector<Eigen::Affine3f> Scene::transforms() const { return impl_->current_transforms(); }
 
 Mesh Scene::flatten() const {
   Mesh out;

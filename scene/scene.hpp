@@ -69,6 +69,12 @@ public:
   const GeometryPack& geometry() const;
   // Rebuilds the top level if an instance changed since the last call.
   const TopLevelPack& top_level() const;
+  // A top level for given instance transforms (one per instance, in instance
+  // order), leaving the scene untouched: how the sensor manager builds the
+  // snapshot of a moment. Thread-safe while no mesh or instance is added.
+  TopLevelPack build_top_level(const std::vector<Eigen::Affine3f>& object_to_world) const;
+  // Every instance's current transform, in instance order.
+  std::vector<Eigen::Affine3f> transforms() const;
 
   // All instances in world space as one mesh (for PLY export to other tools).
   Mesh flatten() const;

@@ -8,6 +8,7 @@
 #include "engine/error.hpp"
 #include "engine/kernel_sources.hpp"
 #include "kernels/scene_types.h"
+#include "kernels/sensor_types.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -19,6 +20,8 @@ std::vector<uint32_t> host_layout() {
 #define HOST_FIELD(S, f) v.push_back(offsetof(S, f));
   SCL_LAYOUT_STRUCTS(HOST_SIZE)
   SCL_LAYOUT_FIELDS(HOST_FIELD)
+  SCL_SENSOR_LAYOUT_STRUCTS(HOST_SIZE)
+  SCL_SENSOR_LAYOUT_FIELDS(HOST_FIELD)
 #undef HOST_SIZE
 #undef HOST_FIELD
   return v;
@@ -28,6 +31,7 @@ std::vector<uint32_t> device_layout(Device& dev, size_t n) {
   cl::Kernel k = dev.kernel("layout_probe.cl", "layout_probe");
   cl::Buffer out(dev.context(), CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
   k.setArg(0, out);
+  k.setArg(1, static_cast<cl_uint>(n));
   dev.launch("layout probe", k, cl::NDRange(1));
   std::vector<uint32_t> v(n);
   dev.queue().enqueueReadBuffer(out, CL_TRUE, 0, n * sizeof(uint32_t), v.data());

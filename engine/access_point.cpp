@@ -1,0 +1,52 @@
+#include "engine/access_point.hpp"
+
+namespace sensorcl {
+
+void AccessPoint::set_history(size_t n) {
+  std::lock_guard lock(mutex_);
+  history_ = n;
+  while (history_ && queue_.size() > history_) queue_.pop_front();
+}
+
+void AccessPoint::on_frame(std::function<void(const Frame&)> callback) {
+  std::lock_guard lock(mutex_);
+  callback_ = std::move(callback);
+}
+
+std::optional<Frame> AccessPoint::newest() const {
+  std::lock_guard lock(mutex_);
+  return newest_;
+}
+
+std::optional<Frame> AccessPoint::pop() {
+  std::lock_guard lock(mutex_);
+  if (queue_.empty()) return std::nullopt;
+  Frame f = std::move(queue_.front());
+  queue_.pop_front();
+  return f;
+}
+
+size_t AccessPoint::pending() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size();
+}
+
+uint64_t AccessPoint::delivered() const {
+  std::lock_guard lock(mutex_);
+  return delivered_;
+}
+
+void AccessPoint::deliver(const Frame& frame) {
+  std::function<void(const Frame&)> cb;
+  {
+    std::lock_guard lock(mutex_);
+    newest_ = frame;
+    queue_.push_back(frame);
+    while (history_ && queue_.size() > history_) queue_.pop_front();
+    ++delivered_;
+    cb = callback_;
+  }
+  if (cb) cb(frame);  // outside the lock: a callback may read this access point
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,112 @@
+#include "engine/device_worker.hpp"
+
+#include "engine/error.hpp"
+
+namespace sensorcl {
+
+DeviceWorker::DeviceWorker(Device& device, const Scene& scene) : device_(device), scene_(device) {
+  scene_.sync_geometry(scene);  // on the caller's thread: errors surface at start
+  thread_ = std::thread([this] { run(); });
+}
+
+DeviceWorker::~DeviceWorker() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+  for (auto& t : queue_)
+    t.result.set_exception(std::make_exception_ptr(
+        Error("sensor manager stopped before the frame was rendered", t.sensor->name())));
+}
+
+std::future<FrameOutput> DeviceWorker::submit(RenderTask task) {
+  auto fut = task.result.get_future();
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(std::move(task));
+  }
+  wake_.notify_one();
+  return fut;
+}
+
+uint64_t DeviceWorker::top_level_uploads() const {
+  std::lock_guard lock(mutex_);
+  return uploads_;
+}
+
+uint64_t DeviceWorker::frames_rendered() const {
+  std::lock_guard lock(mutex_);
+  return rendered_;
+}
+
+void DeviceWorker::run() {
+  for (;;) {
+    RenderTask task;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      task = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    try {
+      FrameOutput out = render(task);
+      {
+        std::lock_guard lock(mutex_);
+        ++rendered_;
+        uploads_ = scene_.top_level_uploads();
+      }
+      task.result.set_value(std::move(out));
+    } catch (const cl::Error& e) {
+      task.result.set_exception(std::make_exception_ptr(
+          Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")",
+                "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
+    } catch (...) {
+      task.result.set_exception(std::current_exception());
+    }
+  }
+}
+
+FrameOutput DeviceWorker::render(RenderTask& task) {
+  RayTracedSensor& sensor = *task.sensor;
+  scene_.use_top_level(task.scene_start->key, task.scene_start->top);
+
+  RenderContext ctx;
+  ctx.device = &device_;
+  ctx.sensor = sensor.id();
+  ctx.frame = task.frame;
+  ctx.seed = task.seed;
+  ctx.start = sensor.frame_start(task.frame);
+  ctx.end = sensor.frame_end(task.frame);
+  ctx.scene = &scene_;
+  ctx.pose_start = task.pose_start;
+  ctx.pose_end = task.pose_end;
+
+  DeviceFrame dframe;
+  sensor.generate(dframe, ctx);
+  for (auto& f : sensor.device_filters()) f->enqueue(dframe, ctx);
+
+  FrameOutput out;
+  Frame& frame = out.frame;
+  frame.sensor = sensor.id();
+  frame.sequence = task.frame;
+  frame.start = ctx.start;
+  frame.end = ctx.end;
+  frame.available = sensor.frame_available(task.frame);
+  for (auto& dc : dframe.channels) {
+    Channel c{dc.name, dc.width, dc.height, dc.components, std::vector<float>(dc.size())};
+    if (!c.values.empty())
+      device_.queue().enqueueReadBuffer(dc.buffer, CL_FALSE, 0, c.values.size() * sizeof(float), c.values.data());
+    frame.channels.push_back(std::move(c));
+  }
+  device_.queue().finish();
+  for (auto& f : sensor.host_filters()) {
+    f->apply(frame, ctx);
+    if (auto tap = std::dynamic_pointer_cast<Tap>(f)) out.taps.emplace_back(tap->point(), frame);
+  }
+  return out;
+}
+
+}  // namespace sensorcl

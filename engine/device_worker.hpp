@@ -1,0 +1,69 @@
+#pragma once
+// One thread per device: takes render tasks in submission order, makes the
+// task's scene moment current (uploading its top level only when it is not
+// resident), runs the sensor's generating kernel, device filters, download
+// and host filters, and fulfils the task's promise.
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "engine/device_scene.hpp"
+#include "engine/sensor.hpp"
+
+namespace sensorcl {
+
+// The instance transforms of one moment, with the top level built for them.
+struct SceneSnapshot {
+  uint64_t key = 0;  // unique per snapshot within a manager
+  double time = 0;
+  TopLevelPack top;
+};
+
+// What a finished frame delivers: the final frame and the taps' copies.
+struct FrameOutput {
+  Frame frame;
+  std::vector<std::pair<std::shared_ptr<AccessPoint>, Frame>> taps;
+};
+
+struct RenderTask {
+  RayTracedSensor* sensor = nullptr;
+  uint64_t frame = 0;
+  uint64_t seed = 0;
+  Pose pose_start, pose_end;
+  std::shared_ptr<const SceneSnapshot> scene_start, scene_end;
+  std::promise<FrameOutput> result;
+};
+
+class DeviceWorker {
+public:
+  DeviceWorker(Device& device, const Scene& scene);
+  ~DeviceWorker();  // unfinished tasks fail with an Error; the thread is joined
+  DeviceWorker(const DeviceWorker&) = delete;
+  DeviceWorker& operator=(const DeviceWorker&) = delete;
+
+  std::future<FrameOutput> submit(RenderTask task);
+  uint64_t top_level_uploads() const;
+  uint64_t frames_rendered() const;
+  Device& device() const { return device_; }
+
+private:
+  void run();
+  FrameOutput render(RenderTask& task);
+
+  Device& device_;
+  DeviceScene scene_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<RenderTask> queue_;
+  bool stopping_ = false;
+  uint64_t rendered_ = 0;
+  uint64_t uploads_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace sensorcl

@@ -1,0 +1,105 @@
+#pragma once
+// Sensors: what every sensor has (mount, timing, filter chain, output) and
+// the interface of ray-traced sensors. One sensor per file under sensors/.
+//
+// Timing of frame k (simulated seconds): it collects over
+//   [start_k, start_k + window],  start_k = offset + k / rate,
+// is stamped with that interval, and becomes available to the user at
+//   start_k + window + lag.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/dynamics.hpp"
+#include "engine/filter.hpp"
+
+namespace sensorcl {
+
+class DeviceScene;
+
+struct SensorTiming {
+  double rate = 10.0;   // Hz, > 0
+  double lag = 0.0;     // s, >= 0
+  double window = 0.0;  // collection window, s, 0 <= window <= 1 / rate
+  double offset = 0.0;  // start of frame 0, s
+};
+
+struct Mount {
+  BodyId body = 0;
+  Pose pose;  // sensor-to-body
+};
+
+class Sensor {
+public:
+  enum class Kind { RayTraced, Lockstep };
+
+  Sensor(std::string name, Mount mount, SensorTiming timing);
+  virtual ~Sensor() = default;
+  Sensor(const Sensor&) = delete;
+  Sensor& operator=(const Sensor&) = delete;
+
+  virtual Kind kind() const = 0;
+  // Throws sensorcl::Error naming the sensor for impossible parameters.
+  virtual void validate() const;
+
+  const std::string& name() const { return name_; }
+  const Mount& mount() const { return mount_; }
+  const SensorTiming& timing() const { return timing_; }
+  SensorId id() const { return id_; }
+
+  double frame_start(uint64_t k) const { return timing_.offset + static_cast<double>(k) / timing_.rate; }
+  double frame_end(uint64_t k) const { return frame_start(k) + timing_.window; }
+  double frame_available(uint64_t k) const { return frame_end(k) + timing_.lag; }
+
+  // Appends a stage. Device filters must all come before host filters.
+  Sensor& add_filter(std::shared_ptr<Filter> filter);
+  // An access point at the current end of the host chain.
+  std::shared_ptr<AccessPoint> add_access_point(const std::string& name);
+  const std::vector<std::shared_ptr<DeviceFilter>>& device_filters() const { return device_filters_; }
+  const std::vector<std::shared_ptr<HostFilter>>& host_filters() const { return host_filters_; }
+
+  // The final stage: every frame, in order.
+  AccessPoint& output() { return *output_; }
+  const std::shared_ptr<AccessPoint>& output_ptr() const { return output_; }
+
+private:
+  friend class SensorManager;
+  std::string name_;
+  Mount mount_;
+  SensorTiming timing_;
+  SensorId id_ = 0;
+  std::vector<std::shared_ptr<DeviceFilter>> device_filters_;
+  std::vector<std::shared_ptr<HostFilter>> host_filters_;
+  std::shared_ptr<AccessPoint> output_;
+};
+
+// What a ray-traced sensor gets to render frame k on its device.
+struct RenderContext : FilterContext {
+  DeviceScene* scene = nullptr;  // top level of the frame start is current
+  Pose pose_start, pose_end;     // sensor-to-world at window start and end
+};
+
+class RayTracedSensor : public Sensor {
+public:
+  using Sensor::Sensor;
+  Kind kind() const override { return Kind::RayTraced; }
+  // Work estimate for the scheduler.
+  virtual uint64_t rays_per_frame() const = 0;
+  // Enqueues the generating kernel(s); fills `out` with device channels.
+  // Called on the worker thread of the one device this sensor runs on.
+  virtual void generate(DeviceFrame& out, const RenderContext& ctx) = 0;
+};
+
+// A sensor fed in lockstep with the dynamics (GPS, IMU): host code, no device.
+class LockstepSensor : public Sensor {
+public:
+  using Sensor::Sensor;
+  Kind kind() const override { return Kind::Lockstep; }
+  // Called at every SensorManager::update() with the mount body's state;
+  // the sensor keeps what its collection windows need.
+  virtual void on_step(double t, const BodyState& body, const WorldView& world) = 0;
+  // Builds frame k once its window has closed; called once per frame, in order.
+  virtual Frame make_frame(uint64_t k, const FilterContext& ctx) = 0;
+};
+
+}  // namespace sensorcl

@@ -1,0 +1,253 @@
+#include "engine/sensor_manager.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "engine/error.hpp"
+
+namespace sensorcl {
+namespace {
+
+// Dynamics time is a sum of steps; frame times are offset + k / rate. Within
+// this tolerance they are the same moment.
+constexpr double kTimeEps = 1e-9;
+
+Eigen::Affine3f to_affine(const Pose& p) {
+  Eigen::Affine3d a = Eigen::Translation3d(p.position) * p.orientation;
+  return a.cast<float>();
+}
+
+}  // namespace
+
+SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
+    : scene_(scene), world_(world), devices_(devices), options_(options), last_time_(world.time()) {
+  if (devices.size() == 0) throw Error("the device set is empty", "SensorManager");
+  // Frame 0 starts now: keep every body's state of this moment, before the
+  // first step moves them (which bodies matter is known only at start()).
+  initial_.time = world.time();
+  for (BodyId b = 0; b < world.body_count(); ++b)
+    initial_.states.push_back(world.has_body(b) ? world.state(b) : BodyState{});
+}
+
+SensorManager::~SensorManager() = default;
+
+SensorId SensorManager::add_sensor(std::shared_ptr<Sensor> sensor) {
+  if (!sensor) throw Error("null sensor", "SensorManager::add_sensor");
+  if (started_)
+    throw Error("sensor '" + sensor->name() + "' added after the first update(); add every sensor before",
+                "SensorManager::add_sensor");
+  sensor->validate();
+  if (!world_.has_body(sensor->mount().body))
+    throw Error("mounted on body " + std::to_string(sensor->mount().body) + ", which is not in the world",
+                "sensor '" + sensor->name() + "'");
+  sensor->id_ = static_cast<SensorId>(sensors_.size());
+  sensors_.push_back(std::move(sensor));
+  plan_ready_ = false;
+  return sensors_.back()->id_;
+}
+
+void SensorManager::attach_instance(InstanceId instance, BodyId body, const Pose& offset) {
+  const std::string where = "SensorManager::attach_instance";
+  if (started_) throw Error("instances are attached before the first update()", where);
+  if (instance >= scene_.instance_count()) throw Error("no instance " + std::to_string(instance), where);
+  if (!world_.has_body(body)) throw Error("no body " + std::to_string(body) + " in the world", where);
+  attachments_.push_back({instance, body, offset});
+}
+
+Sensor& SensorManager::sensor(SensorId id) const {
+  if (id >= sensors_.size()) throw Error("no sensor " + std::to_string(id), "SensorManager::sensor");
+  return *sensors_[id];
+}
+
+const Plan& SensorManager::plan() {
+  if (!plan_ready_) {
+    std::vector<SensorLoad> loads;
+    for (const auto& s : sensors_)
+      if (auto* rt = dynamic_cast<RayTracedSensor*>(s.get()))
+        loads.push_back({s->id(), s->timing().rate, s->timing().offset, double(rt->rays_per_frame())});
+    plan_ = make_plan(loads, devices_.size());
+    plan_ready_ = true;
+  }
+  return plan_;
+}
+
+void SensorManager::start() {
+  std::set<BodyId> bodies;
+  for (const auto& s : sensors_) bodies.insert(s->mount().body);
+  for (const auto& a : attachments_) bodies.insert(a.body);
+  tracked_.assign(bodies.begin(), bodies.end());
+  static_transforms_ = scene_.transforms();
+  plan();
+  std::set<size_t> used;
+  for (const auto& g : plan_.groups) used.insert(g.device);
+  workers_.resize(devices_.size());
+  for (size_t d : used) workers_[d] = std::make_unique<DeviceWorker>(devices_[d], scene_);
+  // The first frame of each sensor is the first that starts at or after the
+  // manager's creation.
+  next_frame_.assign(sensors_.size(), 0);
+  for (const auto& s : sensors_) {
+    const double k = std::ceil((last_time_ - s->timing().offset) * s->timing().rate - 1e-6);
+    next_frame_[s->id()] = k > 0 ? static_cast<uint64_t>(k) : 0;
+  }
+  if (initial_.time < world_.time()) {
+    Sample first{initial_.time, {}};
+    for (BodyId b : tracked_) first.states.push_back(b < initial_.states.size() ? initial_.states[b] : world_.state(b));
+    history_.push_back(std::move(first));
+  }
+  initial_ = {};
+  started_ = true;
+}
+
+void SensorManager::record_sample() {
+  Sample s{world_.time(), {}};
+  s.states.reserve(tracked_.size());
+  for (BodyId b : tracked_) s.states.push_back(world_.state(b));
+  if (!history_.empty() && history_.back().time == s.time) history_.back() = std::move(s);
+  else history_.push_back(std::move(s));
+}
+
+size_t SensorManager::tracked_index(BodyId body) const {
+  return static_cast<size_t>(std::lower_bound(tracked_.begin(), tracked_.end(), body) - tracked_.begin());
+}
+
+// Linear in time between the two recorded steps around t (slerp for
+// orientation), so results do not depend on where step boundaries fall.
+BodyState SensorManager::state_at(BodyId body, double t) const {
+  const size_t i = tracked_index(body);
+  auto after = std::lower_bound(history_.begin(), history_.end(), t,
+                                [](const Sample& s, double v) { return s.time < v; });
+  if (after == history_.begin()) return history_.front().states[i];
+  if (after == history_.end()) return history_.back().states[i];
+  const Sample& b = *after;
+  const Sample& a = *(after - 1);
+  const double s = (t - a.time) / (b.time - a.time);
+  return interpolate(a.states[i], b.states[i], s);
+}
+
+std::shared_ptr<const SceneSnapshot> SensorManager::snapshot_at(double t) {
+  if (auto it = snapshots_.find(t); it != snapshots_.end()) return it->second;
+  auto snap = std::make_shared<SceneSnapshot>();
+  snap->key = next_snapshot_key_++;
+  snap->time = t;
+  std::vector<Eigen::Affine3f> xfs = static_transforms_;
+  for (const auto& a : attachments_) xfs[a.instance] = to_affine(compose(state_at(a.body, t).pose, a.offset));
+  snap->top = scene_.build_top_level(xfs);
+  snapshots_.emplace(t, snap);
+  return snap;
+}
+
+void SensorManager::submit_due_frames() {
+  const double now = world_.time();
+  for (const auto& sp : sensors_) {
+    Sensor& s = *sp;
+    uint64_t& k = next_frame_[s.id()];
+    for (; s.frame_end(k) <= now + kTimeEps; ++k) {
+      const double t0 = s.frame_start(k), t1 = s.frame_end(k);
+      Pending p{s.frame_available(k), s.id(), k, {}};
+      if (auto* rt = dynamic_cast<RayTracedSensor*>(&s)) {
+        RenderTask task;
+        task.sensor = rt;
+        task.frame = k;
+        task.seed = options_.seed;
+        task.pose_start = compose(state_at(s.mount().body, t0).pose, s.mount().pose);
+        task.pose_end = compose(state_at(s.mount().body, t1).pose, s.mount().pose);
+        task.scene_start = snapshot_at(t0);
+        task.scene_end = snapshot_at(t1);
+        p.result = workers_[plan_.device_of(s.id())]->submit(std::move(task));
+      } else {
+        auto& ls = static_cast<LockstepSensor&>(s);
+        std::promise<FrameOutput> ready;
+        p.result = ready.get_future();
+        try {
+          FrameOutput out;
+          FilterContext ctx{nullptr, s.id(), k, options_.seed, t0, t1};
+          out.frame = ls.make_frame(k, ctx);
+          out.frame.sensor = s.id();
+          out.frame.sequence = k;
+          out.frame.start = t0;
+          out.frame.end = t1;
+          out.frame.available = p.available;
+          for (auto& f : s.host_filters()) {
+            f->apply(out.frame, ctx);
+            if (auto tap = std::dynamic_pointer_cast<Tap>(f)) out.taps.emplace_back(tap->point(), out.frame);
+          }
+          ready.set_value(std::move(out));
+        } catch (...) {
+          ready.set_exception(std::current_exception());
+        }
+      }
+      pending_.push_back(std::move(p));
+    }
+  }
+  // Delivery order: by availability, then sensor, then frame - fixed by the rig.
+  std::stable_sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
+    return std::tie(a.available, a.sensor, a.frame) < std::tie(b.available, b.sensor, b.frame);
+  });
+}
+
+void SensorManager::deliver(Pending& p) {
+  FrameOutput out;
+  try {
+    out = p.result.get();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(e.what(), "sensor '" + sensors_[p.sensor]->name() + "' frame " + std::to_string(p.frame));
+  }
+  for (auto& [point, frame] : out.taps) point->deliver(frame);
+  sensors_[p.sensor]->output().deliver(out.frame);
+}
+
+void SensorManager::deliver_due_frames(double now, bool wait_all) {
+  while (!pending_.empty() && (pending_.front().available <= now + kTimeEps)) {
+    Pending p = std::move(pending_.front());
+    pending_.pop_front();  // a failed frame is dropped; the ones before it were delivered
+    deliver(p);
+  }
+  if (wait_all)
+    for (auto& p : pending_) p.result.wait();
+}
+
+void SensorManager::prune_history() {
+  double oldest = world_.time();
+  for (const auto& s : sensors_) oldest = std::min(oldest, s->frame_start(next_frame_[s->id()]));
+  // Keep the last sample at or before `oldest`: interpolation needs it.
+  while (history_.size() > 1 && history_[1].time <= oldest) history_.pop_front();
+  while (!snapshots_.empty() && snapshots_.begin()->first < oldest - kTimeEps) snapshots_.erase(snapshots_.begin());
+}
+
+void SensorManager::update() {
+  const double now = world_.time();
+  if (now < last_time_)
+    throw Error("time went backwards: " + std::to_string(now) + " s after " + std::to_string(last_time_) + " s",
+                "SensorManager::update");
+  if (!started_) start();
+  last_time_ = now;
+  record_sample();
+  for (const auto& s : sensors_)
+    if (auto* ls = dynamic_cast<LockstepSensor*>(s.get())) ls->on_step(now, history_.back().states[tracked_index(s->mount().body)], world_);
+  submit_due_frames();
+  prune_history();
+  deliver_due_frames(now, false);
+}
+
+void SensorManager::flush() {
+  if (!started_) return;
+  deliver_due_frames(last_time_, true);
+}
+
+std::vector<DeviceReport> SensorManager::report() const {
+  std::vector<DeviceReport> out;
+  for (size_t d = 0; d < devices_.size(); ++d) {
+    DeviceReport r{devices_[d].label(), 0, 0};
+    if (d < workers_.size() && workers_[d]) {
+      r.frames_rendered = workers_[d]->frames_rendered();
+      r.scene_updates = workers_[d]->top_level_uploads();
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace sensorcl

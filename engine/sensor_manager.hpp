@@ -1,0 +1,108 @@
+#pragma once
+// The sensor manager: sensors on bodies, scheduled in frequency groups onto
+// device workers, rendered asynchronously while the dynamics steps on.
+//
+//   World world;  Scene scene;  DeviceSet devices = DeviceSet::open();
+//   SensorManager manager(scene, world, devices, {.seed = 7});
+//   manager.add_sensor(camera);                     // before the first update
+//   for (...) { world.step(dt); manager.update(); } // after every step
+//
+// update() records the bodies' states, submits every frame whose collection
+// window has closed (with interpolated sensor poses and scene snapshots at
+// the window's start and end) and delivers to access points every frame whose
+// availability time (start + window + lag) has come. It blocks only when a
+// due frame is not finished yet, so outputs never depend on wall-clock speed
+// and are byte-identical for any number of devices.
+#include <deque>
+#include <future>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "engine/device_worker.hpp"
+#include "engine/dynamics.hpp"
+#include "engine/scheduler.hpp"
+#include "engine/sensor.hpp"
+
+namespace sensorcl {
+
+struct ManagerOptions {
+  uint64_t seed = 1;  // global seed of every sensor's noise
+};
+
+struct DeviceReport {
+  std::string device;
+  uint64_t frames_rendered = 0;
+  uint64_t scene_updates = 0;  // top levels uploaded
+};
+
+class SensorManager {
+public:
+  SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options = {});
+  ~SensorManager();  // frames still in flight are abandoned; nothing blocks for long
+  SensorManager(const SensorManager&) = delete;
+  SensorManager& operator=(const SensorManager&) = delete;
+
+  // Sensors and attachments are fixed at the first update().
+  SensorId add_sensor(std::shared_ptr<Sensor> sensor);
+  void attach_instance(InstanceId instance, BodyId body, const Pose& offset = {});
+
+  void update();
+  // Waits for every submitted frame and delivers those already due.
+  void flush();
+
+  const Plan& plan();  // computed at the first update (or now)
+  std::vector<DeviceReport> report() const;
+  double time() const { return last_time_; }
+  size_t sensor_count() const { return sensors_.size(); }
+  Sensor& sensor(SensorId id) const;
+
+private:
+  struct Sample {
+    double time;
+    std::vector<BodyState> states;  // per tracked body
+  };
+  struct Pending {
+    double available;
+    SensorId sensor;
+    uint64_t frame;
+    std::future<FrameOutput> result;
+  };
+  struct Attachment {
+    InstanceId instance;
+    BodyId body;
+    Pose offset;
+  };
+
+  void start();
+  void record_sample();
+  size_t tracked_index(BodyId body) const;
+  BodyState state_at(BodyId body, double t) const;
+  std::shared_ptr<const SceneSnapshot> snapshot_at(double t);
+  void submit_due_frames();
+  void deliver_due_frames(double now, bool wait_all);
+  void deliver(Pending& p);
+  void prune_history();
+
+  const Scene& scene_;
+  const WorldView& world_;
+  DeviceSet& devices_;
+  ManagerOptions options_;
+  std::vector<std::shared_ptr<Sensor>> sensors_;
+  std::vector<Attachment> attachments_;
+  std::vector<BodyId> tracked_;  // bodies whose states are recorded
+  std::vector<Eigen::Affine3f> static_transforms_;
+  Sample initial_;  // all bodies at construction, until start()
+  std::deque<Sample> history_;
+  std::map<double, std::shared_ptr<const SceneSnapshot>> snapshots_;
+  uint64_t next_snapshot_key_ = 0;
+  std::vector<uint64_t> next_frame_;  // per sensor
+  std::deque<Pending> pending_;
+  bool started_ = false;
+  bool plan_ready_ = false;
+  double last_time_ = 0;
+  Plan plan_;
+  std::vector<std::unique_ptr<DeviceWorker>> workers_;  // last: destroyed first
+};
+
+}  // namespace sensorcl

@@ -1,0 +1,79 @@
+#include "sensors/depth_camera.hpp"
+
+#include <cmath>
+
+#include "engine/device_scene.hpp"
+#include "engine/error.hpp"
+#include "engine/raycaster.hpp"
+#include "kernels/sensor_types.h"
+
+namespace sensorcl {
+namespace {
+
+void write_pose(const Pose& pose, float* m) {
+  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i * 4 + j] = static_cast<float>(r(i, j));
+    m[i * 4 + 3] = static_cast<float>(pose.position[i]);
+  }
+}
+
+}  // namespace
+
+DepthCamera::DepthCamera(std::string name, Mount mount, SensorTiming timing, DepthCameraParams params)
+    : RayTracedSensor(std::move(name), mount, timing), params_(params) {}
+
+void DepthCamera::validate() const {
+  RayTracedSensor::validate();
+  const std::string where = "depth camera '" + name() + "'";
+  if (params_.width == 0 || params_.height == 0) throw Error("image size must be at least 1 x 1", where);
+  if (!(params_.hfov > 0 && params_.hfov < M_PI)) throw Error("horizontal FOV must be in (0, pi) rad", where);
+  if (!(params_.max_range > 0)) throw Error("max range must be > 0 m", where);
+}
+
+double DepthCamera::focal_length() const { return 0.5 * params_.width / std::tan(0.5 * params_.hfov); }
+
+Eigen::Matrix3d DepthCamera::intrinsics() const {
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  k(0, 0) = k(1, 1) = focal_length();
+  k(0, 2) = 0.5 * params_.width;
+  k(1, 2) = 0.5 * params_.height;
+  return k;
+}
+
+Eigen::Vector2d DepthCamera::project(const Eigen::Vector3d& p) const {
+  const double f = focal_length();
+  // (u + 0.5) is the pixel-centre coordinate; pixel u spans [u, u + 1).
+  return {0.5 * params_.width - f * p.y() / p.x(), 0.5 * params_.height - f * p.z() / p.x()};
+}
+
+void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
+  Device& dev = *ctx.device;
+  if (device_ != &dev) {
+    kernel_ = dev.kernel("depth_camera.cl", "depth_camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
+    params_buffer_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY, sizeof(PinholeParams));
+    device_ = &dev;
+  }
+  PinholeParams p{};
+  write_pose(ctx.pose_start, p.sensor_to_world);
+  p.width = params_.width;
+  p.height = params_.height;
+  p.fx = p.fy = static_cast<float>(focal_length());
+  p.cx = 0.5f * params_.width;
+  p.cy = 0.5f * params_.height;
+  p.max_range = static_cast<float>(params_.max_range);
+  dev.queue().enqueueWriteBuffer(params_buffer_, CL_TRUE, 0, sizeof(p), &p);
+
+  DeviceChannel range{"range", params_.width, params_.height, 1, {}};
+  range.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, range.size() * sizeof(float));
+  kernel_.setArg(0, params_buffer_);
+  kernel_.setArg(1, range.buffer);
+  ctx.scene->set_args(kernel_, 2);
+  const PacketTile tile = packet_tile(dev.packet_width());
+  const size_t tiles = size_t((params_.width + tile.w - 1) / tile.w) * ((params_.height + tile.h - 1) / tile.h);
+  dev.launch("depth camera", kernel_, packet_global_range(tiles, dev.packet_width()),
+             packet_local_range(dev.packet_width()));
+  out.channels.push_back(std::move(range));
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,395 @@
+// The sensor manager: timing of frames, pose interpolation, scene updates,
+// scheduling, filters, access points, determinism and bad input.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "engine/error.hpp"
+#include "engine/sensor_manager.hpp"
+#include "scene/procedural.hpp"
+#include "sensors/depth_camera.hpp"
+#include "tests/support.hpp"
+
+using namespace sensorcl;
+
+namespace {
+
+// std::string(prefix).append(...) rather than "x" + to_string(i): GCC 12 warns
+// falsely (-Wrestrict) on the latter.
+std::string numbered(const char* prefix, int i) { return std::string(prefix).append(std::to_string(i)); }
+
+// A wall facing -x at x = 20 m, 40 m wide and tall.
+Scene wall_scene() {
+  Scene scene;
+  const MeshId box = scene.add_mesh(make_box({0.5f, 20.0f, 20.0f}), "wall");
+  scene.add_instance(box, Eigen::Affine3f(Eigen::Translation3f(20.5f, 0, 0)));
+  return scene;
+}
+
+std::shared_ptr<DepthCamera> small_camera(const std::string& name, BodyId body, SensorTiming timing,
+                                          uint32_t size = 8) {
+  DepthCameraParams p;
+  p.width = size;
+  p.height = size;
+  p.hfov = 0.2;
+  return std::make_shared<DepthCamera>(name, Mount{body, Pose{}}, timing, p);
+}
+
+float centre_range(const Frame& f) {
+  const Channel* c = f.find("range");
+  REQUIRE(c != nullptr);
+  return c->at(c->width / 2, c->height / 2);
+}
+
+// Range seen by that pixel of small_camera (8 px, hfov 0.2) when the wall is
+// `d` metres ahead: its ray is half a pixel off the axis in u and v.
+double centre_expected(double d) {
+  const double f = 4.0 / std::tan(0.1), a = 0.5 / f;
+  return d * std::sqrt(1.0 + 2.0 * a * a);
+}
+
+// Runs the world for `seconds` in steps of dt, updating the manager each step.
+void run(World& world, SensorManager& manager, double seconds, double dt) {
+  const int steps = static_cast<int>(std::round(seconds / dt));
+  for (int i = 0; i < steps; ++i) {
+    world.step(dt);
+    manager.update();
+  }
+}
+
+class ScaleFilter : public HostFilter {
+public:
+  explicit ScaleFilter(float s) : s_(s) {}
+  std::string name() const override { return "scale"; }
+  void apply(Frame& frame, const FilterContext&) override {
+    for (auto& c : frame.channels)
+      for (float& v : c.values) v *= s_;
+  }
+
+private:
+  float s_;
+};
+
+// A device filter without a kernel of its own: overwrites the first element.
+class MarkFirstPixel : public DeviceFilter {
+public:
+  std::string name() const override { return "mark"; }
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override {
+    const float mark = -1.0f;
+    ctx.device->queue().enqueueFillBuffer(frame.channels.at(0).buffer, mark, 0, sizeof(float));
+  }
+};
+
+class FailingSensor : public RayTracedSensor {
+public:
+  using RayTracedSensor::RayTracedSensor;
+  uint64_t rays_per_frame() const override { return 1; }
+  void generate(DeviceFrame& out, const RenderContext& ctx) override {
+    if (ctx.frame >= 2) throw Error("simulated kernel failure", name());
+    DeviceChannel c{"x", 1, 1, 1, cl::Buffer(ctx.device->context(), CL_MEM_READ_WRITE, sizeof(float))};
+    ctx.device->queue().enqueueFillBuffer(c.buffer, float(ctx.frame), 0, sizeof(float));
+    out.channels.push_back(c);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("engine: a frame becomes readable exactly at start + window + lag") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto cam = small_camera("cam", body, {.rate = 10, .lag = 0.05, .window = 0.02});
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(cam);
+  for (int i = 1; i <= 100; ++i) {
+    world.step(0.01);
+    manager.update();
+    const double t = world.time();
+    // Frames k with k/10 + 0.07 <= t are readable, no more.
+    uint64_t expected = 0;
+    while (expected / 10.0 + 0.07 <= t + 1e-9) ++expected;
+    CHECK(cam->output().delivered() == expected);
+  }
+  const auto f = cam->output().pop();
+  REQUIRE(f);
+  CHECK(f->sequence == 0);
+  CHECK(f->start == 0.0);
+  CHECK(f->end == doctest::Approx(0.02));
+  CHECK(f->available == doctest::Approx(0.07));
+  CHECK(centre_range(*f) == doctest::Approx(centre_expected(20.0)).epsilon(1e-5));
+}
+
+TEST_CASE("engine: a body at constant velocity is seen at its interpolated pose, whatever the step") {
+  Scene scene = wall_scene();
+  std::vector<std::vector<float>> ranges;
+  for (double dt : {0.03, 0.007, 0.1}) {
+    World world;
+    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{2.0, 0, 0}, {0, 0, 0}});
+    auto cam = small_camera("cam", body, {.rate = 10});
+    SensorManager manager(scene, world, test::devices());
+    manager.add_sensor(cam);
+    run(world, manager, 0.9, dt);
+    manager.flush();
+    std::vector<float> r;
+    while (auto f = cam->output().pop()) {
+      const double x = 2.0 * f->start;
+      CHECK(centre_range(*f) == doctest::Approx(centre_expected(20.0 - x)).epsilon(1e-5));
+      r.push_back(centre_range(*f));
+    }
+    CHECK(r.size() >= 9);
+    r.resize(9);
+    ranges.push_back(r);
+  }
+  for (size_t i = 1; i < ranges.size(); ++i)
+    for (size_t k = 0; k < 9; ++k) CHECK(ranges[i][k] == doctest::Approx(ranges[0][k]).epsilon(1e-6));
+}
+
+TEST_CASE("engine: an instance attached to a body moves with it") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId sensor_body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  const BodyId wall_body = world.add_kinematic(Pose{}, ConstantVelocity{{5.0, 0, 0}, {0, 0, 0}});
+  auto cam = small_camera("cam", sensor_body, {.rate = 5});
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(cam);
+  Pose offset;
+  offset.position = {20.5, 0, 0};
+  // The wall's instance transform becomes body pose x offset.
+  manager.attach_instance(0, wall_body, offset);
+  run(world, manager, 1.0, 0.01);
+  manager.flush();
+  int n = 0;
+  while (auto f = cam->output().pop()) {
+    CHECK(centre_range(*f) == doctest::Approx(centre_expected(20.0 + 5.0 * f->start)).epsilon(1e-5));
+    ++n;
+  }
+  CHECK(n == 6);
+}
+
+TEST_CASE("engine: scene updates per device equal the distinct frame-start times of its groups") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{1.0, 0, 0}, {0, 0, 0}});
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(small_camera("a", body, {.rate = 10}));
+  manager.add_sensor(small_camera("b", body, {.rate = 10}));
+  manager.add_sensor(small_camera("c", body, {.rate = 5}));
+  manager.add_sensor(small_camera("d", body, {.rate = 4, .offset = 0.01}));
+  run(world, manager, 1.0, 0.01);
+  manager.flush();
+  // Frame starts in [0, 1]: 10 Hz -> 11 (0, 0.1, ..., 1.0), 5 Hz adds none,
+  // 4 Hz at offset 0.01 -> 4 (0.01, 0.26, 0.51, 0.76).
+  const auto rep = manager.report();
+  uint64_t updates = 0, frames = 0;
+  for (const auto& r : rep) {
+    updates += r.scene_updates;
+    frames += r.frames_rendered;
+  }
+  CHECK(frames == 11 + 11 + 6 + 4);
+  CHECK(updates == 11 + 4);
+}
+
+TEST_CASE("engine: filters run in order, taps see the earlier stage, history can be bounded") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto cam = small_camera("cam", body, {.rate = 10});
+  cam->add_filter(std::make_shared<MarkFirstPixel>());
+  auto raw = cam->add_access_point("raw");
+  cam->add_filter(std::make_shared<ScaleFilter>(2.0f));
+  CHECK_THROWS_AS(cam->add_filter(std::make_shared<MarkFirstPixel>()), Error);  // device after host
+  std::vector<uint64_t> seen;
+  cam->output().on_frame([&](const Frame& f) { seen.push_back(f.sequence); });
+  raw->set_history(2);
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(cam);
+  run(world, manager, 0.5, 0.01);
+  CHECK(seen == std::vector<uint64_t>{0, 1, 2, 3, 4, 5});
+  CHECK(raw->pending() == 2);
+  const Frame r = *raw->newest();
+  const Frame out = *cam->output().newest();
+  CHECK(r.sequence == out.sequence);
+  CHECK(r.channels[0].values[0] == -1.0f);
+  CHECK(out.channels[0].values[0] == -2.0f);
+  CHECK(centre_range(out) == doctest::Approx(2.0f * centre_range(r)));
+  CHECK(cam->output().pending() == 6);  // unbounded: nothing lost
+}
+
+TEST_CASE("engine: a failing frame throws sensorcl::Error, earlier frames are delivered, nothing hangs") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto bad = std::make_shared<FailingSensor>("flaky", Mount{body, Pose{}}, SensorTiming{.rate = 10});
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(bad);
+  bool threw = false;
+  for (int i = 0; i < 40 && !threw; ++i) {
+    world.step(0.01);
+    try {
+      manager.update();
+    } catch (const Error& e) {
+      threw = true;
+      CHECK(std::string(e.what()).find("simulated kernel failure") != std::string::npos);
+    }
+  }
+  CHECK(threw);
+  CHECK(bad->output().delivered() == 2);
+  CHECK(bad->output().pop()->channels[0].values[0] == 0.0f);
+}
+
+TEST_CASE("engine: destroying the manager with frames in flight does not hang") {
+  Scene scene;
+  build_reference_scene(scene, 1);
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  {
+    SensorManager manager(scene, world, test::devices());
+    for (int i = 0; i < 4; ++i)
+      manager.add_sensor(small_camera(numbered("c", i), body, {.rate = 50, .lag = 0.5}, 128));
+    run(world, manager, 0.3, 0.01);  // lag 0.5: nothing is due yet, frames are queued
+  }
+  CHECK(true);
+}
+
+TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Error") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  SensorManager manager(scene, world, test::devices());
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("r", body, {.rate = 0})), Error);
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("r", body, {.rate = -5})), Error);
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("l", body, {.rate = 10, .lag = -0.1})), Error);
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("w", body, {.rate = 10, .window = 0.2})), Error);
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("b", 42, {.rate = 10})), Error);
+  CHECK_THROWS_AS(manager.attach_instance(7, body), Error);
+  CHECK_THROWS_AS(manager.add_sensor(std::make_shared<DepthCamera>("fov", Mount{body, Pose{}}, SensorTiming{},
+                                                                   DepthCameraParams{8, 8, 3.5, 10})),
+                  Error);
+  manager.add_sensor(small_camera("ok", body, {.rate = 10}));
+  world.step(0.01);
+  manager.update();
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("late", body, {.rate = 10})), Error);
+
+  ExternalWorld ext;
+  const BodyId eb = ext.add_body(BodyState{});
+  SensorManager m2(scene, ext, test::devices());
+  m2.add_sensor(small_camera("cam", eb, {.rate = 10}));
+  ext.set_time(0.5);
+  m2.update();
+  ExternalWorld rewound;  // a world whose clock the user rewinds behind the manager's back
+  rewound.add_body(BodyState{});
+  rewound.set_time(1.0);
+  SensorManager m3(scene, rewound, test::devices());
+  m3.update();
+  CHECK_THROWS_AS(rewound.set_time(0.5), Error);
+}
+
+TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits large groups") {
+  auto load = [](SensorId id, double rate, double rays, double offset = 0) {
+    return SensorLoad{id, rate, offset, rays};
+  };
+  SUBCASE("one device takes everything") {
+    const Plan p = make_plan({load(0, 10, 1000), load(1, 30, 500), load(2, 10, 1000)}, 1);
+    CHECK(p.groups.size() == 2);
+    CHECK(p.device_cost[0] == doctest::Approx(10 * 1000 * 2 + 30 * 500));
+    CHECK(p.device_updates_per_second[0] == doctest::Approx(40));
+  }
+  SUBCASE("more groups than devices: balanced within the largest group") {
+    std::vector<SensorLoad> s;
+    for (SensorId i = 0; i < 6; ++i) s.push_back(load(i, 5.0 + i, 1000));
+    const Plan p = make_plan(s, 2);
+    CHECK(p.groups.size() == 6);
+    const double hi = std::max(p.device_cost[0], p.device_cost[1]);
+    const double lo = std::min(p.device_cost[0], p.device_cost[1]);
+    CHECK(hi - lo <= 10000 + 1e-9);  // at most one group's cost apart
+  }
+  SUBCASE("more devices than groups: a large group is split across devices") {
+    std::vector<SensorLoad> s;
+    for (SensorId i = 0; i < 8; ++i) s.push_back(load(i, 10, 1000));
+    const Plan p = make_plan(s, 4);
+    CHECK(p.groups.size() == 4);
+    for (double c : p.device_cost) CHECK(c == doctest::Approx(20000));
+    for (double u : p.device_updates_per_second) CHECK(u == doctest::Approx(10));
+    for (SensorId i = 0; i < 8; ++i) CHECK(p.device_of(i) < 4);
+  }
+  SUBCASE("a single sensor is never split; extra devices idle") {
+    const Plan p = make_plan({load(0, 10, 1000)}, 3);
+    CHECK(p.groups.size() == 1);
+    CHECK(p.device_cost[1] + p.device_cost[2] == 0);
+  }
+  SUBCASE("different offsets are different groups") {
+    const Plan p = make_plan({load(0, 10, 1000), load(1, 10, 1000, 0.05)}, 1);
+    CHECK(p.groups.size() == 2);
+    CHECK(p.device_updates_per_second[0] == doctest::Approx(20));
+  }
+  CHECK_THROWS_AS(make_plan({load(0, 10, 1)}, 0), Error);
+}
+
+namespace {
+// Every byte of every frame of a rig with moving parts, on `devices` devices.
+std::vector<float> rig_output(size_t devices, uint64_t seed) {
+  Scene scene;
+  build_reference_scene(scene, 3);
+  World world;
+  Pose start;
+  start.position = {0, 0, 2.0};
+  const BodyId car = world.add_vehicle(start, BicycleParams{});
+  world.set_vehicle_input(car, 8.0, 0.2);
+  const BodyId drone = world.add_kinematic(Pose{}, ConstantVelocity{{1, 2, 0.5}, {0, 0, 0.3}});
+  DeviceSelector sel;
+  sel.max_devices = static_cast<unsigned>(devices);
+  DeviceSet set = DeviceSet::open(sel);
+  REQUIRE(set.size() == devices);
+  SensorManager manager(scene, world, set, {.seed = seed});
+  manager.attach_instance(5, drone);
+  std::vector<std::shared_ptr<DepthCamera>> cams;
+  for (int i = 0; i < 6; ++i) {
+    Pose mount;
+    mount.orientation = Eigen::AngleAxisd(i * M_PI / 3, Eigen::Vector3d::UnitZ());
+    DepthCameraParams p{48, 27, 1.4, 150};
+    cams.push_back(std::make_shared<DepthCamera>(numbered("cam", i), Mount{car, mount},
+                                                 SensorTiming{.rate = i < 3 ? 10.0 : 5.0, .lag = 0.03}, p));
+    manager.add_sensor(cams.back());
+  }
+  run(world, manager, 0.6, 0.01);
+  manager.flush();
+  std::vector<float> all;
+  for (auto& c : cams)
+    while (auto f = c->output().pop())
+      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+  return all;
+}
+}  // namespace
+
+TEST_SUITE("multi-device") {
+  TEST_CASE("engine: device-count sweep - 1, 2, 3 and 4 devices give byte-identical outputs") {
+    const auto one = rig_output(1, 7);
+    REQUIRE(!one.empty());
+    for (size_t d = 2; d <= 4; ++d) {
+      CAPTURE(d);
+      const auto many = rig_output(d, 7);
+      REQUIRE(many.size() == one.size());
+      CHECK(std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0);
+    }
+  }
+
+  TEST_CASE("engine: groups really run on their own devices") {
+    Scene scene = wall_scene();
+    World world;
+    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+    DeviceSet& set = test::devices();
+    REQUIRE(set.size() >= 3);
+    SensorManager manager(scene, world, set);
+    for (int i = 0; i < 3; ++i) manager.add_sensor(small_camera(numbered("c", i), body, {.rate = 10.0 + i}, 32));
+    run(world, manager, 0.5, 0.01);
+    manager.flush();
+    const auto rep = manager.report();
+    for (size_t d = 0; d < 3; ++d) {
+      CAPTURE(d);
+      CHECK(rep[d].frames_rendered > 0);
+      CHECK(set[d].stats().count("depth camera") == 1);  // launched on this device's own queue
+    }
+    MESSAGE(manager.plan().describe());
+  }
+}
