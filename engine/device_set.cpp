@@ -151,8 +151,7 @@ int Device::packet_width() const { return info_.kind == DeviceKind::Cpu ? 16 : 1
 
 std::string Device::base_options() const { return "-cl-std=CL1.2"; }
 
-cl::Program& Device::program(std::string_view name, const std::string& options) {
-  const std::string source = kernel_source(name);
+cl::Program& Device::program(std::string_view name, const std::string& source, const std::string& options) {
   const std::string key = std::string(name) + '\n' + hash_hex(source) + '\n' + options;
   std::lock_guard lock(mutex_);
   if (auto it = programs_.find(key); it != programs_.end()) return it->second;
@@ -177,7 +176,18 @@ cl::Kernel Device::kernel(std::string_view program_name, std::string_view kernel
                           const std::string& extra_options) {
   std::string options = base_options();
   if (!extra_options.empty()) options += " " + extra_options;
-  cl::Program& prog = program(program_name, options);
+  return make_kernel(program(program_name, kernel_source(program_name), options), program_name, kernel_name);
+}
+
+cl::Kernel Device::kernel_from_source(std::string_view program_name, const std::string& source,
+                                      std::string_view kernel_name, const std::string& extra_options) {
+  std::string options = base_options();
+  if (!extra_options.empty()) options += " " + extra_options;
+  const std::string text = expand_kernel_text(program_name, source);
+  return make_kernel(program(program_name, text, options), program_name, kernel_name);
+}
+
+cl::Kernel Device::make_kernel(cl::Program& prog, std::string_view program_name, std::string_view kernel_name) {
   try {
     return cl::Kernel(prog, std::string(kernel_name).c_str());
   } catch (const cl::Error& e) {

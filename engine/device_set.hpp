@@ -70,13 +70,19 @@ public:
   cl::Kernel kernel(std::string_view program, std::string_view kernel_name,
                     const std::string& extra_options = "");
 
+  // The same for a user's own kernel source (a custom filter or sensor);
+  // its quoted includes may name SensorCL's embedded headers.
+  cl::Kernel kernel_from_source(std::string_view program, const std::string& source,
+                                std::string_view kernel_name, const std::string& extra_options = "");
+
   // Enqueues a named launch; its device time is added to stats() once done.
   cl::Event launch(std::string_view name, const cl::Kernel& kernel, const cl::NDRange& global,
                    const cl::NDRange& local = cl::NullRange);
   std::map<std::string, KernelStat> stats();
 
 private:
-  cl::Program& program(std::string_view name, const std::string& options);
+  cl::Program& program(std::string_view name, const std::string& source, const std::string& options);
+  cl::Kernel make_kernel(cl::Program& program, std::string_view program_name, std::string_view kernel_name);
   void collect_finished(bool wait);
 
   int index_;

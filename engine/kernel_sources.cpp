@@ -17,10 +17,18 @@ std::string_view find_embedded(std::string_view name) {
 // Quoted includes are resolved against the embedded files so that programs
 // build from memory; a `#line` keeps device compiler messages pointing at the
 // right file and line.
+void expand_text(std::string_view name, std::string_view text, std::set<std::string, std::less<>>& seen,
+                 std::string& out);
+
 void expand(std::string_view name, std::set<std::string, std::less<>>& seen, std::string& out) {
   if (seen.count(name)) return;
   seen.emplace(name);
-  std::istringstream in{std::string(find_embedded(name))};
+  expand_text(name, find_embedded(name), seen, out);
+}
+
+void expand_text(std::string_view name, std::string_view text, std::set<std::string, std::less<>>& seen,
+                 std::string& out) {
+  std::istringstream in{std::string(text)};
   std::string line;
   int number = 0;
   out += "#line 1 \"" + std::string(name) + "\"\n";
@@ -47,6 +55,13 @@ std::string kernel_source(std::string_view name) {
   std::set<std::string, std::less<>> seen;
   std::string out;
   expand(name, seen, out);
+  return out;
+}
+
+std::string expand_kernel_text(std::string_view name, std::string_view text) {
+  std::set<std::string, std::less<>> seen;
+  std::string out;
+  expand_text(name, text, seen, out);
   return out;
 }
 

@@ -20,6 +20,10 @@ const std::vector<EmbeddedFile>& embedded_kernel_files();
 // for unknown names.
 std::string kernel_source(std::string_view name);
 
+// A user's kernel source, with its quoted includes of embedded headers
+// (e.g. "raycast.h", "philox.h") expanded the same way.
+std::string expand_kernel_text(std::string_view name, std::string_view text);
+
 // Names of all embedded files, for diagnostics and tests.
 std::vector<std::string> kernel_source_names();
 

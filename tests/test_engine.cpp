@@ -271,18 +271,25 @@ TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Err
   manager.update();
   CHECK_THROWS_AS(manager.add_sensor(small_camera("late", body, {.rate = 10})), Error);
 
-  ExternalWorld ext;
-  const BodyId eb = ext.add_body(BodyState{});
-  SensorManager m2(scene, ext, test::devices());
-  m2.add_sensor(small_camera("cam", eb, {.rate = 10}));
-  ext.set_time(0.5);
+  // A user's physics whose clock goes backwards (a log replayed wrongly).
+  struct RewindingWorld : WorldView {
+    double t = 0;
+    double time() const override { return t; }
+    size_t body_count() const override { return 1; }
+    bool has_body(BodyId b) const override { return b == 0; }
+    BodyState state(BodyId) const override { return {}; }
+    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
+  } rewinding;
+  SensorManager m2(scene, rewinding, test::devices());
+  m2.add_sensor(small_camera("cam", 0, {.rate = 10}));
+  rewinding.t = 0.5;
   m2.update();
-  ExternalWorld rewound;  // a world whose clock the user rewinds behind the manager's back
-  rewound.add_body(BodyState{});
-  rewound.set_time(1.0);
-  SensorManager m3(scene, rewound, test::devices());
-  m3.update();
-  CHECK_THROWS_AS(rewound.set_time(0.5), Error);
+  CHECK(m2.sensor(0).output().delivered() == 6);
+  rewinding.t = 0.25;
+  CHECK_THROWS_AS(m2.update(), Error);
+  rewinding.t = 0.6;
+  m2.update();  // the manager carries on after the error
+  CHECK(m2.sensor(0).output().delivered() == 7);
 }
 
 TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits large groups") {

@@ -1,0 +1,63 @@
+#pragma once
+// Image files for sensor outputs: float OpenEXR for channels (lossless, so a
+// range image reads back bit for bit, +inf and NaN included) and 8-bit PNG
+// for previews.
+//
+//   write_exr(dir / "000042.exr", *frame.find("range"));
+//   write_png(dir / "000042.png", range_to_gray8(range, 200.0f), range.width, range.height, 1);
+//
+// EXR layout written by write_exr: one scan-line image of width x height
+// pixels, data window (0, 0)-(width-1, height-1), ZIP compression (lossless),
+// every channel 32-bit FLOAT. A Channel's components become EXR channels:
+//
+// | components | EXR channels                          |
+// |------------|---------------------------------------|
+// | 1          | "Y"                                   |
+// | 3          | "R", "G", "B"                         |
+// | 4          | "R", "G", "B", "A"                    |
+// | other n    | "C0", "C1", ... "C<n-1>"              |
+//
+// A 1-component image is "Y" (luminance), not "Z": EXR's "Z" means depth
+// along the view axis, while a range image holds the distance along each
+// pixel's ray; "Y" also makes every viewer show it as a gray image. The
+// Channel's own name ("range") is kept in the string attribute
+// "sensorclChannel". No timestamps or other varying metadata are written, so
+// the same Channel always gives the same bytes.
+//
+// Every failure (cannot open, not an EXR, wrong sizes, libpng error) throws
+// sensorcl::Error with the file's path as where().
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "engine/frame.hpp"
+
+namespace sensorcl {
+
+// Writes `channel` (width, height >= 1, values.size() == width * height *
+// components, components >= 1) as described above. Overwrites the file.
+void write_exr(const std::filesystem::path& path, const Channel& channel);
+
+// Reads an EXR image back into a Channel: the channel sets of the table above
+// give their component counts (in that order); any other file with exactly
+// one channel (a "Z" depth image from another tool, say) gives 1 component.
+// HALF and UINT channels are converted to float. name is the
+// "sensorclChannel" attribute, empty when the file has none. Files with any
+// other channel set, or tiled/deep/multi-part files OpenEXR cannot read as
+// one flat image, throw.
+Channel read_exr(const std::filesystem::path& path);
+
+// An 8-bit PNG of width x height pixels, rows top to bottom, `channels`
+// interleaved bytes per pixel: 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA.
+// pixels.size() must be width * height * channels. Deterministic bytes.
+void write_png(const std::filesystem::path& path, const std::vector<uint8_t>& pixels, uint32_t width,
+               uint32_t height, uint32_t channels);
+
+// An 8-bit preview of a 1-component range image (max_range > 0, finite):
+// a finite range r >= 0 maps to 1 + round(254 * (1 - min(r, max_range) /
+// max_range)) - 255 at the sensor, 1 at max_range and beyond - and anything
+// else (+inf = no return, NaN, negative) to 0, black. So near is bright and
+// black always means "nothing seen".
+std::vector<uint8_t> range_to_gray8(const Channel& range, float max_range);
+
+}  // namespace sensorcl
