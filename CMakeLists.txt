@@ -52,7 +52,7 @@ add_library(sensorcl STATIC ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
 target_include_directories(sensorcl PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/engine/include)
 target_compile_options(sensorcl PRIVATE ${SENSORCL_WARNINGS})
 target_link_libraries(sensorcl PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
-                      PRIVATE OpenMeshCore)
+                      PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG)
 
 function(sensorcl_executable name)
   add_executable(${name} ${ARGN})

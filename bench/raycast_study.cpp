@@ -272,6 +272,14 @@ int run_raycast(const StudyOptions& opt) {
     std::vector<Hit> hits;
     const double ours = sensorcl_time(caster, ds, rays, reps, hits);
     results.push_back({name, "sensorcl", rays.size(), ours});
+    // The same kernel at narrower packets: why the CPU path traces 16 rays together.
+    for (int width : {8, 1}) {
+      if (width == caster.packet_width()) continue;
+      RayCaster narrow(dev, width);
+      std::vector<Hit> h;
+      results.push_back({name, "sensorcl-packet" + std::to_string(width), rays.size(),
+                         sensorcl_time(narrow, ds, rays, reps, h)});
+    }
     size_t hit_count = 0;
     for (const Hit& h : hits) hit_count += h.triangle != SCL_NO_HIT;
     notes.push_back(name + ": " + std::to_string(rays.size()) + " rays, " +
@@ -298,7 +306,7 @@ int run_raycast(const StudyOptions& opt) {
   csv << "ray_set,engine,rays,seconds,mrays_per_s,device\n";
   for (const auto& m : results)
     csv << m.set << ',' << m.engine << ',' << m.rays << ',' << m.seconds << ',' << m.mrays() << ",\""
-        << (m.engine == "sensorcl" ? dev.info().name : std::string("embree (all cores)")) << "\"\n";
+        << (m.engine.rfind("sensorcl", 0) == 0 ? dev.info().name : std::string("embree (all cores)")) << "\"\n";
   std::ofstream md(opt.out / "raycast.md");
   md << "# raycast\n\nReference scene: " << info.terrain_triangles + info.tree_triangles << " triangles, "
      << info.instance_count << " instances; device: " << dev.info().name << "; packet width "

@@ -9,6 +9,9 @@
 #include <sstream>
 #include <vector>
 
+#include "scene/mesh_io.hpp"
+#include "scene/procedural.hpp"
+
 namespace {
 std::vector<std::vector<double>> read_csv(const std::filesystem::path& file) {
   std::ifstream in(file);
@@ -51,5 +54,22 @@ TEST_CASE("samples: custom_sensor runs a user's lockstep sensor, host filter and
     CHECK(r[1] > 0.0);  // the car drives close by trees
     CHECK(r[2] <= 30.0);  // the device filter clamped every pixel, sky included
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("samples: reference_scene writes the benchmark scene as a PLY that loads back whole") {
+  const auto dir = std::filesystem::temp_directory_path() / "sensorcl_reference_scene_test";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(SENSORCL_BIN_DIR) + "/reference_scene --seed 2 --out " + dir.string() + " > /dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  sensorcl::Scene scene;
+  const auto info = sensorcl::build_reference_scene(scene, 2);
+  const sensorcl::Mesh loaded = sensorcl::load_mesh(dir / "reference_scene.ply");
+  CHECK(loaded.triangle_count() == info.terrain_triangles + info.tree_triangles);
+  CHECK(loaded.triangle_count() > 165000);
+  const sensorcl::Mesh flat = scene.flatten();
+  REQUIRE(loaded.vertex_count() == flat.vertex_count());
+  for (size_t i = 0; i < flat.vertex_count(); i += 997) CHECK(loaded.positions[i] == flat.positions[i]);
+  CHECK(std::system((std::string(SENSORCL_BIN_DIR) + "/reference_scene --bogus 2> /dev/null").c_str()) != 0);
   std::filesystem::remove_all(dir);
 }

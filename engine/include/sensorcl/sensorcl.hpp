@@ -8,12 +8,20 @@
 //   DeviceScene on_device(devices[0]);
 //   on_device.sync(scene);                         // uploads what changed
 //   std::vector<Hit> hits = RayCaster(devices[0]).cast(on_device, rays);
+//
+// Sensors on moving bodies go through the SensorManager (engine/sensor_manager.hpp).
+#include "engine/access_point.hpp"
 #include "engine/device_scene.hpp"
 #include "engine/device_set.hpp"
 #include "engine/error.hpp"
+#include "engine/dynamics.hpp"
+#include "engine/filter.hpp"
 #include "engine/raycaster.hpp"
+#include "engine/sensor.hpp"
+#include "engine/sensor_manager.hpp"
 #include "kernels/scene_types.h"
 #include "scene/mesh.hpp"
 #include "scene/mesh_io.hpp"
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
+#include "sensors/depth_camera.hpp"
