@@ -83,7 +83,7 @@ endif()
 enable_testing()
 file(GLOB SENSORCL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
 sensorcl_executable(sensorcl-tests ${SENSORCL_TEST_SOURCES})
-target_link_libraries(sensorcl-tests PRIVATE doctest::doctest)
+target_link_libraries(sensorcl-tests PRIVATE doctest::doctest PNG::PNG)
 target_compile_definitions(sensorcl-tests PRIVATE
   SENSORCL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" SENSORCL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(${CMAKE_SOURCE_DIR}/cmake/tests.cmake)

@@ -157,6 +157,11 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
   if (auto it = programs_.find(key); it != programs_.end()) return it->second;
   cl::Program prog(context_, source);
   try {
+    // Builds of different devices are serialised: PoCL's LLVM compiler raced
+    // under ThreadSanitizer when two device workers built at once. Builds
+    // happen once per program and device, so this costs nothing later.
+    static std::mutex build_mutex;
+    std::lock_guard build_lock(build_mutex);
     prog.build(std::vector<cl::Device>{device_}, options.c_str());
   } catch (const cl::Error&) {
     std::string log;

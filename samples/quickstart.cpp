@@ -1,12 +1,37 @@
-// quickstart: a depth image of the reference scene from a pinhole camera.
+// quickstart: the README's main job. A car with four depth cameras drives a
+// circle through the reference scene; every frame of every camera is written.
 //
-//   quickstart [--out DIR] [--seed N] [--width W] [--height H] [--write-ply]
+//   quickstart [--out DIR] [--seconds S] [--seed N] [--devices N] [--width W] [--height H]
 //
-// Builds the reference scene, puts a camera 2 m above the ground at the scene
-// centre looking along +x (90 degree horizontal FOV), casts one primary ray
-// per pixel and writes DIR/depth.png (DIR/depth.pgm when built without
-// libpng), DIR/depth.pfm (float ranges) and DIR/stats.txt.
-#include <algorithm>
+// The scene is build_reference_scene(seed) (200 m square of terrain, 200
+// trees). The car is a kinematic bicycle (World::add_vehicle) driving
+// counter-clockwise at 8 m/s with the constant steering angle
+// atan(wheelbase / 25 m): a closed circle of radius 25 m around the scene
+// centre, one lap in ~19.6 s. The bicycle model keeps z, so the car does not
+// follow the terrain; it starts at the highest ground point of the circle
+// (sampled every 0.1 degree), its origin 0.5 m above the ground there, so the
+// cameras stay at least 2 m above the ground all the way round.
+// Cameras (DepthCamera, W x H px, 90 degree horizontal FOV, max range 200 m),
+// all 1.5 m above the car's origin:
+//
+// | sensor | looks    | rate  | window | lag    |
+// |--------|----------|-------|--------|--------|
+// | front  | forward  | 30 Hz | 0      | 0      |
+// | rear   | backward | 30 Hz | 0      | 0      |
+// | left   | left     | 10 Hz | 0.01 s | 0.05 s |
+// | right  | right    | 10 Hz | 0.01 s | 0.05 s |
+//
+// The world steps at 100 Hz, SensorManager::update() after each step, flush()
+// at the end; frame k is delivered iff k / rate + window + lag <= S. Outputs:
+//   DIR/<sensor>/<k:06d>.exr   range in metres, +inf = no return (image_io.hpp)
+//   DIR/<sensor>/<k:06d>.png   8-bit preview of every 10th frame (range_to_gray8, 200 m)
+//   DIR/manifest.csv           sensor,frame,start_s,end_s,available_s,file - one row per
+//                              frame in delivery order; file relative to DIR
+//   DIR/plan.txt               sensors, SensorManager::plan().describe(), report() per device
+// Older <6 digits>.exr/.png files in DIR/<sensor>/ are removed first, so the
+// directory always matches the manifest. Outputs depend only on the options
+// (not on the device count or speed): the same seed gives identical files.
+// Exit status: 0 done, 1 runtime error (message on stderr), 2 usage error.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -16,243 +41,270 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
 
-#ifdef SENSORCL_HAVE_PNG
-#include <png.h>
-#endif
-
-#include "engine/device_scene.hpp"
 #include "engine/device_set.hpp"
+#include "engine/dynamics.hpp"
 #include "engine/error.hpp"
-#include "engine/raycaster.hpp"
+#include "engine/image_io.hpp"
+#include "engine/sensor_manager.hpp"
 #include "samples/cli.hpp"
-#include "scene/mesh_io.hpp"
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
+#include "sensors/depth_camera.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr float kCameraHeight = 2.0f;              // metres above the ground
-constexpr double kHorizontalFov = 90.0;            // degrees
-constexpr uint32_t kTerrainClass = 1, kTreeClass = 2;  // build_reference_scene's class ids
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kStep = 0.01;         // s, world step (100 Hz)
+constexpr double kSpeed = 8.0;         // m/s
+constexpr double kCircleRadius = 25.0;  // m, of the rear axle's path around the scene centre
+constexpr double kRideHeight = 0.5;    // m, car origin above the ground at the start
+constexpr double kMountHeight = 1.5;   // m, cameras above the car origin
+constexpr double kHorizontalFov = kPi / 2;
+constexpr double kMaxRange = 200.0;    // m
+constexpr uint64_t kPreviewEvery = 10;  // a PNG for every 10th frame
 constexpr int kMaxSide = 16384;
+constexpr double kMaxSeconds = 86400.0;
 
-#ifdef SENSORCL_HAVE_PNG
-constexpr const char* kImageName = "depth.png";
+struct CameraSpec {
+  const char* name;
+  double yaw;  // rad, about the car's z axis; 0 = forward
+  SensorTiming timing;
+};
 
-// Only plain pointers live across setjmp, so the longjmp of libpng's error
-// handler skips no destructor.
-bool png_rows(png_structp png, png_infop info, std::FILE* file, int width, int height, const uint8_t* pixels) {
-  if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_GRAY,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < height; ++y) png_write_row(png, pixels + static_cast<size_t>(y) * width);
-  png_write_end(png, nullptr);
-  return true;
-}
+const CameraSpec kCameras[] = {
+    {"front", 0.0, {.rate = 30.0}},
+    {"rear", kPi, {.rate = 30.0}},
+    {"left", kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
+    {"right", -kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
+};
 
-void write_gray8(const fs::path& path, int width, int height, const std::vector<uint8_t>& pixels) {
-  std::FILE* file = std::fopen(path.string().c_str(), "wb");
-  if (!file) throw Error("cannot open for writing", path.string());
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  bool ok = png && info && png_rows(png, info, file, width, height, pixels.data());
-  png_destroy_write_struct(&png, &info);
-  ok = std::fclose(file) == 0 && ok;
-  if (!ok) throw Error("cannot write PNG", path.string());
-}
-#else
-constexpr const char* kImageName = "depth.pgm";
-
-// Binary PGM (P5), 8-bit.
-void write_gray8(const fs::path& path, int width, int height, const std::vector<uint8_t>& pixels) {
-  std::ofstream out(path, std::ios::binary);
-  out << "P5\n" << width << " " << height << "\n255\n";
-  out.write(reinterpret_cast<const char*>(pixels.data()), static_cast<std::streamsize>(pixels.size()));
-  if (!out) throw Error("cannot write PGM", path.string());
-}
-#endif
-
-// Grayscale PFM ("Pf"), little-endian (scale -1), rows stored bottom to top
-// as the format requires.
-void write_pfm(const fs::path& path, int width, int height, const std::vector<float>& values) {
-  static_assert(std::numeric_limits<float>::is_iec559);
-  std::ofstream out(path, std::ios::binary);
-  out << "Pf\n" << width << " " << height << "\n-1.0\n";
-  const uint16_t probe = 1;
-  const bool little = *reinterpret_cast<const uint8_t*>(&probe) == 1;
-  std::vector<float> row(static_cast<size_t>(width));
-  for (int y = height - 1; y >= 0; --y) {
-    std::copy_n(values.begin() + static_cast<std::ptrdiff_t>(y) * width, width, row.begin());
-    if (!little)
-      for (float& v : row) {
-        auto* b = reinterpret_cast<uint8_t*>(&v);
-        std::swap(b[0], b[3]);
-        std::swap(b[1], b[2]);
-      }
-    out.write(reinterpret_cast<const char*>(row.data()), static_cast<std::streamsize>(row.size() * sizeof(float)));
-  }
-  if (!out) throw Error("cannot write PFM", path.string());
+std::string frame_stem(uint64_t k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06llu", static_cast<unsigned long long>(k));
+  return name;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The polar angle (rad) of the highest ground on the circle of `radius`
+// around the scene centre, sampled every 0.1 degree (first one on ties).
+double highest_point_on_circle(const ReferenceSceneInfo& info, double radius) {
+  double best_angle = 0.0;
+  float best_height = std::numeric_limits<float>::lowest();
+  for (int i = 0; i < 3600; ++i) {
+    const double a = 2.0 * kPi * i / 3600.0;
+    const float h =
+        info.ground_height(static_cast<float>(radius * std::cos(a)), static_cast<float>(radius * std::sin(a)));
+    if (h > best_height) {
+      best_height = h;
+      best_angle = a;
+    }
+  }
+  return best_angle;
+}
+
+// Creates DIR/<sensor>/ and removes frame files of an earlier run from it.
+void prepare_sensor_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error("cannot create directory: " + ec.message(), dir.string());
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::string ext = entry.path().extension().string();
+    const std::string stem = entry.path().stem().string();
+    const bool ours = (ext == ".exr" || ext == ".png") && stem.size() == 6 &&
+                      stem.find_first_not_of("0123456789") == std::string::npos;
+    if (ours && entry.is_regular_file()) fs::remove(entry.path(), ec);
+    if (ec) throw Error("cannot remove an old frame: " + ec.message(), entry.path().string());
+  }
+  if (ec) throw Error("cannot list directory: " + ec.message(), dir.string());
+}
+
+// Writes each delivered frame and its manifest row, in delivery order.
+class Recorder {
+public:
+  explicit Recorder(fs::path dir) : dir_(std::move(dir)), manifest_path_(dir_ / "manifest.csv") {
+    manifest_.open(manifest_path_, std::ios::binary | std::ios::trunc);
+    if (!manifest_) throw Error("cannot open for writing", manifest_path_.string());
+    manifest_ << "sensor,frame,start_s,end_s,available_s,file\n";
+  }
+
+  void write(const std::string& sensor, const Frame& frame) {
+    const Channel* range = frame.find("range");
+    if (!range) throw Error("frame " + std::to_string(frame.sequence) + " has no 'range' channel", sensor);
+    const std::string stem = frame_stem(frame.sequence);
+    const std::string file = sensor + "/" + stem + ".exr";
+    write_exr(dir_ / file, *range);
+    if (frame.sequence % kPreviewEvery == 0)
+      write_png(dir_ / sensor / (stem + ".png"), range_to_gray8(*range, static_cast<float>(kMaxRange)),
+                range->width, range->height, 1);
+    char times[128];
+    std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
+    manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
+    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+  }
+
+  void close() {
+    manifest_.close();
+    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+  }
+
+private:
+  fs::path dir_, manifest_path_;
+  std::ofstream manifest_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_arg = "out/quickstart", kind_arg = "any";
+  std::string out_arg = "out/quickstart";
+  double seconds = 3.0;
   uint64_t seed = 1;
-  int width = 640, height = 360, device_index = 0;
-  bool write_scene_ply = false;
+  int devices_arg = 0, width = 320, height = 180;
   cli::CommandLine cmd(
       "quickstart",
-      "Renders a depth image of the reference scene (build_reference_scene) from a pinhole camera\n"
-      "2 m above the ground at the scene centre, looking along +x with a 90 degree horizontal FOV.\n"
-      "Writes DIR/" + std::string(kImageName) +
-          " (8-bit gray: near bright, misses black; scale in stats.txt), DIR/depth.pfm\n"
-          "(range in metres per pixel, +inf for misses) and DIR/stats.txt, and prints a summary.");
+      "A car with four depth cameras (front and rear at 30 Hz; left and right at 10 Hz with a\n"
+      "0.01 s window and 0.05 s lag; 90 degree FOV, 1.5 m above the car) drives a 25 m circle\n"
+      "around the centre of the reference scene at 8 m/s; the world steps at 100 Hz.\n"
+      "Writes every frame as DIR/<sensor>/<frame:06d>.exr (float range in metres, +inf = no\n"
+      "return, EXR channel Y), a PNG preview of every 10th frame (near bright, no return black,\n"
+      "200 m scale), DIR/manifest.csv (sensor,frame,start_s,end_s,available_s,file per frame in\n"
+      "delivery order) and DIR/plan.txt (schedule and per-device work), and prints a summary.\n"
+      "Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
   cmd.option("--out", "DIR", "output directory, created if missing (default out/quickstart)", &out_arg);
-  cmd.option("--seed", "N", "reference scene seed (default 1)", &seed);
-  cmd.option("--width", "W", "image width in pixels (default 640)", &width);
-  cmd.option("--height", "H", "image height in pixels (default 360)", &height);
-  cmd.flag("--write-ply", "also write DIR/reference_scene.ply (the flattened scene)", &write_scene_ply);
-  cmd.option("--device-kind", "KIND", "cpu, gpu or any (default any)", &kind_arg);
-  cmd.option("--device", "N", "index among the devices of that kind (default 0)", &device_index);
+  cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 3)", &seconds);
+  cmd.option("--seed", "N", "reference scene and sensor noise seed (default 1)", &seed);
+  cmd.option("--devices", "N", "use the first N OpenCL devices; error if fewer exist (default: all)", &devices_arg);
+  cmd.option("--width", "W", "camera image width in pixels (default 320)", &width);
+  cmd.option("--height", "H", "camera image height in pixels (default 180)", &height);
   cmd.parse(argc, argv);
   if (width < 1 || width > kMaxSide || height < 1 || height > kMaxSide)
     cmd.fail("--width and --height must be between 1 and " + std::to_string(kMaxSide));
-  if (kind_arg != "cpu" && kind_arg != "gpu" && kind_arg != "any")
-    cmd.fail("--device-kind must be cpu, gpu or any, got '" + kind_arg + "'");
-  if (device_index < 0) cmd.fail("--device must be >= 0");
+  if (!(seconds >= kStep / 2 && seconds <= kMaxSeconds))
+    cmd.fail("--seconds must be between 0.01 and " + std::to_string(static_cast<int>(kMaxSeconds)));
+  if (devices_arg < 0) cmd.fail("--devices must be >= 1 (0 or absent: all)");
+  const auto steps = static_cast<long long>(std::llround(seconds / kStep));
 
   try {
+    const auto t_start = std::chrono::steady_clock::now();
     const fs::path out_dir = out_arg;
     std::error_code ec;
     fs::create_directories(out_dir, ec);
     if (ec) throw Error("cannot create output directory: " + ec.message(), out_dir.string());
 
+    DeviceSelector selector;
+    selector.max_devices = static_cast<unsigned>(devices_arg);
+    DeviceSet devices = DeviceSet::open(selector);
+    if (devices_arg > 0 && devices.size() < static_cast<size_t>(devices_arg))
+      throw Error(std::to_string(devices_arg) + " devices requested but only " + std::to_string(devices.size()) +
+                      " OpenCL device(s) found (several PoCL CPU devices: POCL_DEVICES=\"pthread pthread\")",
+                  "--devices");
+
     Scene scene;
     const ReferenceSceneInfo info = build_reference_scene(scene, seed);
-    if (write_scene_ply) write_ply(scene.flatten(), out_dir / "reference_scene.ply");
 
-    // Pinhole camera: forward +x, image right -y, image down -z (z is up).
-    const Eigen::Vector3f eye(0.0f, 0.0f, info.ground_height(0.0f, 0.0f) + kCameraHeight);
-    const double focal = 0.5 * width / std::tan(0.5 * kHorizontalFov * 3.14159265358979323846 / 180.0);
-    std::vector<Ray> rays;
-    rays.reserve(static_cast<size_t>(width) * height);
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) {
-        const double right = (x + 0.5 - 0.5 * width) / focal, down = (y + 0.5 - 0.5 * height) / focal;
-        const Eigen::Vector3d dir = Eigen::Vector3d(1.0, -right, -down).normalized();
-        rays.push_back(Ray{{eye.x(), eye.y(), eye.z()},
-                           0.0f,
-                           {static_cast<float>(dir.x()), static_cast<float>(dir.y()), static_cast<float>(dir.z())},
-                           INFINITY});
-      }
+    World world;
+    const BicycleParams bicycle{};
+    const double start_angle = highest_point_on_circle(info, kCircleRadius);
+    const double x0 = kCircleRadius * std::cos(start_angle), y0 = kCircleRadius * std::sin(start_angle);
+    Pose start;
+    start.position = {x0, y0, info.ground_height(static_cast<float>(x0), static_cast<float>(y0)) + kRideHeight};
+    // Heading along the tangent, counter-clockwise (steering left).
+    start.orientation = Eigen::AngleAxisd(start_angle + kPi / 2, Eigen::Vector3d::UnitZ());
+    const BodyId car = world.add_vehicle(start, bicycle);
+    const double steering = std::atan(bicycle.wheelbase / kCircleRadius);
+    world.set_vehicle_input(car, kSpeed, steering);
 
-    DeviceSet devices = DeviceSet::open({.kind = parse_device_kind(kind_arg), .indices = {device_index}});
-    Device& device = devices[0];
-    DeviceScene device_scene(device);
-    device_scene.sync(scene);
-    RayCaster caster(device);
-    // The first launch includes the OpenCL runtime's one-off kernel
-    // finalisation (PoCL compiles work-group functions on first enqueue), so
-    // the rate is taken from a second, identical cast.
-    auto start = std::chrono::steady_clock::now();
-    caster.cast(device_scene, rays);
-    const double first_seconds = seconds_since(start);
-    start = std::chrono::steady_clock::now();
-    const std::vector<Hit> hits = caster.cast(device_scene, rays);
-    const double cast_seconds = seconds_since(start);
-
-    // Statistics over hits; unit directions, so t is the range in metres.
-    size_t hit_count = 0, terrain_hits = 0, tree_hits = 0, other_hits = 0;
-    double range_sum = 0.0;
-    float range_min = INFINITY, range_max = 0.0f;
-    std::vector<float> range(hits.size(), INFINITY);
-    for (size_t i = 0; i < hits.size(); ++i) {
-      const Hit& h = hits[i];
-      if (h.triangle == SCL_NO_HIT) continue;
-      ++hit_count;
-      range[i] = h.t;
-      range_sum += h.t;
-      range_min = std::min(range_min, h.t);
-      range_max = std::max(range_max, h.t);
-      const uint32_t cls = scene.instance(h.instance).class_id;
-      if (cls == kTerrainClass) ++terrain_hits;
-      else if (cls == kTreeClass) ++tree_hits;
-      else ++other_hits;
+    Recorder recorder(out_dir);  // outlives the manager, whose callbacks use it
+    SensorManager manager(scene, world, devices, {.seed = seed});
+    std::vector<std::shared_ptr<DepthCamera>> cameras;
+    for (const CameraSpec& spec : kCameras) {
+      Pose mount;
+      mount.position = {0.0, 0.0, kMountHeight};
+      mount.orientation = Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ());
+      DepthCameraParams params;
+      params.width = static_cast<uint32_t>(width);
+      params.height = static_cast<uint32_t>(height);
+      params.hfov = kHorizontalFov;
+      params.max_range = kMaxRange;
+      auto camera = std::make_shared<DepthCamera>(spec.name, Mount{car, mount}, spec.timing, params);
+      prepare_sensor_dir(out_dir / spec.name);
+      // Frames are written as they are delivered; the access point keeps only the newest.
+      camera->output().set_history(1);
+      camera->output().on_frame(
+          [&recorder, name = std::string(spec.name)](const Frame& frame) { recorder.write(name, frame); });
+      manager.add_sensor(camera);
+      cameras.push_back(std::move(camera));
     }
-    const double hit_fraction = rays.empty() ? 0.0 : static_cast<double>(hit_count) / rays.size();
-    const double range_mean = hit_count ? range_sum / hit_count : 0.0;
-    if (!hit_count) range_min = 0.0f;
+    const double setup_seconds = seconds_since(t_start);
 
-    // Depth image: gray = 1 + round(254 * (1 - range / scale)) for hits (255
-    // at range 0, 1 at the scale), 0 for misses.
-    const float scale = std::max(1.0f, std::ceil(range_max));
-    std::vector<uint8_t> gray(hits.size(), 0);
-    for (size_t i = 0; i < hits.size(); ++i)
-      if (std::isfinite(range[i])) {
-        const float closeness = 1.0f - std::clamp(range[i] / scale, 0.0f, 1.0f);
-        gray[i] = static_cast<uint8_t>(1 + std::lround(254.0f * closeness));
-      }
-    write_gray8(out_dir / kImageName, width, height, gray);
-    write_pfm(out_dir / "depth.pfm", width, height, range);
+    const auto t_sim = std::chrono::steady_clock::now();
+    for (long long i = 0; i < steps; ++i) {
+      world.step(kStep);
+      manager.update();
+    }
+    manager.flush();
+    recorder.close();
+    const double sim_seconds = seconds_since(t_sim);
+    const double simulated = world.time();
 
-    const double mrays = cast_seconds > 0.0 ? rays.size() / cast_seconds / 1e6 : 0.0;
-    const fs::path stats_path = out_dir / "stats.txt";
+    const auto report = manager.report();
     {
-      std::ofstream s(stats_path);
+      const fs::path plan_path = out_dir / "plan.txt";
+      std::ofstream plan(plan_path, std::ios::binary | std::ios::trunc);
       char line[256];
-      s << "image: " << width << " x " << height << "\n";
-      s << "seed: " << seed << "\n";
-      std::snprintf(line, sizeof line, "camera: eye (%.3f, %.3f, %.3f) m, looking +x, horizontal fov %.1f deg\n",
-                    eye.x(), eye.y(), eye.z(), kHorizontalFov);
-      s << line;
-      s << "scene: " << info.terrain_triangles << " terrain triangles, " << info.tree_instances.size() << " trees ("
-        << info.tree_triangles << " triangles)\n";
-      s << "device: " << device.label() << "\n";
-      s << "rays: " << rays.size() << "\n";
-      s << "hits: " << hit_count << "\n";
-      std::snprintf(line, sizeof line, "hit_fraction: %.6f\n", hit_fraction);
-      s << line;
-      std::snprintf(line, sizeof line, "range_min_m: %.4f\nrange_mean_m: %.4f\nrange_max_m: %.4f\n",
-                    static_cast<double>(range_min), range_mean, static_cast<double>(range_max));
-      s << line;
-      s << "hits_terrain: " << terrain_hits << "\n";
-      s << "hits_tree: " << tree_hits << "\n";
-      if (other_hits) s << "hits_other: " << other_hits << "\n";
-      std::snprintf(line, sizeof line, "first_cast_s: %.6f\ncast_s: %.6f\nmrays_per_s: %.3f\n", first_seconds,
-                    cast_seconds, mrays);
-      s << line;
-      s << "depth_image: " << kImageName << "\n";
+      std::snprintf(line, sizeof line, "quickstart: seed %llu, %lld steps of %.2f s (%.2f s simulated), %d x %d px\n",
+                    static_cast<unsigned long long>(seed), steps, kStep, simulated, width, height);
+      plan << line;
       std::snprintf(line, sizeof line,
-                    "depth_scale_m: %.1f (gray = 1 + round(254 * (1 - range / %.1f)); 255 nearest, 1 at %.1f m, "
-                    "0 = miss)\n",
-                    static_cast<double>(scale), static_cast<double>(scale), static_cast<double>(scale));
-      s << line;
-      s << "depth_pfm: depth.pfm (range in metres, +inf for misses)\n";
-      if (!s) throw Error("cannot write", stats_path.string());
+                    "car: start (%.3f, %.3f, %.3f) m, heading %.1f deg, %.1f m/s, steering %.4f rad "
+                    "(circle radius %.1f m)\n",
+                    start.position.x(), start.position.y(), start.position.z(),
+                    std::fmod(start_angle + kPi / 2, 2 * kPi) * 180.0 / kPi, kSpeed, steering, kCircleRadius);
+      plan << line << "\nsensors (id name: rate, window, lag, yaw):\n";
+      for (size_t i = 0; i < cameras.size(); ++i) {
+        const auto& t = cameras[i]->timing();
+        std::snprintf(line, sizeof line, "  %u %s: %g Hz, window %g s, lag %g s, yaw %g deg\n", cameras[i]->id(),
+                      cameras[i]->name().c_str(), t.rate, t.window, t.lag, kCameras[i].yaw * 180.0 / kPi);
+        plan << line;
+      }
+      plan << "\nplan:\n" << manager.plan().describe() << "\nreport:\n";
+      for (const auto& r : report)
+        plan << r.device << ": " << r.frames_rendered << " frames rendered, " << r.scene_updates
+             << " scene updates\n";
+      plan.close();
+      if (!plan) throw Error("cannot write", plan_path.string());
     }
 
-    std::printf("quickstart: %dx%d depth image of the reference scene (seed %llu) -> %s\n", width, height,
-                static_cast<unsigned long long>(seed), (out_dir / kImageName).string().c_str());
-    std::printf("hits: %.1f%% of %zu rays (terrain %zu, tree %zu), range %.2f..%.2f m, mean %.2f m\n",
-                100.0 * hit_fraction, rays.size(), terrain_hits, tree_hits, static_cast<double>(range_min),
-                static_cast<double>(range_max), range_mean);
-    std::printf("cast: %.4f s, %.2f Mrays/s on %s\n", cast_seconds, mrays, device.label().c_str());
+    const double total_seconds = seconds_since(t_start);
+    std::printf("quickstart: %.2f s simulated (%lld steps of %.2f s), seed %llu, 4 depth cameras %d x %d px\n",
+                simulated, steps, kStep, static_cast<unsigned long long>(seed), width, height);
+    for (const auto& c : cameras)
+      std::printf("  %-6s %3g Hz: %llu frames\n", c->name().c_str(), c->timing().rate,
+                  static_cast<unsigned long long>(c->output().delivered()));
+    std::printf("devices used: %zu\n", devices.size());
+    for (const auto& r : report)
+      std::printf("  %s: %llu frames rendered, %llu scene updates\n", r.device.c_str(),
+                  static_cast<unsigned long long>(r.frames_rendered),
+                  static_cast<unsigned long long>(r.scene_updates));
+    std::printf("wall time %.2f s (setup %.2f s, simulation %.2f s); "
+                "real-time factor %.2f (simulated / simulation wall time)\n",
+                total_seconds, setup_seconds, sim_seconds, sim_seconds > 0 ? simulated / sim_seconds : 0.0);
+    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr)\n", out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {
+    std::fflush(stdout);
     std::cerr << "quickstart: " << e.what() << "\n";
     return 1;
   }

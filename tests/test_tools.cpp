@@ -19,6 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/frame.hpp"
+#include "engine/image_io.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -151,75 +154,71 @@ bool one_line(const std::string& text) {
   return !text.empty() && text.back() == '\n' && text.find('\n') == text.size() - 1;
 }
 
-std::map<std::string, std::string> read_stats(const fs::path& path) {
-  std::map<std::string, std::string> stats;
-  for (const auto& line : lines_of(slurp(path))) {
-    const auto colon = line.find(": ");
-    if (colon != std::string::npos) stats[line.substr(0, colon)] = line.substr(colon + 2);
+// --- quickstart -------------------------------------------------------------
+
+struct ManifestRow {
+  std::string sensor;
+  uint64_t frame = 0;
+  double start = 0, end = 0, available = 0;
+  std::string file;
+};
+
+std::vector<ManifestRow> read_manifest(const fs::path& path) {
+  const auto lines = lines_of(slurp(path));
+  REQUIRE(!lines.empty());
+  CHECK(lines[0] == "sensor,frame,start_s,end_s,available_s,file");
+  std::vector<ManifestRow> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    CAPTURE(lines[i]);
+    std::vector<std::string> f;
+    std::istringstream in(lines[i]);
+    for (std::string cell; std::getline(in, cell, ',');) f.push_back(cell);
+    REQUIRE(f.size() == 6);
+    rows.push_back({f[0], std::stoull(f[1]), std::stod(f[2]), std::stod(f[3]), std::stod(f[4]), f[5]});
   }
-  return stats;
+  return rows;
 }
 
-uint32_t big_endian32(const std::string& s, size_t at) {
-  uint32_t v = 0;
-  for (size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<uint8_t>(s[at + k]);
-  return v;
+// quickstart's cameras, as its --help and header document them.
+struct CameraTiming {
+  const char* name;
+  double rate, window, lag;
+};
+constexpr CameraTiming kQuickstartCameras[] = {
+    {"front", 30, 0, 0}, {"rear", 30, 0, 0}, {"left", 10, 0.01, 0.05}, {"right", 10, 0.01, 0.05}};
+
+// Frame k is delivered iff k / rate + window + lag <= the simulated time.
+uint64_t expected_frames(const CameraTiming& c, double seconds) {
+  uint64_t k = 0;
+  while (static_cast<double>(k) / c.rate + c.window + c.lag <= seconds + 1e-9) ++k;
+  return k;
 }
 
-// Checks the 8-bit depth image's header (PNG or binary PGM) against the size;
-// returns the PGM pixels (empty for PNG, whose data is compressed).
-std::string check_gray_image(const fs::path& path, int width, int height) {
-  const std::string data = slurp(path);
-  CAPTURE(path);
-  REQUIRE(data.size() > 8);
-  if (path.extension() == ".png") {
-    REQUIRE(data.size() > 33);
-    CHECK(data.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
-    CHECK(data.substr(12, 4) == "IHDR");
-    CHECK(big_endian32(data, 16) == static_cast<uint32_t>(width));
-    CHECK(big_endian32(data, 20) == static_cast<uint32_t>(height));
-    CHECK(static_cast<int>(data[24]) == 8);  // bit depth
-    CHECK(static_cast<int>(data[25]) == 0);  // grayscale
-    CHECK(data.find("IEND") != std::string::npos);
-    return {};
-  }
-  REQUIRE(path.extension() == ".pgm");
-  std::istringstream in(data);
-  std::string magic;
-  int w = 0, h = 0, maxval = 0;
-  in >> magic >> w >> h >> maxval;
-  CHECK(magic == "P5");
-  CHECK(w == width);
-  CHECK(h == height);
-  CHECK(maxval == 255);
-  in.get();  // the single whitespace after maxval
-  const std::string pixels = data.substr(static_cast<size_t>(in.tellg()));
-  CHECK(pixels.size() == static_cast<size_t>(width) * height);
-  return pixels;
+std::string frame_file(const std::string& sensor, uint64_t k, const std::string& ext) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06llu", static_cast<unsigned long long>(k));
+  return sensor + "/" + name + ext;
 }
 
-// Reads a little-endian grayscale PFM into top-to-bottom rows.
-std::vector<float> read_pfm(const fs::path& path, int width, int height) {
-  const std::string data = slurp(path);
-  std::istringstream in(data);
-  std::string magic;
-  int w = 0, h = 0;
-  double scale = 0;
-  in >> magic >> w >> h >> scale;
-  REQUIRE(magic == "Pf");
-  REQUIRE(w == width);
-  REQUIRE(h == height);
-  REQUIRE(scale < 0);  // little-endian
-  in.get();
-  const size_t at = static_cast<size_t>(in.tellg());
-  REQUIRE(data.size() - at == static_cast<size_t>(width) * height * sizeof(float));
-  std::vector<float> values(static_cast<size_t>(width) * height);
-  for (int row = 0; row < height; ++row)  // stored bottom to top
-    std::memcpy(values.data() + static_cast<size_t>(height - 1 - row) * width,
-                data.data() + at + static_cast<size_t>(row) * width * sizeof(float), width * sizeof(float));
-  return values;
+// Names of the files in `dir` with extension `ext`, sorted.
+std::vector<std::string> files_with(const fs::path& dir, const std::string& ext) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ext) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
+// Every file a quickstart run wrote, relative to its output directory, with
+// its bytes.
+std::map<std::string, std::string> output_files(const fs::path& out) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    if (e.is_regular_file()) files[fs::relative(e.path(), out).string()] = slurp(e.path());
+  return files;
+}
+
+std::string quickstart(const std::string& args) { return quote(tool("quickstart")) + " " + args; }
 }  // namespace
 
 TEST_CASE("tools: raycast gives hand-computed t and triangle index on an OBJ cube") {
@@ -324,95 +323,188 @@ TEST_CASE("tools: raycast errors name the missing file or the malformed line, ex
   }
 }
 
-TEST_CASE("tools: quickstart writes a depth image and stats with a plausible hit fraction") {
+TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow, each an EXR in the manifest") {
   TempDir dir;
-  const int width = 64, height = 36;
-  const Run r = run(dir, quote(tool("quickstart")) + " --width 64 --height 36 --out " + quote(dir / "qs/out"));
+  const Run r = run(dir, quickstart("--seconds 0.5 --width 32 --height 18 --out out"));
   INFO(r.err);
   REQUIRE(r.code == 0);
-  CHECK(lines_of(r.out).size() == 3);
+  CHECK(r.err.empty());
+  const fs::path out = dir / "out";
+  const auto rows = read_manifest(out / "manifest.csv");
 
-  const fs::path out = dir / "qs/out";
-  REQUIRE(fs::exists(out / "stats.txt"));
-  auto stats = read_stats(out / "stats.txt");
-  CHECK(stats["image"] == "64 x 36");
-  CHECK(stats["rays"] == std::to_string(width * height));
-  const double fraction = std::stod(stats.at("hit_fraction"));
-  CHECK(fraction >= 0.3);
-  CHECK(fraction <= 1.0);
-  const long hits = std::stol(stats.at("hits")), terrain = std::stol(stats.at("hits_terrain")),
-             trees = std::stol(stats.at("hits_tree"));
-  CHECK(hits == terrain + trees);  // the reference scene has only these two classes
-  CHECK(terrain > 0);
-  CHECK(fraction == doctest::Approx(static_cast<double>(hits) / (width * height)).epsilon(1e-5));
-  CHECK(std::stod(stats.at("mrays_per_s")) > 0);
-  CHECK(stats.count("depth_scale_m"));
-  CHECK(!fs::exists(out / "reference_scene.ply"));  // only with --write-ply
-
-  // The 8-bit image, named by the stats file.
-  const std::string image = stats.at("depth_image");
-  CHECK((image == "depth.png" || image == "depth.pgm"));
-  const std::string pixels = check_gray_image(out / image, width, height);
-
-  // The float depth agrees with the stats; the bottom row looks down at the
-  // ground a few metres away, so every pixel there is a hit.
-  const std::vector<float> range = read_pfm(out / "depth.pfm", width, height);
-  long finite = 0;
-  double lo = INFINITY, hi = 0;
-  for (float v : range)
-    if (std::isfinite(v)) {
-      ++finite;
-      lo = std::min<double>(lo, v);
-      hi = std::max<double>(hi, v);
-    }
-  CHECK(finite == hits);
-  CHECK(lo == doctest::Approx(std::stod(stats.at("range_min_m"))).epsilon(1e-3));
-  CHECK(hi == doctest::Approx(std::stod(stats.at("range_max_m"))).epsilon(1e-3));
-  CHECK(hi < 300.0);  // the terrain is 200 m across
-  for (int x = 0; x < width; ++x) {
-    CAPTURE(x);
-    const float v = range[static_cast<size_t>(height - 1) * width + x];
-    CHECK(std::isfinite(v));
-    CHECK(v < 10.0f);  // 2 m up, ~29 degrees down: ground at ~4 m unless a tree is nearer
+  // Delivery order: availability times never go back.
+  std::map<std::string, std::vector<ManifestRow>> by_sensor;
+  double last_available = 0;
+  for (const auto& row : rows) {
+    CHECK(row.available >= last_available - 1e-9);
+    last_available = row.available;
+    by_sensor[row.sensor].push_back(row);
   }
-  // PGM pixels: misses black, hits not, nearer is brighter.
-  if (!pixels.empty()) {
-    size_t nearest = 0, farthest = 0;
-    for (size_t i = 0; i < range.size(); ++i) {
-      const auto g = static_cast<uint8_t>(pixels[i]);
-      CHECK((g == 0) == !std::isfinite(range[i]));
-      if (std::isfinite(range[i])) {
-        if (range[i] < range[nearest] || !std::isfinite(range[nearest])) nearest = i;
-        if (range[i] > range[farthest] || !std::isfinite(range[farthest])) farthest = i;
+  CHECK(by_sensor.size() == 4);
+  CHECK(rows.size() == 16 + 16 + 5 + 5);
+
+  for (const auto& cam : kQuickstartCameras) {
+    const std::string name = cam.name;
+    CAPTURE(name);
+    const uint64_t n = expected_frames(cam, 0.5);
+    CHECK(n == (cam.rate == 30 ? 16u : 5u));  // 30 Hz: k = 0..15; 10 Hz: k / 10 + 0.06 <= 0.5, k = 0..4
+    const auto& got = by_sensor[cam.name];
+    REQUIRE(got.size() == n);
+    for (uint64_t k = 0; k < n; ++k) {
+      CAPTURE(k);
+      const ManifestRow& row = got[k];
+      CHECK(row.frame == k);
+      // Written with 6 decimals.
+      CHECK(std::abs(row.start - static_cast<double>(k) / cam.rate) <= 1e-6);
+      CHECK(std::abs(row.end - (row.start + cam.window)) <= 1e-6);
+      CHECK(std::abs(row.available - (row.end + cam.lag)) <= 1e-6);
+      CHECK(row.file == frame_file(cam.name, k, ".exr"));
+      REQUIRE(fs::exists(out / row.file));
+      const sensorcl::Channel range = sensorcl::read_exr(out / row.file);
+      CHECK(range.name == "range");
+      REQUIRE(range.width == 32);
+      REQUIRE(range.height == 18);
+      REQUIRE(range.components == 1);
+      // Hits lie within the camera's 200 m; everything else is +inf.
+      size_t bad = 0, hits = 0;
+      for (float v : range.values) {
+        if (std::isfinite(v)) {
+          ++hits;
+          bad += !(v > 0.0f && v <= 200.0f);
+        } else {
+          bad += !(std::isinf(v) && v > 0);
+        }
       }
+      CHECK(bad == 0);
+      CHECK(hits > 0);
+      if (std::string(cam.name) == "front") {
+        // The lower half of the image looks down at the ground.
+        size_t ground = 0, lower = 0;
+        for (uint32_t y = range.height / 2; y < range.height; ++y)
+          for (uint32_t x = 0; x < range.width; ++x, ++lower) {
+            const float v = range.at(x, y);
+            ground += std::isfinite(v) && v > 0.0f && v < 200.0f;
+          }
+        CHECK(ground >= lower * 9 / 10);
+      }
+      // A PNG preview for every 10th frame only.
+      const fs::path png = out / frame_file(cam.name, k, ".png");
+      CHECK(fs::exists(png) == (k % 10 == 0));
+      if (k % 10 == 0) CHECK(slurp(png).substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
     }
-    CHECK(static_cast<uint8_t>(pixels[nearest]) > static_cast<uint8_t>(pixels[farthest]));
-    // Every hit follows the mapping the stats file states.
-    const double scale = std::stod(stats.at("depth_scale_m"));
-    REQUIRE(scale >= hi);
-    for (size_t i = 0; i < range.size(); ++i)
-      if (std::isfinite(range[i])) {
-        CAPTURE(i);
-        const double g = 1 + 254 * (1 - range[i] / scale);
-        if (std::abs(g - std::floor(g) - 0.5) < 1e-3) continue;  // float vs double rounding may differ
-        CHECK(static_cast<uint8_t>(pixels[i]) == std::lround(g));
-      }
+    // Nothing but the listed frames in the sensor's directory.
+    std::vector<std::string> listed;
+    for (const auto& row : got) listed.push_back(fs::path(row.file).filename().string());
+    CHECK(files_with(out / cam.name, ".exr") == listed);
+    // The summary gives the count.
+    bool reported = false;
+    for (const auto& line : lines_of(r.out))
+      if (line.find(std::string(" ") + cam.name + " ") != std::string::npos &&
+          line.find(std::string(" ").append(std::to_string(n)).append(" frames")) != std::string::npos)
+        reported = true;
+    CHECK_MESSAGE(reported, r.out);
+  }
+  CHECK(r.out.find("devices used") != std::string::npos);
+  CHECK(r.out.find("wall time") != std::string::npos);
+  CHECK(r.out.find("real-time factor") != std::string::npos);
+
+  // plan.txt: the schedule and per-device work, summing to every frame.
+  const std::string plan = slurp(out / "plan.txt");
+  CHECK(plan.find("plan:") != std::string::npos);
+  CHECK(plan.find("device 0") != std::string::npos);
+  CHECK(plan.find("30 Hz") != std::string::npos);
+  CHECK(plan.find("10 Hz") != std::string::npos);
+  uint64_t rendered = 0;
+  for (const auto& line : lines_of(plan)) {
+    const auto at = line.find(" frames rendered");
+    if (at == std::string::npos) continue;
+    const auto colon = line.rfind(": ", at);
+    REQUIRE(colon != std::string::npos);
+    rendered += std::stoull(line.substr(colon + 2, at - colon - 2));
+  }
+  CHECK(rendered == rows.size());
+}
+
+TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identical files, another seed not") {
+  TempDir dir;
+  const std::string args = "--seconds 0.3 --width 32 --height 18 ";
+  const Run a = run(dir, quickstart(args + "--seed 3 --out a"));
+  const Run b = run(dir, quickstart(args + "--seed 3 --out b"));
+  const Run c = run(dir, quickstart(args + "--seed 4 --out c"));
+  INFO(a.err << b.err << c.err);
+  REQUIRE(a.code == 0);
+  REQUIRE(b.code == 0);
+  REQUIRE(c.code == 0);
+  auto fa = output_files(dir / "a"), fb = output_files(dir / "b"), fc = output_files(dir / "c");
+  // plan.txt is the same too (it holds no timings); only stdout has wall times.
+  REQUIRE(fa.size() == fb.size());
+  // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan.
+  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2);
+  for (const auto& [name, bytes] : fa) {
+    CAPTURE(name);
+    REQUIRE(fb.count(name));
+    CHECK(bytes == fb[name]);
+  }
+  CHECK(fa["manifest.csv"] == fc["manifest.csv"]);  // timing does not depend on the seed
+  CHECK(fa["front/000000.exr"] != fc["front/000000.exr"]);  // the scene does
+
+  // Any device count gives the same bytes: two single-core PoCL devices.
+  const Run two = run(dir, "POCL_DEVICES='pthread pthread' POCL_MAX_PTHREAD_COUNT=1 " +
+                               quickstart(args + "--seed 3 --devices 2 --out two"));
+  if (two.code == 1 && two.err.find("devices requested") != std::string::npos) {
+    MESSAGE("only one OpenCL device here; the two-device comparison is skipped: " << two.err);
+  } else {
+    INFO(two.err);
+    REQUIRE(two.code == 0);
+    CHECK(two.out.find("devices used: 2") != std::string::npos);
+    auto f2 = output_files(dir / "two");
+    for (const auto& [name, bytes] : fa) {
+      CAPTURE(name);
+      if (name == "plan.txt") continue;  // the schedule differs
+      CHECK(bytes == f2[name]);
+    }
   }
 }
 
-TEST_CASE("tools: quickstart --seed changes the scene, --write-ply writes it") {
+TEST_CASE("tools: quickstart into a used directory leaves only this run's frames") {
   TempDir dir;
-  const Run a = run(dir, quote(tool("quickstart")) + " --width 32 --height 18 --seed 1 --out a");
-  const Run b = run(dir, quote(tool("quickstart")) + " --width 32 --height 18 --seed 7 --out b --write-ply");
-  INFO(a.err);
-  INFO(b.err);
-  REQUIRE(a.code == 0);
-  REQUIRE(b.code == 0);
-  CHECK(read_stats(dir / "a/stats.txt")["seed"] == "1");
-  CHECK(read_stats(dir / "b/stats.txt")["seed"] == "7");
-  CHECK(slurp(dir / "a/depth.pfm") != slurp(dir / "b/depth.pfm"));
-  CHECK(!fs::exists(dir / "a/reference_scene.ply"));
-  REQUIRE(fs::exists(dir / "b/reference_scene.ply"));
-  CHECK(slurp(dir / "b/reference_scene.ply").rfind("ply", 0) == 0);
-  CHECK(fs::file_size(dir / "b/reference_scene.ply") > 1000000);  // ~170k terrain triangles
+  const std::string args = "--width 16 --height 9 --out out ";
+  REQUIRE(run(dir, quickstart(args + "--seconds 0.5")).code == 0);
+  spit(dir / "out/front/notes.txt", "mine\n");
+  const Run r = run(dir, quickstart(args + "--seconds 0.2"));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto rows = read_manifest(dir / "out/manifest.csv");
+  size_t front_rows = 0;
+  for (const auto& row : rows) front_rows += row.sensor == "front";
+  CHECK(front_rows == expected_frames(kQuickstartCameras[0], 0.2));  // 7: k = 0..6
+  CHECK(files_with(dir / "out/front", ".exr").size() == front_rows);
+  CHECK(files_with(dir / "out/front", ".png").size() == 1);
+  CHECK(fs::exists(dir / "out/front/notes.txt"));  // not a frame file: kept
+}
+
+TEST_CASE("tools: quickstart exits 1 with one line when --devices asks for more than exist; usage errors exit 2") {
+  TempDir dir;
+  const Run many = run(dir, quickstart("--devices 99 --seconds 0.1 --width 8 --height 8 --out out"));
+  CHECK(many.code == 1);
+  CHECK(one_line(many.err));
+  CHECK(many.err.rfind("quickstart: ", 0) == 0);
+  CHECK(many.err.find("99") != std::string::npos);
+  CHECK(many.err.find("device") != std::string::npos);
+  CHECK(!fs::exists(dir / "out/manifest.csv"));
+
+  const Run help = run(dir, quickstart("--help"));
+  CHECK(help.code == 0);
+  CHECK(help.err.empty());
+  for (const char* word : {"--out", "--seconds", "--seed", "--devices", "--width", "--height", "manifest.csv",
+                           "plan.txt", ".exr", "+inf"})
+    CHECK_MESSAGE(help.out.find(word) != std::string::npos, word);
+
+  for (const std::string bad : {"--no-such-option", "--seconds 0", "--seconds -1", "--seconds x", "--devices -1",
+                                "--devices two", "--height 0", "--width 100000", "stray"}) {
+    CAPTURE(bad);
+    const Run r = run(dir, quickstart(bad));
+    CHECK(r.code == 2);
+    CHECK(one_line(r.err));
+  }
 }

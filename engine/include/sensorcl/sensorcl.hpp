@@ -16,6 +16,7 @@
 #include "engine/error.hpp"
 #include "engine/dynamics.hpp"
 #include "engine/filter.hpp"
+#include "engine/image_io.hpp"
 #include "engine/raycaster.hpp"
 #include "engine/sensor.hpp"
 #include "engine/sensor_manager.hpp"

@@ -1,0 +1,338 @@
+// Image files: float OpenEXR round trips bit for bit, the EXR layout the
+// header documents, 8-bit PNG read back with libpng, the range preview
+// mapping, and errors that name the file.
+#include <doctest/doctest.h>
+
+#include <png.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/error.hpp"
+#include "engine/image_io.hpp"
+
+using namespace sensorcl;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    static int counter = 0;
+    path = fs::temp_directory_path() /
+           ("sensorcl-image-io-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path / name; }
+};
+
+// Concatenation by append: GCC 12 warns falsely (-Wrestrict) on "x" + std::to_string(i).
+std::string cat(std::initializer_list<std::string> parts) {
+  std::string s;
+  for (const auto& p : parts) s.append(p);
+  return s;
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+uint32_t bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+float from_bits(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+
+// A channel whose values cover the special floats and then a deterministic
+// spread of ordinary ones (no two neighbours alike, so a stride error shows).
+Channel test_channel(const std::string& name, uint32_t w, uint32_t h, uint32_t components) {
+  Channel c{name, w, h, components, {}};
+  const float specials[] = {std::numeric_limits<float>::infinity(),
+                            -std::numeric_limits<float>::infinity(),
+                            std::numeric_limits<float>::quiet_NaN(),
+                            from_bits(0x7fc01234u),  // NaN with a payload
+                            std::numeric_limits<float>::denorm_min(),
+                            -0.0f,
+                            0.0f,
+                            std::numeric_limits<float>::max(),
+                            std::numeric_limits<float>::lowest(),
+                            1.0f / 3.0f};
+  const size_t n = size_t(w) * h * components;
+  for (size_t i = 0; i < n; ++i)
+    c.values.push_back(i < std::size(specials) ? specials[i] : static_cast<float>(i) * 0.37f - 11.0f);
+  return c;
+}
+
+void check_same_bits(const Channel& a, const Channel& b) {
+  CHECK(a.name == b.name);
+  CHECK(a.width == b.width);
+  CHECK(a.height == b.height);
+  CHECK(a.components == b.components);
+  REQUIRE(a.values.size() == b.values.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < a.values.size(); ++i) differing += bits(a.values[i]) != bits(b.values[i]);
+  CHECK(differing == 0);
+}
+
+// The parts of an EXR header this library's layout fixes, read directly from
+// the bytes (OpenEXR file layout: magic, version, then attributes
+// "name\0type\0" + int32 size + value, ended by an empty name).
+struct ExrHeader {
+  std::vector<std::pair<std::string, int>> channels;  // name, pixel type (2 = FLOAT)
+  int compression = -1;                               // 3 = ZIP
+  std::string channel_attribute;                      // "sensorclChannel"
+  bool tiled = false;
+};
+
+ExrHeader parse_exr_header(const std::string& data) {
+  ExrHeader h;
+  REQUIRE(data.size() > 8);
+  REQUIRE(std::memcmp(data.data(), "\x76\x2f\x31\x01", 4) == 0);
+  h.tiled = (static_cast<uint8_t>(data[5]) & 0x02) != 0;
+  size_t at = 8;
+  auto read_string = [&](size_t& pos) {
+    const size_t end = data.find('\0', pos);
+    REQUIRE(end != std::string::npos);
+    std::string s = data.substr(pos, end - pos);
+    pos = end + 1;
+    return s;
+  };
+  auto read_int = [&](size_t pos) {
+    REQUIRE(pos + 4 <= data.size());
+    int32_t v;
+    std::memcpy(&v, data.data() + pos, 4);  // little-endian file, little-endian host
+    return v;
+  };
+  for (;;) {
+    const std::string name = read_string(at);
+    if (name.empty()) break;
+    const std::string type = read_string(at);
+    const int size = read_int(at);
+    at += 4;
+    REQUIRE(at + size_t(size) <= data.size());
+    if (name == "channels") {
+      REQUIRE(type == "chlist");
+      size_t p = at;
+      for (;;) {
+        const std::string ch = read_string(p);
+        if (ch.empty()) break;
+        h.channels.emplace_back(ch, read_int(p));
+        p += 16;  // pixel type, pLinear + 3 reserved, x and y sampling
+      }
+    } else if (name == "compression") {
+      h.compression = static_cast<uint8_t>(data[at]);
+    } else if (name == "sensorclChannel") {
+      REQUIRE(type == "string");
+      h.channel_attribute = data.substr(at, size_t(size));
+    }
+    at += size_t(size);
+  }
+  return h;
+}
+
+std::vector<std::string> names_of(const ExrHeader& h) {
+  std::vector<std::string> names;
+  for (const auto& c : h.channels) {
+    CHECK(c.second == 2);  // FLOAT
+    names.push_back(c.first);
+  }
+  return names;
+}
+
+struct PngImage {
+  uint32_t width = 0, height = 0, format = 0;
+  std::vector<uint8_t> pixels;
+};
+
+// Reads a PNG with libpng in its own stored format (no conversion).
+PngImage read_png(const fs::path& path) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE_MESSAGE(png_image_begin_read_from_file(&image, path.string().c_str()), image.message);
+  PngImage out;
+  out.width = image.width;
+  out.height = image.height;
+  out.format = image.format;
+  out.pixels.resize(PNG_IMAGE_SIZE(image));
+  const int ok = png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr);
+  CHECK_MESSAGE(ok, image.message);
+  png_image_free(&image);
+  return out;
+}
+
+template <class F>
+void check_error_names(const fs::path& path, F&& f) {
+  try {
+    f();
+    FAIL("no sensorcl::Error thrown for " << path);
+  } catch (const Error& e) {
+    CHECK(e.where() == path.string());
+    CHECK(std::string(e.what()).find(path.string()) != std::string::npos);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("image io: EXR round-trips 1-, 3- and 4-component channels bit for bit, +inf and NaN included") {
+  TempDir dir;
+  for (uint32_t components : {1u, 3u, 4u}) {
+    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {7, 3}, {1, 50}}) {
+      CAPTURE(components);
+      CAPTURE(w);
+      CAPTURE(h);
+      const Channel c = test_channel("range", w, h, components);
+      const fs::path file =
+          dir / cat({"c", std::to_string(components), "_", std::to_string(w), "x", std::to_string(h), ".exr"});
+      write_exr(file, c);
+      check_same_bits(c, read_exr(file));
+    }
+  }
+  // A typical range image: +inf where nothing was hit.
+  Channel range{"range", 4, 2, 1, {1.5f, INFINITY, 199.99f, 0.25f, INFINITY, INFINITY, 3.0f, 42.0f}};
+  write_exr(dir / "range.exr", range);
+  const Channel back = read_exr(dir / "range.exr");
+  check_same_bits(range, back);
+  CHECK(std::isinf(back.at(1, 0)));
+  CHECK(back.at(1, 0) > 0);
+  CHECK(back.at(3, 1) == 42.0f);
+}
+
+TEST_CASE("image io: EXR files have the documented layout: Y, RGB, RGBA or C0..Cn-1, FLOAT, ZIP") {
+  TempDir dir;
+  const std::vector<std::pair<uint32_t, std::vector<std::string>>> cases = {
+      {1, {"Y"}},
+      {2, {"C0", "C1"}},
+      {3, {"B", "G", "R"}},  // the channel list is stored sorted by name
+      {4, {"A", "B", "G", "R"}},
+      {5, {"C0", "C1", "C2", "C3", "C4"}},
+      {11, {"C0", "C1", "C10", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9"}},
+  };
+  for (const auto& [components, names] : cases) {
+    CAPTURE(components);
+    const Channel c = test_channel("points", 5, 2, components);
+    const fs::path file = dir / cat({"n", std::to_string(components), ".exr"});
+    write_exr(file, c);
+    const ExrHeader h = parse_exr_header(slurp(file));
+    CHECK(names_of(h) == names);
+    CHECK(h.compression == 3);
+    CHECK(!h.tiled);
+    CHECK(h.channel_attribute == "points");
+    check_same_bits(c, read_exr(file));  // every component count reads back
+  }
+  // Same channel, same bytes.
+  const Channel c = test_channel("range", 16, 9, 1);
+  write_exr(dir / "a.exr", c);
+  write_exr(dir / "b.exr", c);
+  CHECK(slurp(dir / "a.exr") == slurp(dir / "b.exr"));
+  // The name is metadata only: an unnamed channel reads back unnamed.
+  write_exr(dir / "unnamed.exr", test_channel("", 2, 2, 1));
+  CHECK(read_exr(dir / "unnamed.exr").name.empty());
+}
+
+TEST_CASE("image io: EXR errors are sensorcl::Error naming the file") {
+  TempDir dir;
+  check_error_names(dir / "missing.exr", [&] { read_exr(dir / "missing.exr"); });
+  {
+    std::ofstream(dir / "text.exr") << "not an image\n";
+  }
+  check_error_names(dir / "text.exr", [&] { read_exr(dir / "text.exr"); });
+  {
+    // A truncated file: a valid header whose pixels are cut off.
+    write_exr(dir / "whole.exr", test_channel("range", 64, 64, 1));
+    const std::string whole = slurp(dir / "whole.exr");
+    std::ofstream(dir / "cut.exr", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  }
+  check_error_names(dir / "cut.exr", [&] { read_exr(dir / "cut.exr"); });
+
+  Channel bad = test_channel("range", 4, 4, 1);
+  bad.values.pop_back();
+  check_error_names(dir / "short.exr", [&] { write_exr(dir / "short.exr", bad); });
+  CHECK(!fs::exists(dir / "short.exr"));
+  check_error_names(dir / "empty.exr", [&] { write_exr(dir / "empty.exr", Channel{"range", 0, 1, 1, {}}); });
+  const fs::path nowhere = dir / "no_such_dir" / "x.exr";
+  check_error_names(nowhere, [&] { write_exr(nowhere, test_channel("range", 2, 2, 1)); });
+}
+
+TEST_CASE("image io: PNG round-trips gray, gray+alpha, RGB and RGBA, 8 bits, through libpng") {
+  TempDir dir;
+  const uint32_t formats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB, PNG_FORMAT_RGBA};
+  for (uint32_t channels = 1; channels <= 4; ++channels) {
+    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {5, 7}}) {
+      CAPTURE(channels);
+      CAPTURE(w);
+      CAPTURE(h);
+      std::vector<uint8_t> pixels(size_t(w) * h * channels);
+      for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>((i * 37 + i / 7) & 0xff);
+      pixels[0] = 0;
+      if (pixels.size() > 1) pixels[1] = 255;
+      const fs::path file = dir / cat({"p", std::to_string(channels), "_", std::to_string(w), ".png"});
+      write_png(file, pixels, w, h, channels);
+      const PngImage back = read_png(file);
+      CHECK(back.width == w);
+      CHECK(back.height == h);
+      CHECK(back.format == formats[channels - 1]);  // stored as that colour type, 8 bits (no LINEAR flag)
+      CHECK(back.pixels == pixels);
+      // Same pixels, same bytes.
+      write_png(dir / "again.png", pixels, w, h, channels);
+      CHECK(slurp(dir / "again.png") == slurp(file));
+    }
+  }
+}
+
+TEST_CASE("image io: PNG errors are sensorcl::Error naming the file") {
+  TempDir dir;
+  const std::vector<uint8_t> six(6, 128);
+  check_error_names(dir / "a.png", [&] { write_png(dir / "a.png", six, 2, 2, 1); });  // 4 needed
+  check_error_names(dir / "b.png", [&] { write_png(dir / "b.png", six, 1, 1, 5); });
+  check_error_names(dir / "c.png", [&] { write_png(dir / "c.png", six, 6, 1, 0); });
+  check_error_names(dir / "d.png", [&] { write_png(dir / "d.png", {}, 0, 0, 1); });
+  const fs::path nowhere = dir / "no_such_dir" / "x.png";
+  check_error_names(nowhere, [&] { write_png(nowhere, six, 2, 1, 3); });
+  CHECK(!fs::exists(dir / "a.png"));
+}
+
+TEST_CASE("image io: range_to_gray8 maps near bright, far dim, no return black") {
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const Channel range{"range", 9, 1, 1, {0.0f, 100.0f, 200.0f, 300.0f, inf, nan, -1.0f, 1e-6f, 199.0f}};
+  const std::vector<uint8_t> gray = range_to_gray8(range, 200.0f);
+  // 1 + round(254 * (1 - r / 200)) for finite r >= 0, clamped at the scale.
+  const std::vector<uint8_t> expected = {255, 128, 1, 1, 0, 0, 0, 255, 2};
+  CHECK(gray == expected);
+
+  // Monotone: nearer is never darker, and every hit is brighter than black.
+  Channel ramp{"range", 1000, 1, 1, {}};
+  for (int i = 0; i < 1000; ++i) ramp.values.push_back(0.25f * i);
+  const auto g = range_to_gray8(ramp, 200.0f);
+  for (size_t i = 1; i < g.size(); ++i) CHECK(g[i] <= g[i - 1]);
+  for (uint8_t v : g) CHECK(v >= 1);
+
+  CHECK_THROWS_AS(range_to_gray8(range, 0.0f), Error);
+  CHECK_THROWS_AS(range_to_gray8(range, inf), Error);
+  CHECK_THROWS_AS(range_to_gray8(range, nan), Error);
+  CHECK_THROWS_AS(range_to_gray8(Channel{"rgb", 1, 1, 3, {1, 2, 3}}, 10.0f), Error);
+  CHECK_THROWS_AS(range_to_gray8(Channel{"range", 2, 2, 1, {1, 2, 3}}, 10.0f), Error);
+}
