@@ -149,6 +149,16 @@ SCL_INLINE void scl_intersect_triangle(global const Triangle* tri, int index, in
   h->slot = select(h->slot, (intN)(slot), take);
 }
 
+/* Internal node: pushes the far child, returns the near one, ordered by the
+ * sign of lane 0's direction on the node's split axis. */
+SCL_INLINE int scl_descend(global const BvhNode* n, const RayPacket* r, int* stack, int* sp) {
+  const int axis = -n->count;
+  const realN d = axis == 0 ? r->dx : (axis == 1 ? r->dy : r->dz);
+  const int far = SCL_LANE0(d) < 0.0f ? 0 : 1;
+  stack[(*sp)++] = n->first + far;
+  return n->first + (1 - far);
+}
+
 /* Lanes that hit nothing yet and may still hit: for any-hit queries a found
  * hit sets t to -INFINITY, which fails every later box test. */
 SCL_INLINE void scl_traverse_mesh(const SceneView* s, global const DeviceInstance* inst, int slot,
@@ -170,12 +180,7 @@ SCL_INLINE void scl_traverse_mesh(const SceneView* s, global const DeviceInstanc
           if (!SCL_ANY(h->t >= r->tmin)) return;
         }
       } else {
-        /* Near child first, by the sign of lane 0's direction on the split axis. */
-        const int axis = -n->count;
-        const realN d = axis == 0 ? r->dx : (axis == 1 ? r->dy : r->dz);
-        const int far = SCL_LANE0(d) < 0.0f ? 0 : 1;
-        stack[sp++] = n->first + far;
-        node = n->first + (1 - far);
+        node = scl_descend(n, r, stack, &sp);
         continue;
       }
     }
@@ -217,11 +222,7 @@ SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, 
         }
         if (any_hit && !SCL_ANY(h->t >= r->tmin)) return;
       } else {
-        const int axis = -n->count;
-        const realN d = axis == 0 ? r->dx : (axis == 1 ? r->dy : r->dz);
-        const int far = SCL_LANE0(d) < 0.0f ? 0 : 1;
-        stack[sp++] = n->first + far;
-        node = n->first + (1 - far);
+        node = scl_descend(n, r, stack, &sp);
         continue;
       }
     }

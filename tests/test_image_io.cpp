@@ -3,6 +3,8 @@
 // mapping, and errors that name the file.
 #include <doctest/doctest.h>
 
+#include "tests/support.hpp"
+
 #include <png.h>
 #include <unistd.h>
 
@@ -26,21 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("sensorcl-image-io-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path / name; }
-};
+using TempDir = sensorcl::test::TempDir;
 
 // Concatenation by append: GCC 12 warns falsely (-Wrestrict) on "x" + std::to_string(i).
 std::string cat(std::initializer_list<std::string> parts) {

@@ -3,6 +3,8 @@
 // exit codes and messages checked.
 #include <doctest/doctest.h>
 
+#include "tests/support.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -55,22 +57,7 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
-// A fresh directory under the system temp dir, removed with everything in it.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("sensorcl-tools-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path / name; }
-};
+using TempDir = sensorcl::test::TempDir;
 
 struct Run {
   int code = -1;  // exit status, or -1 when the process did not exit normally
