@@ -11,6 +11,7 @@ using namespace sensorcl;
 namespace {
 const bench::Study kStudies[] = {
     {"raycast", "SensorCL's ray caster against Embree 3 on the same camera and lidar rays", bench::run_raycast},
+    {"engine", "the sensor manager on a 16-camera rig: 2x1 vs 1x2 PoCL devices, dynamics overlap", bench::run_engine},
 };
 }
 

@@ -20,5 +20,6 @@ struct Study {
 };
 
 int run_raycast(const StudyOptions&);
+int run_engine(const StudyOptions&);
 
 }  // namespace sensorcl::bench

@@ -15,15 +15,16 @@ void AccessPoint::on_frame(std::function<void(const Frame&)> callback) {
 
 std::optional<Frame> AccessPoint::newest() const {
   std::lock_guard lock(mutex_);
-  return newest_;
+  if (!newest_) return std::nullopt;
+  return *newest_;
 }
 
 std::optional<Frame> AccessPoint::pop() {
   std::lock_guard lock(mutex_);
   if (queue_.empty()) return std::nullopt;
-  Frame f = std::move(queue_.front());
+  FramePtr f = std::move(queue_.front());
   queue_.pop_front();
-  return f;
+  return *f;
 }
 
 size_t AccessPoint::pending() const {
@@ -36,17 +37,18 @@ uint64_t AccessPoint::delivered() const {
   return delivered_;
 }
 
-void AccessPoint::deliver(const Frame& frame) {
+void AccessPoint::deliver(Frame frame) {
   std::function<void(const Frame&)> cb;
+  auto shared = std::make_shared<const Frame>(std::move(frame));
   {
     std::lock_guard lock(mutex_);
-    newest_ = frame;
-    queue_.push_back(frame);
+    newest_ = shared;
+    queue_.push_back(shared);
     while (history_ && queue_.size() > history_) queue_.pop_front();
     ++delivered_;
     cb = callback_;
   }
-  if (cb) cb(frame);  // outside the lock: a callback may read this access point
+  if (cb) cb(*shared);  // outside the lock: a callback may read this access point
 }
 
 }  // namespace sensorcl

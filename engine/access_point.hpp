@@ -4,6 +4,7 @@
 // Frames arrive only from SensorManager::update(), at their availability time.
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -28,14 +29,16 @@ public:
   size_t pending() const;
   uint64_t delivered() const;
 
-  void deliver(const Frame& frame);  // used by the manager
+  void deliver(Frame frame);  // used by the manager
 
 private:
+  // Frames are shared between the queue and `newest`: delivery copies nothing.
+  using FramePtr = std::shared_ptr<const Frame>;
   std::string name_;
   size_t history_;
   mutable std::mutex mutex_;
-  std::deque<Frame> queue_;
-  std::optional<Frame> newest_;
+  std::deque<FramePtr> queue_;
+  FramePtr newest_;
   uint64_t delivered_ = 0;
   std::function<void(const Frame&)> callback_;
 };

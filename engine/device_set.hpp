@@ -8,7 +8,11 @@
 //
 // Several PoCL CPU devices on one machine (for device-count sweeps):
 //   POCL_DEVICES="pthread pthread pthread" POCL_MAX_PTHREAD_COUNT=1
-// gives three devices with one core each.
+// gives three independent devices (own contexts, queues, buffers). PoCL 3.1
+// runs all pthread devices of a process on one shared pool of
+// POCL_MAX_PTHREAD_COUNT threads, so they test determinism, not scaling; for
+// one thread per device use POCL_DEVICES="basic basic ...", whose kernels run
+// on the thread that drives each device (SensorCL's device worker).
 #include <cstdint>
 #include <map>
 #include <memory>

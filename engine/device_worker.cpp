@@ -41,39 +41,54 @@ uint64_t DeviceWorker::frames_rendered() const {
   return rendered_;
 }
 
+void DeviceWorker::fail(RenderTask& task, std::exception_ptr error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const cl::Error& e) {
+    task.result.set_exception(std::make_exception_ptr(
+        Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")",
+              "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
+  } catch (...) {
+    task.result.set_exception(std::current_exception());
+  }
+}
+
 void DeviceWorker::run() {
+  std::unique_ptr<InFlight> previous;
   for (;;) {
     RenderTask task;
     {
       std::unique_lock lock(mutex_);
+      if (queue_.empty() && previous) {
+        lock.unlock();  // nothing new to overlap with: finish the frame in flight
+        complete(*previous);
+        previous.reset();
+        lock.lock();
+      }
       wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-      if (stopping_) return;
+      if (stopping_) break;
       task = std::move(queue_.front());
       queue_.pop_front();
     }
+    std::unique_ptr<InFlight> current;
     try {
-      FrameOutput out = render(task);
-      {
-        std::lock_guard lock(mutex_);
-        ++rendered_;
-        uploads_ = scene_.top_level_uploads();
-      }
-      task.result.set_value(std::move(out));
-    } catch (const cl::Error& e) {
-      task.result.set_exception(std::make_exception_ptr(
-          Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")",
-                "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
+      current = begin(task);
     } catch (...) {
-      task.result.set_exception(std::current_exception());
+      fail(task, std::current_exception());
     }
+    if (previous) complete(*previous);
+    previous = std::move(current);
   }
+  if (previous) complete(*previous);
 }
 
-FrameOutput DeviceWorker::render(RenderTask& task) {
+// Enqueues everything of one frame without waiting for the device.
+std::unique_ptr<DeviceWorker::InFlight> DeviceWorker::begin(RenderTask& task) {
+  auto f = std::make_unique<InFlight>();
   RayTracedSensor& sensor = *task.sensor;
   scene_.use_top_level(task.scene_start->key, task.scene_start->top);
 
-  RenderContext ctx;
+  RenderContext& ctx = f->ctx;
   ctx.device = &device_;
   ctx.sensor = sensor.id();
   ctx.frame = task.frame;
@@ -86,10 +101,9 @@ FrameOutput DeviceWorker::render(RenderTask& task) {
 
   DeviceFrame dframe;
   sensor.generate(dframe, ctx);
-  for (auto& f : sensor.device_filters()) f->enqueue(dframe, ctx);
+  for (auto& filter : sensor.device_filters()) filter->enqueue(dframe, ctx);
 
-  FrameOutput out;
-  Frame& frame = out.frame;
+  Frame& frame = f->out.frame;
   frame.sensor = sensor.id();
   frame.sequence = task.frame;
   frame.start = ctx.start;
@@ -97,16 +111,35 @@ FrameOutput DeviceWorker::render(RenderTask& task) {
   frame.available = sensor.frame_available(task.frame);
   for (auto& dc : dframe.channels) {
     Channel c{dc.name, dc.width, dc.height, dc.components, std::vector<float>(dc.size())};
+    // The vector's storage stays put when the Channel moves; the read lands there.
     if (!c.values.empty())
       device_.queue().enqueueReadBuffer(dc.buffer, CL_FALSE, 0, c.values.size() * sizeof(float), c.values.data());
     frame.channels.push_back(std::move(c));
   }
-  device_.queue().finish();
-  for (auto& f : sensor.host_filters()) {
-    f->apply(frame, ctx);
-    if (auto tap = std::dynamic_pointer_cast<Tap>(f)) out.taps.emplace_back(tap->point(), frame);
+  device_.queue().enqueueMarkerWithWaitList(nullptr, &f->downloaded);
+  device_.queue().flush();
+  f->task = std::move(task);
+  return f;
+}
+
+// Waits for the frame's download (not for the frame enqueued after it), runs
+// the host filters and fulfils the promise.
+void DeviceWorker::complete(InFlight& f) {
+  try {
+    f.downloaded.wait();
+    for (auto& filter : f.task.sensor->host_filters()) {
+      filter->apply(f.out.frame, f.ctx);
+      if (auto tap = std::dynamic_pointer_cast<Tap>(filter)) f.out.taps.emplace_back(tap->point(), f.out.frame);
+    }
+    {
+      std::lock_guard lock(mutex_);
+      ++rendered_;
+      uploads_ = scene_.top_level_uploads();
+    }
+    f.task.result.set_value(std::move(f.out));
+  } catch (...) {
+    fail(f.task, std::current_exception());
   }
-  return out;
 }
 
 }  // namespace sensorcl

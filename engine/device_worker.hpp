@@ -1,8 +1,10 @@
 #pragma once
 // One thread per device: takes render tasks in submission order, makes the
 // task's scene moment current (uploading its top level only when it is not
-// resident), runs the sensor's generating kernel, device filters, download
-// and host filters, and fulfils the task's promise.
+// resident), enqueues the sensor's generating kernel, device filters and the
+// download, and fulfils the task's promise after the host filters. Two frames
+// are in flight: the host filters of one run while the device renders the
+// next.
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -52,8 +54,16 @@ public:
   Device& device() const { return device_; }
 
 private:
+  struct InFlight {
+    RenderTask task;
+    RenderContext ctx;
+    FrameOutput out;
+    cl::Event downloaded;  // marker after the frame's reads
+  };
   void run();
-  FrameOutput render(RenderTask& task);
+  std::unique_ptr<InFlight> begin(RenderTask& task);  // moves from task on success
+  void complete(InFlight& frame);
+  void fail(RenderTask& task, std::exception_ptr error);
 
   Device& device_;
   DeviceScene scene_;

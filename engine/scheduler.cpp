@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include "engine/error.hpp"
@@ -29,25 +28,44 @@ size_t cheapest(const std::vector<double>& load) {
   return static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());
 }
 
-// Deals a group's sensors, largest first, into `parts` balanced parts.
-std::vector<PlanGroup> split(const PlanGroup& g, size_t parts, const std::map<SensorId, double>& cost) {
+// Deals a group's sensors, largest first, to the least loaded devices;
+// returns one part per device that received any.
+std::vector<PlanGroup> deal(const PlanGroup& g, std::vector<double>& load, const std::map<SensorId, double>& cost) {
   std::vector<SensorId> order = g.sensors;
   std::stable_sort(order.begin(), order.end(), [&](SensorId a, SensorId b) { return cost.at(a) > cost.at(b); });
-  std::vector<PlanGroup> out(parts);
-  std::vector<double> load(parts, 0.0);
+  std::map<size_t, PlanGroup> parts;
   for (SensorId id : order) {
-    const size_t p = cheapest(load);
-    out[p].sensors.push_back(id);
-    load[p] += cost.at(id);
+    const size_t d = cheapest(load);
+    PlanGroup& p = parts[d];
+    p.sensors.push_back(id);
+    p.cost += cost.at(id);
+    load[d] += cost.at(id);
   }
-  for (size_t p = 0; p < parts; ++p) {
-    out[p].rate = g.rate;
-    out[p].offset = g.offset;
-    out[p].cost = load[p];
-    out[p].split = true;
-    std::sort(out[p].sensors.begin(), out[p].sensors.end());
+  std::vector<PlanGroup> out;
+  for (auto& [d, p] : parts) {
+    p.rate = g.rate;
+    p.offset = g.offset;
+    p.device = d;
+    p.split = parts.size() > 1;
+    std::sort(p.sensors.begin(), p.sensors.end());
+    out.push_back(std::move(p));
   }
   return out;
+}
+
+// Distinct frame-start moments per second of one device's groups, counted
+// over a 10 s horizon (coinciding starts of 10 and 30 Hz groups count once).
+double distinct_starts_per_second(const std::vector<const PlanGroup*>& groups) {
+  constexpr double horizon = 10.0;
+  std::vector<double> starts;
+  for (const PlanGroup* g : groups)
+    for (double k = std::ceil(-g->offset * g->rate); g->offset + k / g->rate < horizon; k += 1)
+      starts.push_back(g->offset + k / g->rate);
+  std::sort(starts.begin(), starts.end());
+  size_t distinct = 0;
+  for (size_t i = 0; i < starts.size(); ++i)
+    if (i == 0 || starts[i] - starts[i - 1] > 1e-9) ++distinct;
+  return distinct / horizon;
 }
 
 }  // namespace
@@ -64,27 +82,28 @@ Plan make_plan(const std::vector<SensorLoad>& sensors, size_t device_count) {
   }
   const double fair = total / static_cast<double>(device_count);
 
+  std::vector<PlanGroup> groups = group_by_rate(sensors);
+  std::stable_sort(groups.begin(), groups.end(), [](const PlanGroup& a, const PlanGroup& b) { return a.cost > b.cost; });
+  plan.device_cost.assign(device_count, 0.0);
   std::vector<PlanGroup> parts;
-  for (const PlanGroup& g : group_by_rate(sensors)) {
-    const size_t want = fair > 0 ? static_cast<size_t>(std::ceil(g.cost / fair - 1e-9)) : 1;
-    const size_t n = std::min({g.sensors.size(), device_count, std::max<size_t>(want, 1)});
-    if (n > 1) {
-      for (auto& p : split(g, n, cost)) parts.push_back(std::move(p));
+  for (const PlanGroup& g : groups) {
+    const size_t d = cheapest(plan.device_cost);
+    if (g.sensors.size() == 1 || plan.device_cost[d] + g.cost <= fair * (1 + 1e-9)) {
+      PlanGroup whole = g;
+      whole.device = d;
+      plan.device_cost[d] += g.cost;
+      parts.push_back(std::move(whole));
     } else {
-      parts.push_back(g);
+      for (auto& p : deal(g, plan.device_cost, cost)) parts.push_back(std::move(p));
     }
   }
-  std::stable_sort(parts.begin(), parts.end(), [](const PlanGroup& a, const PlanGroup& b) { return a.cost > b.cost; });
-  plan.device_cost.assign(device_count, 0.0);
-  for (PlanGroup& p : parts) {
-    p.device = cheapest(plan.device_cost);
-    plan.device_cost[p.device] += p.cost;
-  }
-  // A device updates its scene once per distinct frame-start moment.
   plan.device_updates_per_second.assign(device_count, 0.0);
-  std::set<std::tuple<size_t, double, double>> seen;
-  for (const PlanGroup& p : parts)
-    if (seen.insert({p.device, p.rate, p.offset}).second) plan.device_updates_per_second[p.device] += p.rate;
+  for (size_t d = 0; d < device_count; ++d) {
+    std::vector<const PlanGroup*> mine;
+    for (const auto& p : parts)
+      if (p.device == d) mine.push_back(&p);
+    plan.device_updates_per_second[d] = distinct_starts_per_second(mine);
+  }
   plan.groups = std::move(parts);
   return plan;
 }

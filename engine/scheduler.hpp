@@ -4,16 +4,16 @@
 // 1. Sensors with the same update rate and start offset form a group: their
 //    frames start at the same moments, so they share scene updates.
 // 2. A group's cost is the rays it casts per simulated second (rays per
-//    frame x rate). The fair share is the total cost over the device count.
-// 3. A group costing more than the fair share (and with more than one
-//    sensor) is split into min(sensors, devices, ceil(cost / fair)) parts,
-//    its sensors dealt largest first to the cheapest part.
-// 4. Groups and parts, largest first, go to the least loaded device (ties:
-//    lowest index) - longest-processing-time scheduling, within 4/3 of the
-//    best balance.
+//    frame x rate); the fair share is the total cost over the device count.
+// 3. Groups, largest first, go whole to the least loaded device (ties: lowest
+//    index) when that keeps it within the fair share, or when the group has a
+//    single sensor. Otherwise the group is dealt sensor by sensor, largest
+//    first, to whichever device is least loaded at that moment, and becomes
+//    one part per device it landed on. Devices stay balanced to within one
+//    sensor's cost, and only groups that cannot fit are split.
 // More groups than devices: devices take several groups. More devices than
-// groups: groups are split where that helps, otherwise devices stay idle.
-// The result depends only on the sensors, never on timing: runs are repeatable.
+// groups: large groups are split, and single sensors leave devices idle.
+// The plan depends only on the sensors, never on timing: runs are repeatable.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -42,7 +42,7 @@ struct Plan {
   size_t device_count = 0;
   std::vector<PlanGroup> groups;
   std::vector<double> device_cost;               // rays per simulated second
-  std::vector<double> device_updates_per_second; // scene updates per simulated second
+  std::vector<double> device_updates_per_second; // distinct frame-start moments per simulated second
   size_t device_of(SensorId id) const;           // throws for an unknown sensor
   std::string describe() const;
 };

@@ -126,6 +126,17 @@ BodyState SensorManager::state_at(BodyId body, double t) const {
 }
 
 std::shared_ptr<const SceneSnapshot> SensorManager::snapshot_at(double t) {
+  // Nothing attached to a body: one top level serves every moment, and each
+  // device uploads it once.
+  if (attachments_.empty()) {
+    if (!static_snapshot_) {
+      auto snap = std::make_shared<SceneSnapshot>();
+      snap->key = next_snapshot_key_++;
+      snap->top = scene_.build_top_level(static_transforms_);
+      static_snapshot_ = snap;
+    }
+    return static_snapshot_;
+  }
   if (auto it = snapshots_.find(t); it != snapshots_.end()) return it->second;
   auto snap = std::make_shared<SceneSnapshot>();
   snap->key = next_snapshot_key_++;
@@ -195,8 +206,8 @@ void SensorManager::deliver(Pending& p) {
   } catch (const std::exception& e) {
     throw Error(e.what(), "sensor '" + sensors_[p.sensor]->name() + "' frame " + std::to_string(p.frame));
   }
-  for (auto& [point, frame] : out.taps) point->deliver(frame);
-  sensors_[p.sensor]->output().deliver(out.frame);
+  for (auto& [point, frame] : out.taps) point->deliver(std::move(frame));
+  sensors_[p.sensor]->output().deliver(std::move(out.frame));
 }
 
 void SensorManager::deliver_due_frames(double now, bool wait_all) {

@@ -9,7 +9,8 @@
 //
 // update() records the bodies' states, submits every frame whose collection
 // window has closed (with interpolated sensor poses and scene snapshots at
-// the window's start and end) and delivers to access points every frame whose
+// the window's start and end; one top level for all moments when nothing
+// is attached to a body) and delivers to access points every frame whose
 // availability time (start + window + lag) has come. It blocks only when a
 // due frame is not finished yet, so outputs never depend on wall-clock speed
 // and are byte-identical for any number of devices.
@@ -95,6 +96,7 @@ private:
   Sample initial_;  // all bodies at construction, until start()
   std::deque<Sample> history_;
   std::map<double, std::shared_ptr<const SceneSnapshot>> snapshots_;
+  std::shared_ptr<const SceneSnapshot> static_snapshot_;
   uint64_t next_snapshot_key_ = 0;
   std::vector<uint64_t> next_frame_;  // per sensor
   std::deque<Pending> pending_;

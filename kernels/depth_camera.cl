@@ -4,12 +4,14 @@
 #include "raycast.h"
 #include "sensor_types.h"
 
-kernel void depth_camera(global const PinholeParams* p, global float* range, SCL_SCENE_PARAMS) {
+/* Parameters by value: no buffer write (and no host wait) per frame. */
+kernel void depth_camera(PinholeParams params, global float* range, SCL_SCENE_PARAMS) {
+  const PinholeParams* p = &params;
   const uint tiles_x = (p->width + SCL_TILE_W - 1) / SCL_TILE_W;
   const uint tile = (uint)get_global_id(0);
   const uint tx = (tile % tiles_x) * SCL_TILE_W, ty = (tile / tiles_x) * SCL_TILE_H;
   if (ty >= p->height) return;
-  global const float* m = p->sensor_to_world;
+  const float* m = p->sensor_to_world;
 
   float dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET], t1[SCL_PACKET];
   for (int l = 0; l < SCL_PACKET; ++l) {

@@ -51,7 +51,6 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
   if (device_ != &dev) {
     kernel_ = dev.kernel("depth_camera.cl", "depth_camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
-    params_buffer_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY, sizeof(PinholeParams));
     device_ = &dev;
   }
   PinholeParams p{};
@@ -62,11 +61,10 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
   p.cx = 0.5f * params_.width;
   p.cy = 0.5f * params_.height;
   p.max_range = static_cast<float>(params_.max_range);
-  dev.queue().enqueueWriteBuffer(params_buffer_, CL_TRUE, 0, sizeof(p), &p);
 
   DeviceChannel range{"range", params_.width, params_.height, 1, {}};
   range.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, range.size() * sizeof(float));
-  kernel_.setArg(0, params_buffer_);
+  kernel_.setArg(0, sizeof(p), &p);
   kernel_.setArg(1, range.buffer);
   ctx.scene->set_args(kernel_, 2);
   const PacketTile tile = packet_tile(dev.packet_width());

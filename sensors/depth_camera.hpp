@@ -49,7 +49,6 @@ private:
   DepthCameraParams params_;
   Device* device_ = nullptr;  // the one device this sensor renders on
   cl::Kernel kernel_;
-  cl::Buffer params_buffer_;
 };
 
 }  // namespace sensorcl

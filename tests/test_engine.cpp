@@ -171,13 +171,16 @@ TEST_CASE("engine: scene updates per device equal the distinct frame-start times
   Scene scene = wall_scene();
   World world;
   const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{1.0, 0, 0}, {0, 0, 0}});
+  const BodyId wall = world.add_kinematic(Pose{}, ConstantVelocity{});
   SensorManager manager(scene, world, test::devices());
+  manager.attach_instance(0, wall, Pose{Eigen::Vector3d(20.5, 0, 0), Eigen::Quaterniond::Identity()});
   manager.add_sensor(small_camera("a", body, {.rate = 10}));
   manager.add_sensor(small_camera("b", body, {.rate = 10}));
   manager.add_sensor(small_camera("c", body, {.rate = 5}));
   manager.add_sensor(small_camera("d", body, {.rate = 4, .offset = 0.01}));
   run(world, manager, 1.0, 0.01);
   manager.flush();
+  CHECK(manager.plan().device_updates_per_second[0] == doctest::Approx(14));  // 10 + 4 distinct starts/s
   // Frame starts in [0, 1]: 10 Hz -> 11 (0, 0.1, ..., 1.0), 5 Hz adds none,
   // 4 Hz at offset 0.01 -> 4 (0.01, 0.26, 0.51, 0.76).
   const auto rep = manager.report();
@@ -188,6 +191,21 @@ TEST_CASE("engine: scene updates per device equal the distinct frame-start times
   }
   CHECK(frames == 11 + 11 + 6 + 4);
   CHECK(updates == 11 + 4);
+}
+
+TEST_CASE("engine: a scene with nothing attached to a body is uploaded once per device") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{1.0, 0, 0}, {0, 0, 0}});
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(small_camera("a", body, {.rate = 10}));
+  manager.add_sensor(small_camera("b", body, {.rate = 7}));
+  run(world, manager, 1.0, 0.01);
+  manager.flush();
+  uint64_t updates = 0;
+  for (const auto& r : manager.report()) updates += r.scene_updates;
+  CHECK(updates == 1);
+  CHECK(manager.sensor(0).output().delivered() == 11);
 }
 
 TEST_CASE("engine: filters run in order, taps see the earlier stage, history can be bounded") {
@@ -300,7 +318,7 @@ TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits lar
     const Plan p = make_plan({load(0, 10, 1000), load(1, 30, 500), load(2, 10, 1000)}, 1);
     CHECK(p.groups.size() == 2);
     CHECK(p.device_cost[0] == doctest::Approx(10 * 1000 * 2 + 30 * 500));
-    CHECK(p.device_updates_per_second[0] == doctest::Approx(40));
+    CHECK(p.device_updates_per_second[0] == doctest::Approx(30));  // every 10 Hz start is a 30 Hz start
   }
   SUBCASE("more groups than devices: balanced within the largest group") {
     std::vector<SensorLoad> s;
@@ -319,6 +337,13 @@ TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits lar
     for (double c : p.device_cost) CHECK(c == doctest::Approx(20000));
     for (double u : p.device_updates_per_second) CHECK(u == doctest::Approx(10));
     for (SensorId i = 0; i < 8; ++i) CHECK(p.device_of(i) < 4);
+  }
+  SUBCASE("two rates that each overflow a device are dealt so both devices carry the same") {
+    std::vector<SensorLoad> s;
+    for (SensorId i = 0; i < 16; ++i) s.push_back(load(i, i < 8 ? 30 : 10, 57600));
+    const Plan p = make_plan(s, 2);
+    CHECK(p.device_cost[0] == doctest::Approx(p.device_cost[1]));
+    for (double u : p.device_updates_per_second) CHECK(u == doctest::Approx(30));
   }
   SUBCASE("a single sensor is never split; extra devices idle") {
     const Plan p = make_plan({load(0, 10, 1000)}, 3);
