@@ -52,7 +52,8 @@ add_library(sensorcl STATIC ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
 target_include_directories(sensorcl PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/engine/include)
 target_compile_options(sensorcl PRIVATE ${SENSORCL_WARNINGS})
 target_link_libraries(sensorcl PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
-                      PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG)
+                      PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG ${GeographicLib_LIBRARIES})
+target_include_directories(sensorcl PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
 function(sensorcl_executable name)
   add_executable(${name} ${ARGN})
