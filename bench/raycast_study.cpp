@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <thread>
@@ -75,33 +76,6 @@ struct Measure {
   double seconds = 0;
   double mrays() const { return rays / seconds * 1e-6; }
 };
-
-// Best of `reps` after one warm-up: the machine is shared, the minimum is the
-// least disturbed run.
-template <class Fn>
-double best_time(int reps, Fn fn) {
-  fn();
-  double best = 1e30;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = Clock::now();
-    fn();
-    best = std::min(best, seconds_since(t0));
-  }
-  return best;
-}
-
-double sensorcl_time(RayCaster& caster, const DeviceScene& ds, const std::vector<Ray>& rays, int reps,
-                     std::vector<Hit>& hits) {
-  Device& dev = caster.device();
-  cl::Buffer rb(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rays.size() * sizeof(Ray),
-                const_cast<Ray*>(rays.data()));
-  cl::Buffer hb(dev.context(), CL_MEM_WRITE_ONLY, rays.size() * sizeof(Hit));
-  const auto n = static_cast<uint32_t>(rays.size());
-  const double t = best_time(reps, [&] { caster.cast(ds, rb, n, hb).wait(); });
-  hits.resize(rays.size());
-  dev.queue().enqueueReadBuffer(hb, CL_TRUE, 0, hits.size() * sizeof(Hit), hits.data());
-  return t;
-}
 
 #ifdef SENSORCL_HAVE_EMBREE
 RTCScene embree_mesh_scene(RTCDevice device, const Mesh& mesh) {
@@ -263,41 +237,59 @@ int run_raycast(const StudyOptions& opt) {
 
   const int cw = opt.quick ? 640 : 1280, chh = opt.quick ? 360 : 720;
   const int lc = opt.quick ? 1900 : 3800, lch = 48;
-  const int reps = opt.quick ? 2 : 5;
+  const int reps = opt.quick ? 2 : 7;
   const std::pair<std::string, std::vector<Ray>> sets[] = {{"camera", camera_rays(origin, cw, chh)},
                                                            {"lidar", lidar_rays(origin, lc, lch)}};
   std::vector<Measure> results;
   std::vector<std::string> ratio_lines, notes;
+#ifdef SENSORCL_HAVE_EMBREE
+  const EmbreeScene flat(scene, true), instanced(scene, false);
+#endif
+  RayCaster packet8(dev, 8), packet1(dev, 1);
   for (const auto& [name, rays] : sets) {
-    std::vector<Hit> hits;
-    const double ours = sensorcl_time(caster, ds, rays, reps, hits);
-    results.push_back({name, "sensorcl", rays.size(), ours});
-    // The same kernel at narrower packets: why the CPU path traces 16 rays together.
-    for (int width : {8, 1}) {
-      if (width == caster.packet_width()) continue;
-      RayCaster narrow(dev, width);
-      std::vector<Hit> h;
-      results.push_back({name, "sensorcl-packet" + std::to_string(width), rays.size(),
-                         sensorcl_time(narrow, ds, rays, reps, h)});
-    }
+    // Every engine traces the same rays; rounds interleave the engines so
+    // that a disturbance of the shared machine hits all of them alike, and
+    // the best round of each is kept.
+    Device& d = caster.device();
+    cl::Buffer rb(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, rays.size() * sizeof(Ray),
+                  const_cast<Ray*>(rays.data()));
+    cl::Buffer hb(d.context(), CL_MEM_WRITE_ONLY, rays.size() * sizeof(Hit));
+    const auto n = static_cast<uint32_t>(rays.size());
+    std::vector<std::pair<std::string, std::function<void()>>> engines = {
+        {"sensorcl", [&] { caster.cast(ds, rb, n, hb).wait(); }},
+        // The same kernel at narrower packets: why the CPU path traces 16 rays together.
+        {"sensorcl-packet8", [&] { packet8.cast(ds, rb, n, hb).wait(); }},
+        {"sensorcl-packet1", [&] { packet1.cast(ds, rb, n, hb).wait(); }},
+    };
+    std::vector<float> t1(rays.size()), t16(rays.size()), t1i(rays.size());
+#ifdef SENSORCL_HAVE_EMBREE
+    engines.push_back({"embree1", [&] { embree_single(flat, rays, t1); }});
+    engines.push_back({"embree16", [&] { embree_packet16(flat, rays, t16); }});
+    engines.push_back({"embree1-instanced", [&] { embree_single(instanced, rays, t1i); }});
+    engines.push_back({"embree16-instanced", [&] { embree_packet16(instanced, rays, t16); }});
+#endif
+    std::vector<double> best(engines.size(), 1e30);
+    for (auto& e : engines) e.second();  // warm-up
+    for (int round = 0; round < reps; ++round)
+      for (size_t i = 0; i < engines.size(); ++i) {
+        const auto t0 = Clock::now();
+        engines[i].second();
+        best[i] = std::min(best[i], seconds_since(t0));
+      }
+    std::vector<Hit> hits(rays.size());
+    caster.cast(ds, rb, n, hb).wait();
+    d.queue().enqueueReadBuffer(hb, CL_TRUE, 0, hits.size() * sizeof(Hit), hits.data());
+    for (size_t i = 0; i < engines.size(); ++i) results.push_back({name, engines[i].first, rays.size(), best[i]});
+    for (size_t i = 3; i < engines.size(); ++i)
+      ratio_lines.push_back("ratio " + name + " " + engines[i].first + " " + std::to_string(best[i] / best[0]));
     size_t hit_count = 0;
     for (const Hit& h : hits) hit_count += h.triangle != SCL_NO_HIT;
     notes.push_back(name + ": " + std::to_string(rays.size()) + " rays, " +
                     std::to_string(100.0 * hit_count / rays.size()).substr(0, 5) + "% hit");
 #ifdef SENSORCL_HAVE_EMBREE
-    static const EmbreeScene flat(scene, true), instanced(scene, false);
-    std::vector<float> t1(rays.size()), t16(rays.size());
-    for (const EmbreeScene* es : {&flat, &instanced}) {
-      const std::string suffix = es == &flat ? "" : "-instanced";
-      const double e1 = best_time(reps, [&] { embree_single(*es, rays, t1); });
-      const double e16 = best_time(reps, [&] { embree_packet16(*es, rays, t16); });
-      results.push_back({name, "embree1" + suffix, rays.size(), e1});
-      results.push_back({name, "embree16" + suffix, rays.size(), e16});
-      ratio_lines.push_back("ratio " + name + " embree1" + suffix + " " + std::to_string(e1 / ours));
-      ratio_lines.push_back("ratio " + name + " embree16" + suffix + " " + std::to_string(e16 / ours));
-      notes.push_back(name + ": agreement with Embree" + suffix + " (hit/miss and t within 1e-4) " +
-                      std::to_string(100.0 * agreement(hits, t1)) + "%");
-    }
+    notes.push_back(name + ": agreement with Embree (hit/miss and t within 1e-4) " +
+                    std::to_string(100.0 * agreement(hits, t1)) + "%, with Embree-instanced " +
+                    std::to_string(100.0 * agreement(hits, t1i)) + "%");
 #endif
   }
   const double tlas_ms = top_level_rebuild_ms(scene, 1000);
