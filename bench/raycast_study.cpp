@@ -1,6 +1,7 @@
 // Study `raycast`: SensorCL's ray caster against Embree 3 on the same rays of
 // the reference scene. A 1280x720 pinhole camera (primary rays, 4x4 tiles)
-// and a 3800x48 spinning lidar (HDL-32E-like elevations -30.67..+10.67 deg),
+// and a 3800x48 spinning lidar (HDL-32E-like elevations -30.67..+10.67 deg,
+// 16 neighbouring columns per packet),
 // both 2 m above the ground at the scene centre. Embree runs on all cores
 // through rtcIntersect1 and through rtcIntersect16 on the same 16-ray tiles.
 // Also: BVH build time of the scene and top-level rebuild for 1000 moving
@@ -62,8 +63,9 @@ std::vector<Ray> camera_rays(const Eigen::Vector3f& origin, int w, int h) {
 
 std::vector<Ray> lidar_rays(const Eigen::Vector3f& origin, int columns, int channels) {
   const float lo = -30.67f * kPi / 180.0f, hi = 10.67f * kPi / 180.0f;
-  // 8 columns x 2 channels per packet measured fastest (16x1, 4x4 and 2x8 are slower).
-  return tiled_rays(columns, channels, 8, 2, origin, [&](int c, int ch) {
+  // 16 neighbouring columns of one channel per packet: with interleaved
+  // rounds this measured ahead of 8x2 (ratio 2.18 against 2.10) and 4x4 (1.81).
+  return tiled_rays(columns, channels, 16, 1, origin, [&](int c, int ch) {
     const float az = 2.0f * kPi * c / columns;
     const float el = hi - (hi - lo) * ch / (channels - 1);
     return Eigen::Vector3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
