@@ -37,6 +37,8 @@ void DeviceScene::sync_geometry(const Scene& scene) {
   upload(nodes_, nodes_cap_, g.nodes);
   upload(tris_, tris_cap_, g.triangles);
   upload(tri_ids_, tri_ids_cap_, g.triangle_ids);
+  upload(tri_materials_, tri_materials_cap_, g.triangle_materials);
+  upload(materials_, materials_cap_, g.materials);
   geometry_version_ = scene.geometry_version();
   for (Slot& s : slots_) s.key = ~uint64_t(0);  // instances refer to mesh roots
   scene_top_version_ = ~uint64_t(0);
@@ -84,6 +86,8 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   kernel.setArg(first + 3, nodes_);
   kernel.setArg(first + 4, tris_);
   kernel.setArg(first + 5, tri_ids_);
+  kernel.setArg(first + 6, tri_materials_);
+  kernel.setArg(first + 7, materials_);
 }
 
 }  // namespace sensorcl

@@ -12,6 +12,9 @@
 
 namespace sensorcl {
 
+// Kernel arguments taken by SCL_SCENE_PARAMS (kernels/raycast.h).
+constexpr cl_uint SCL_SCENE_ARG_COUNT = 8;
+
 class DeviceScene {
 public:
   explicit DeviceScene(Device& device, size_t resident_top_levels = 4);
@@ -25,7 +28,7 @@ public:
   // when it is not resident. Returns true when it uploaded.
   bool use_top_level(uint64_t key, const TopLevelPack& pack);
 
-  // Sets the six SCL_SCENE_PARAMS arguments of `kernel` starting at `first`.
+  // Sets the SCL_SCENE_ARG_COUNT arguments of SCL_SCENE_PARAMS starting at `first`.
   void set_args(cl::Kernel& kernel, cl_uint first) const;
 
   Device& device() const { return *device_; }
@@ -46,8 +49,8 @@ private:
   Device* device_;
   uint64_t geometry_version_ = ~uint64_t(0);
   uint64_t scene_top_version_ = ~uint64_t(0);
-  cl::Buffer nodes_, tris_, tri_ids_;
-  size_t nodes_cap_ = 0, tris_cap_ = 0, tri_ids_cap_ = 0;
+  cl::Buffer nodes_, tris_, tri_ids_, tri_materials_, materials_;
+  size_t nodes_cap_ = 0, tris_cap_ = 0, tri_ids_cap_ = 0, tri_materials_cap_ = 0, materials_cap_ = 0;
   std::vector<Slot> slots_;
   size_t current_ = 0;
   uint64_t clock_ = 0;

@@ -71,14 +71,18 @@ typedef struct SceneView {
   global const BvhNode* nodes;
   global const Triangle* tris;
   global const uint* tri_ids;
+  global const uint* tri_materials;
+  global const DeviceMaterial* materials;
 } SceneView;
 
 #define SCL_SCENE_PARAMS                                                                \
   global const BvhNode *scene_top, uint scene_top_count,                               \
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
-      global const Triangle *scene_tris, global const uint *scene_tri_ids
-#define SCL_SCENE_VIEW() \
-  ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids})
+      global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
+      global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials
+#define SCL_SCENE_VIEW()                                                                       \
+  ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
+               scene_tri_materials, scene_materials})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;
@@ -239,6 +243,11 @@ inline HitPacket scl_no_hit(realN tmax) {
   h.tri = (intN)(-1);
   h.slot = (intN)(-1);
   return h;
+}
+
+/* Material of a hit triangle (global BVH-order index). */
+SCL_INLINE DeviceMaterial scl_material(const SceneView* s, int tri) {
+  return s->materials[s->tri_materials[tri]];
 }
 
 /* Unit geometric normal of a hit in world space, facing the ray (n_w = W^T n_o

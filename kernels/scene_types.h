@@ -37,6 +37,13 @@ typedef struct DeviceInstance {
   uint instance;
 } DeviceInstance;
 
+/* Surface properties as kernels read them; per mesh material, indexed per
+ * triangle through the scene's triangle-material table. */
+typedef struct DeviceMaterial {
+  float albedo[3];
+  float lidar_reflectance;
+} DeviceMaterial;
+
 typedef struct Ray {
   float org[3];
   float tmin;
@@ -67,14 +74,16 @@ SCL_NAMESPACE_END
   X(Triangle, v0) X(Triangle, v1) X(Triangle, v2) X(Triangle, n)                   \
   X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
   X(DeviceInstance, triangle_base) X(DeviceInstance, mesh) X(DeviceInstance, instance) \
+  X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance)                   \
   X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
   X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
-#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(Ray) X(Hit)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceMaterial) X(Ray) X(Hit)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
 static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
 static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
+static_assert(sizeof(sensorcl::DeviceMaterial) == 16 && offsetof(sensorcl::DeviceMaterial, lidar_reflectance) == 12);
 static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);
 static_assert(sizeof(sensorcl::Hit) == 32 && offsetof(sensorcl::Hit, normal) == 20);
 #endif

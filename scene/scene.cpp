@@ -67,9 +67,13 @@ struct Scene::Impl {
       n.first += n.count > 0 ? 0 : node_base;
       geometry.nodes.push_back(n);
     }
+    const auto material_base = static_cast<uint32_t>(geometry.materials.size());
+    for (const Material& mat : m.materials)
+      geometry.materials.push_back({{mat.albedo.x(), mat.albedo.y(), mat.albedo.z()}, mat.lidar_reflectance});
     for (uint32_t p : bvh.order) {
       geometry.triangles.push_back(device_triangle(m, m.triangles[p]));
       geometry.triangle_ids.push_back(p);
+      geometry.triangle_materials.push_back(material_base + m.material_of(p));
     }
   }
 

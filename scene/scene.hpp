@@ -32,6 +32,8 @@ struct GeometryPack {
   std::vector<BvhNode> nodes;
   std::vector<Triangle> triangles;
   std::vector<uint32_t> triangle_ids;
+  std::vector<uint32_t> triangle_materials;   // per triangle (BVH order): index into materials
+  std::vector<DeviceMaterial> materials;      // every mesh's materials, concatenated
   std::vector<uint32_t> root_of_mesh;         // node index of each mesh's root
   std::vector<uint32_t> triangle_base_of_mesh;
 };
