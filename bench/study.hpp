@@ -21,5 +21,6 @@ struct Study {
 
 int run_raycast(const StudyOptions&);
 int run_engine(const StudyOptions&);
+int run_lockstep(const StudyOptions&);
 
 }  // namespace sensorcl::bench

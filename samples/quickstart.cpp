@@ -1,5 +1,6 @@
-// quickstart: the README's main job. A car with four depth cameras drives a
-// circle through the reference scene; every frame of every camera is written.
+// quickstart: the README's main job. A car with four depth cameras, a GPS and
+// an IMU drives a circle through the reference scene; every frame of every
+// sensor is written.
 //
 //   quickstart [--out DIR] [--seconds S] [--seed N] [--devices N] [--width W] [--height H]
 //
@@ -21,13 +22,33 @@
 // | left   | left     | 10 Hz | 0.01 s | 0.05 s |
 // | right  | right    | 10 Hz | 0.01 s | 0.05 s |
 //
-// The world steps at 100 Hz, SensorManager::update() after each step, flush()
-// at the end; frame k is delivered iff k / rate + window + lag <= S. Outputs:
+// Lockstep sensors on the car (sensors/gps.hpp, sensors/imu.hpp):
+//
+// | sensor | mount          | rate   | window | lag   | noise                                   |
+// |--------|----------------|--------|--------|-------|-----------------------------------------|
+// | gps    | 1.5 m above    | 10 Hz  | 0      | 0.1 s | white, sigma 0.5 m east/north, 1 m up   |
+// | imu    | 1.0 m above    | 100 Hz | 0      | 0     | report Fig. 6.1: accel r_a 0.0075 m/s^2, |
+// |        |                |        |        |       | b_0 0.001, t_a 0.1 s; gyro r_a 0.001    |
+// |        |                |        |        |       | rad/s; accel range +-16 g               |
+//
+// The GPS's local frame is the world (x east, y north, z up) with its
+// origin at the GpsParams default, 42.283 N 71.35 W, 0 m. The car starts at
+// rest and takes its 8 m/s in the first step, so the IMU frame at t = 0.01 s
+// reads that jump (800 m/s^2 forward, clamped to 16 g); afterwards it reads
+// the centripetal v^2 / R = 2.56 m/s^2 on its +y (left) axis, +9.81 on z,
+// and a yaw rate of v / R = 0.32 rad/s.
+//
+// The world steps at 100 Hz, SensorManager::update() once at t = 0 and
+// after each step, flush() at the end; frame k is delivered iff
+// k / rate + window + lag <= S. Outputs:
 //   DIR/<sensor>/<k:06d>.exr   range in metres, +inf = no return (image_io.hpp)
 //   DIR/<sensor>/<k:06d>.png   8-bit preview of every 10th frame (range_to_gray8, 200 m)
 //   DIR/manifest.csv           sensor,frame,start_s,end_s,available_s,file - one row per
 //                              frame in delivery order; file relative to DIR
 //   DIR/plan.txt               sensors, SensorManager::plan().describe(), report() per device
+//   DIR/gps.csv                frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m
+//                              (t = the fix time; noisy fix, geodetic and local)
+//   DIR/imu.csv                t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z (sensor frame, SI)
 // Older <6 digits>.exr/.png files in DIR/<sensor>/ are removed first, so the
 // directory always matches the manifest. Outputs depend only on the options
 // (not on the device count or speed): the same seed gives identical files.
@@ -56,6 +77,8 @@
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
 #include "sensors/depth_camera.hpp"
+#include "sensors/gps.hpp"
+#include "sensors/imu.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
@@ -73,6 +96,10 @@ constexpr double kMaxRange = 200.0;    // m
 constexpr uint64_t kPreviewEvery = 10;  // a PNG for every 10th frame
 constexpr int kMaxSide = 16384;
 constexpr double kMaxSeconds = 86400.0;
+constexpr double kGpsHeight = 1.5;  // m, antenna above the car origin
+constexpr double kImuHeight = 1.0;  // m
+const SensorTiming kGpsTiming{.rate = 10.0, .lag = 0.1};
+const SensorTiming kImuTiming{.rate = 100.0};
 
 struct CameraSpec {
   const char* name;
@@ -165,6 +192,46 @@ private:
   std::ofstream manifest_;
 };
 
+// A CSV written row by row as frames are delivered.
+class CsvWriter {
+public:
+  CsvWriter(fs::path path, const char* header) : path_(std::move(path)) {
+    out_.open(path_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw Error("cannot open for writing", path_.string());
+    out_ << header << '\n';
+  }
+  void row(const char* line) {
+    out_ << line;
+    if (!out_) throw Error("cannot write", path_.string());
+  }
+  void close() {
+    out_.close();
+    if (!out_) throw Error("cannot write", path_.string());
+  }
+
+private:
+  fs::path path_;
+  std::ofstream out_;
+};
+
+void write_gps_row(CsvWriter& csv, const Frame& f) {
+  const Channel* enu = f.find("enu");
+  char line[256];
+  std::snprintf(line, sizeof line, "%llu,%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f\n",
+                static_cast<unsigned long long>(f.sequence), gps_value(f, "time"), gps_value(f, "latitude"),
+                gps_value(f, "longitude"), gps_value(f, "altitude"), enu->values[0], enu->values[1], enu->values[2]);
+  csv.row(line);
+}
+
+void write_imu_row(CsvWriter& csv, const Frame& f) {
+  const auto& a = f.find("accel")->values;
+  const auto& g = f.find("gyro")->values;
+  char line[256];
+  std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.start, a[0], a[1], a[2], g[0], g[1],
+                g[2]);
+  csv.row(line);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -175,12 +242,15 @@ int main(int argc, char** argv) {
   cli::CommandLine cmd(
       "quickstart",
       "A car with four depth cameras (front and rear at 30 Hz; left and right at 10 Hz with a\n"
-      "0.01 s window and 0.05 s lag; 90 degree FOV, 1.5 m above the car) drives a 25 m circle\n"
-      "around the centre of the reference scene at 8 m/s; the world steps at 100 Hz.\n"
+      "0.01 s window and 0.05 s lag; 90 degree FOV, 1.5 m above the car), a GPS (10 Hz, 0.1 s lag)\n"
+      "and an IMU (100 Hz) drives a 25 m circle around the centre of the reference scene at\n"
+      "8 m/s; the world steps at 100 Hz.\n"
       "Writes every frame as DIR/<sensor>/<frame:06d>.exr (float range in metres, +inf = no\n"
       "return, EXR channel Y), a PNG preview of every 10th frame (near bright, no return black,\n"
       "200 m scale), DIR/manifest.csv (sensor,frame,start_s,end_s,available_s,file per frame in\n"
-      "delivery order) and DIR/plan.txt (schedule and per-device work), and prints a summary.\n"
+      "delivery order), DIR/plan.txt (schedule and per-device work), DIR/gps.csv\n"
+      "(frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m) and DIR/imu.csv\n"
+      "(t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z; sensor frame, SI), and prints a summary.\n"
       "Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
   cmd.option("--out", "DIR", "output directory, created if missing (default out/quickstart)", &out_arg);
   cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 3)", &seconds);
@@ -247,15 +317,41 @@ int main(int argc, char** argv) {
       manager.add_sensor(camera);
       cameras.push_back(std::move(camera));
     }
+    // GPS and IMU after the cameras, so the cameras keep their ids (and noise).
+    CsvWriter gps_csv(out_dir / "gps.csv", "frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m");
+    CsvWriter imu_csv(out_dir / "imu.csv", "t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z");
+    GpsParams gps_params;
+    gps_params.noise.noise_stddev = {0.5, 0.5, 1.0};
+    Pose gps_mount;
+    gps_mount.position = {0.0, 0.0, kGpsHeight};
+    auto gps = std::make_shared<Gps>("gps", Mount{car, gps_mount}, kGpsTiming, gps_params);
+    ImuParams imu_params;
+    imu_params.accel.noise.noise_stddev = Eigen::Vector3d::Constant(0.0075);
+    imu_params.accel.noise.random_walk_stddev = Eigen::Vector3d::Constant(0.001);
+    imu_params.accel.noise.random_walk_time = 0.1;
+    imu_params.accel.range = 16 * 9.80665;
+    imu_params.gyro.noise.noise_stddev = Eigen::Vector3d::Constant(0.001);
+    Pose imu_mount;
+    imu_mount.position = {0.0, 0.0, kImuHeight};
+    auto imu = std::make_shared<Imu>("imu", Mount{car, imu_mount}, kImuTiming, imu_params);
+    for (const std::shared_ptr<LockstepSensor>& s : {std::shared_ptr<LockstepSensor>(gps), std::shared_ptr<LockstepSensor>(imu)})
+      s->output().set_history(1);
+    gps->output().on_frame([&gps_csv](const Frame& f) { write_gps_row(gps_csv, f); });
+    imu->output().on_frame([&imu_csv](const Frame& f) { write_imu_row(imu_csv, f); });
+    manager.add_sensor(gps);
+    manager.add_sensor(imu);
     const double setup_seconds = seconds_since(t_start);
 
     const auto t_sim = std::chrono::steady_clock::now();
+    manager.update();  // t = 0: the lockstep sensors record the car at rest
     for (long long i = 0; i < steps; ++i) {
       world.step(kStep);
       manager.update();
     }
     manager.flush();
     recorder.close();
+    gps_csv.close();
+    imu_csv.close();
     const double sim_seconds = seconds_since(t_sim);
     const double simulated = world.time();
 
@@ -279,6 +375,12 @@ int main(int argc, char** argv) {
                       cameras[i]->name().c_str(), t.rate, t.window, t.lag, kCameras[i].yaw * 180.0 / kPi);
         plan << line;
       }
+      for (const Sensor* s : {static_cast<const Sensor*>(gps.get()), static_cast<const Sensor*>(imu.get())}) {
+        const auto& t = s->timing();
+        std::snprintf(line, sizeof line, "  %u %s: %g Hz, window %g s, lag %g s, lockstep (host), %.1f m above the car\n",
+                      s->id(), s->name().c_str(), t.rate, t.window, t.lag, s->mount().pose.position.z());
+        plan << line;
+      }
       plan << "\nplan:\n" << manager.plan().describe() << "\nreport:\n";
       for (const auto& r : report)
         plan << r.device << ": " << r.frames_rendered << " frames rendered, " << r.scene_updates
@@ -288,11 +390,16 @@ int main(int argc, char** argv) {
     }
 
     const double total_seconds = seconds_since(t_start);
-    std::printf("quickstart: %.2f s simulated (%lld steps of %.2f s), seed %llu, 4 depth cameras %d x %d px\n",
+    std::printf("quickstart: %.2f s simulated (%lld steps of %.2f s), seed %llu, 4 depth cameras %d x %d px, "
+                "GPS, IMU\n",
                 simulated, steps, kStep, static_cast<unsigned long long>(seed), width, height);
     for (const auto& c : cameras)
       std::printf("  %-6s %3g Hz: %llu frames\n", c->name().c_str(), c->timing().rate,
                   static_cast<unsigned long long>(c->output().delivered()));
+    std::printf("  %-6s %3g Hz: %llu frames (gps.csv)\n", gps->name().c_str(), gps->timing().rate,
+                static_cast<unsigned long long>(gps->output().delivered()));
+    std::printf("  %-6s %3g Hz: %llu frames (imu.csv)\n", imu->name().c_str(), imu->timing().rate,
+                static_cast<unsigned long long>(imu->output().delivered()));
     std::printf("devices used: %zu\n", devices.size());
     for (const auto& r : report)
       std::printf("  %s: %llu frames rendered, %llu scene updates\n", r.device.c_str(),
@@ -301,7 +408,8 @@ int main(int argc, char** argv) {
     std::printf("wall time %.2f s (setup %.2f s, simulation %.2f s); "
                 "real-time factor %.2f (simulated / simulation wall time)\n",
                 total_seconds, setup_seconds, sim_seconds, sim_seconds > 0 ? simulated / sim_seconds : 0.0);
-    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr)\n", out_dir.string().c_str());
+    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr, gps.csv, imu.csv)\n",
+                out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fflush(stdout);

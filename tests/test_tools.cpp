@@ -206,6 +206,71 @@ std::map<std::string, std::string> output_files(const fs::path& out) {
 }
 
 std::string quickstart(const std::string& args) { return quote(tool("quickstart")) + " " + args; }
+
+// quickstart's lockstep sensors, as its header documents them.
+constexpr CameraTiming kQuickstartGps{"gps", 10, 0, 0.1};
+constexpr CameraTiming kQuickstartImu{"imu", 100, 0, 0};
+
+// A CSV with a known header: rows of numbers.
+std::vector<std::vector<double>> read_csv(const fs::path& path, const std::string& header) {
+  const auto lines = lines_of(slurp(path));
+  REQUIRE(!lines.empty());
+  CHECK(lines[0] == header);
+  const size_t columns = static_cast<size_t>(std::count(header.begin(), header.end(), ',')) + 1;
+  std::vector<std::vector<double>> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    CAPTURE(lines[i]);
+    std::vector<double> row;
+    std::istringstream in(lines[i]);
+    for (std::string cell; std::getline(in, cell, ',');) row.push_back(std::stod(cell));
+    REQUIRE(row.size() == columns);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// gps.csv and imu.csv of a quickstart run of `seconds`: the rows the timing
+// rules allow, at the frame times, with values the circle drive explains.
+void check_quickstart_lockstep(const fs::path& out, double seconds) {
+  const auto gps = read_csv(out / "gps.csv", "frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m");
+  REQUIRE(gps.size() == expected_frames(kQuickstartGps, seconds));
+  for (size_t k = 0; k < gps.size(); ++k) {
+    CAPTURE(k);
+    const auto& r = gps[k];
+    CHECK(r[0] == double(k));
+    CHECK(std::abs(r[1] - double(k) / kQuickstartGps.rate) <= 1e-6);
+    // The antenna circles 25 m around the scene centre, the local origin
+    // (42.283 N, 71.35 W); noise sigma 0.5 m horizontally: 5 sigma = 2.5 m.
+    CHECK(std::abs(std::hypot(r[5], r[6]) - 25.0) <= 2.5);
+    CHECK(std::abs(r[2] - 42.283) <= 30.0 / 111e3);
+    CHECK(std::abs(r[3] + 71.35) <= 30.0 / 82e3);
+    CHECK(std::abs(r[4] - r[7]) <= 1e-3);  // within 30 m, height = up to ~1e-4 m
+    CHECK(std::abs(r[7]) <= 30.0);
+  }
+  const auto imu = read_csv(out / "imu.csv", "t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z");
+  REQUIRE(imu.size() == expected_frames(kQuickstartImu, seconds));
+  REQUIRE(imu.size() >= 3);
+  for (size_t k = 0; k < imu.size(); ++k) {
+    CAPTURE(k);
+    const auto& r = imu[k];
+    CHECK(std::abs(r[0] - double(k) / kQuickstartImu.rate) <= 1e-6);
+    // Noise sigma 0.0075 m/s^2 and 0.001 rad/s (+ a slow drift): 0.1 and 0.01 are >10 sigma.
+    CHECK(std::abs(r[3] - 9.81) <= 0.1);
+    CHECK(std::abs(r[4]) <= 0.01);
+    CHECK(std::abs(r[5]) <= 0.01);
+    if (k == 0) {  // at rest at t = 0
+      CHECK(std::abs(r[1]) <= 0.1);
+      CHECK(std::abs(r[2]) <= 0.1);
+      CHECK(std::abs(r[6]) <= 0.01);
+    } else if (k == 1) {  // 0 -> 8 m/s in the first step: 800 m/s^2, clamped to 16 g
+      CHECK(std::abs(r[1] - 16 * 9.80665) <= 1e-3);
+    } else {  // centripetal v^2 / R = 2.56 m/s^2 to the left (+y), yaw rate v / R = 0.32 rad/s
+      CHECK(std::abs(r[1]) <= 0.1);
+      CHECK(std::abs(r[2] - 2.56) <= 0.1);
+      CHECK(std::abs(r[6] - 0.32) <= 0.01);
+    }
+  }
+}
 }  // namespace
 
 TEST_CASE("tools: raycast gives hand-computed t and triangle index on an OBJ cube") {
@@ -391,6 +456,19 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
         reported = true;
     CHECK_MESSAGE(reported, r.out);
   }
+  // GPS and IMU: their CSVs, and their counts in the summary.
+  check_quickstart_lockstep(out, 0.5);
+  CHECK(expected_frames(kQuickstartGps, 0.5) == 5);   // k / 10 + 0.1 <= 0.5
+  CHECK(expected_frames(kQuickstartImu, 0.5) == 51);  // k / 100 <= 0.5
+  for (const auto& s : {kQuickstartGps, kQuickstartImu}) {
+    const uint64_t n = expected_frames(s, 0.5);
+    bool reported = false;
+    for (const auto& line : lines_of(r.out))
+      if (line.find(std::string(" ") + s.name + " ") != std::string::npos &&
+          line.find(std::string(" ").append(std::to_string(n)).append(" frames")) != std::string::npos)
+        reported = true;
+    CHECK_MESSAGE(reported, r.out);
+  }
   CHECK(r.out.find("devices used") != std::string::npos);
   CHECK(r.out.find("wall time") != std::string::npos);
   CHECK(r.out.find("real-time factor") != std::string::npos);
@@ -425,8 +503,9 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   auto fa = output_files(dir / "a"), fb = output_files(dir / "b"), fc = output_files(dir / "c");
   // plan.txt is the same too (it holds no timings); only stdout has wall times.
   REQUIRE(fa.size() == fb.size());
-  // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan.
-  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2);
+  // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan,
+  // gps.csv, imu.csv.
+  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2);
   for (const auto& [name, bytes] : fa) {
     CAPTURE(name);
     REQUIRE(fb.count(name));
@@ -434,6 +513,9 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   }
   CHECK(fa["manifest.csv"] == fc["manifest.csv"]);  // timing does not depend on the seed
   CHECK(fa["front/000000.exr"] != fc["front/000000.exr"]);  // the scene does
+  CHECK(fa["gps.csv"] != fc["gps.csv"]);                    // and the noise
+  CHECK(fa["imu.csv"] != fc["imu.csv"]);
+  check_quickstart_lockstep(dir / "a", 0.3);
 
   // Any device count gives the same bytes: two single-core PoCL devices.
   const Run two = run(dir, "POCL_DEVICES='pthread pthread' POCL_MAX_PTHREAD_COUNT=1 " +
@@ -484,7 +566,7 @@ TEST_CASE("tools: quickstart exits 1 with one line when --devices asks for more 
   CHECK(help.code == 0);
   CHECK(help.err.empty());
   for (const char* word : {"--out", "--seconds", "--seed", "--devices", "--width", "--height", "manifest.csv",
-                           "plan.txt", ".exr", "+inf"})
+                           "plan.txt", ".exr", "+inf", "gps.csv", "imu.csv"})
     CHECK_MESSAGE(help.out.find(word) != std::string::npos, word);
 
   for (const std::string bad : {"--no-such-option", "--seconds 0", "--seconds -1", "--seconds x", "--devices -1",

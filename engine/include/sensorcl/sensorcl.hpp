@@ -26,3 +26,6 @@
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
 #include "sensors/depth_camera.hpp"
+#include "sensors/gps.hpp"
+#include "sensors/imu.hpp"
+#include "sensors/magnetometer.hpp"
