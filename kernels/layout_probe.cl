@@ -2,6 +2,7 @@
  * SCL_LAYOUT_STRUCTS, SCL_LAYOUT_FIELDS, then the sensor lists, so the host can compare. */
 #include "scene_types.h"
 #include "sensor_types.h"
+#include "lidar_types.h"
 
 #define SCL_PROBE_SIZE(S) if (i < count) out[i] = (uint)sizeof(S); ++i;
 #define SCL_PROBE_FIELD(S, f) if (i < count) out[i] = (uint)__builtin_offsetof(S, f); ++i;
@@ -13,4 +14,6 @@ kernel void layout_probe(global uint* out, uint count) {
   SCL_LAYOUT_FIELDS(SCL_PROBE_FIELD)
   SCL_SENSOR_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
   SCL_SENSOR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
+  SCL_LIDAR_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
+  SCL_LIDAR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
 }

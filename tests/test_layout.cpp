@@ -9,6 +9,7 @@
 #include "engine/kernel_sources.hpp"
 #include "kernels/scene_types.h"
 #include "kernels/sensor_types.h"
+#include "kernels/lidar_types.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -22,6 +23,8 @@ std::vector<uint32_t> host_layout() {
   SCL_LAYOUT_FIELDS(HOST_FIELD)
   SCL_SENSOR_LAYOUT_STRUCTS(HOST_SIZE)
   SCL_SENSOR_LAYOUT_FIELDS(HOST_FIELD)
+  SCL_LIDAR_LAYOUT_STRUCTS(HOST_SIZE)
+  SCL_LIDAR_LAYOUT_FIELDS(HOST_FIELD)
 #undef HOST_SIZE
 #undef HOST_FIELD
   return v;

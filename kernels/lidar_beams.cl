@@ -1,0 +1,96 @@
+/* Lidar, stage 1: every sample ray of every beam (Goodin et al.'s beam
+ * discretisation). Ray r is sample r % S of beam b = r / S, and beam b is
+ * column b % columns of channel b / columns, so a packet holds neighbouring
+ * samples of neighbouring columns: coherent rays.
+ * Writes, per sample, the range of the first surface (+INFINITY: none within
+ * [min_range, max_range]) and the power it returns: its share of the beam x
+ * lidar reflectance x cos(incidence) [x range falloff]. */
+#include "raycast.h"
+#include "lidar_types.h"
+
+/* v rotated by the unit quaternion q = (x, y, z, w). */
+inline void rotate(const float* q, const float* v, float* out) {
+  const float tx = 2.0f * (q[1] * v[2] - q[2] * v[1]);
+  const float ty = 2.0f * (q[2] * v[0] - q[0] * v[2]);
+  const float tz = 2.0f * (q[0] * v[1] - q[1] * v[0]);
+  out[0] = v[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
+  out[1] = v[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
+  out[2] = v[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
+}
+
+/* Pose of the column fired at fraction f of the window: position lerped,
+ * rotation normalised-lerped (the host puts both quaternions in one hemisphere). */
+inline void column_pose(const LidarDeviceParams* p, float f, float* pos, float* q) {
+  float n = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    if (k < 3) pos[k] = p->position_start[k] + f * (p->position_end[k] - p->position_start[k]);
+    q[k] = p->rotation_start[k] + f * (p->rotation_end[k] - p->rotation_start[k]);
+    n += q[k] * q[k];
+  }
+  n = rsqrt(n);
+  for (int k = 0; k < 4; ++k) q[k] *= n;
+}
+
+kernel void lidar_samples(LidarDeviceParams params, global const float* elevations, global const LidarSample* table,
+                          global float* sample_range, global float* sample_power, SCL_SCENE_PARAMS) {
+  const LidarDeviceParams* p = &params;
+  const uint total = p->columns * p->channels * p->samples;
+  const uint base = (uint)get_global_id(0) * SCL_PACKET;
+  if (base >= total) return;
+
+  float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET], dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET];
+  float t1[SCL_PACKET];
+  for (int l = 0; l < SCL_PACKET; ++l) {
+    const uint r = min(base + (uint)l, total - 1);
+    const uint b = r / p->samples, s = r % p->samples;
+    const uint c = b % p->columns, ch = b / p->columns;
+    float pos[3], q[4];
+    column_pose(p, (float)c / (float)p->columns, pos, q);
+    const float az = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns + table[s].d_azimuth;
+    const float el = elevations[ch] + table[s].d_elevation;
+    const float d[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
+    float w[3];
+    rotate(q, d, w);
+    ox[l] = pos[0];
+    oy[l] = pos[1];
+    oz[l] = pos[2];
+    dx[l] = w[0];
+    dy[l] = w[1];
+    dz[l] = w[2];
+    t1[l] = base + (uint)l < total ? p->max_range : -INFINITY;
+  }
+  RayPacket ray;
+  ray.ox = SCL_LOADN(ox);
+  ray.oy = SCL_LOADN(oy);
+  ray.oz = SCL_LOADN(oz);
+  ray.dx = SCL_LOADN(dx);
+  ray.dy = SCL_LOADN(dy);
+  ray.dz = SCL_LOADN(dz);
+  ray.tmin = (realN)(0.0f);
+  HitPacket h = scl_no_hit(SCL_LOADN(t1));
+  const SceneView scene = SCL_SCENE_VIEW();
+  scl_trace(&scene, &ray, &h, 0);
+
+  float t[SCL_PACKET];
+  int tri[SCL_PACKET], slot[SCL_PACKET];
+  SCL_STOREN(h.t, t);
+  SCL_STOREN(h.tri, tri);
+  SCL_STOREN(h.slot, slot);
+  for (int l = 0; l < SCL_PACKET && base + (uint)l < total; ++l) {
+    const uint r = base + (uint)l;
+    /* A surface inside the dead zone (closer than min_range) blocks the beam
+     * without a return, as in a real sensor. */
+    if (tri[l] < 0 || t[l] < p->min_range) {
+      sample_range[r] = INFINITY;
+      sample_power[r] = 0.0f;
+      continue;
+    }
+    float n[3];
+    scl_world_normal(&scene, tri[l], slot[l], dx[l], dy[l], dz[l], n);
+    const float cosine = fabs(n[0] * dx[l] + n[1] * dy[l] + n[2] * dz[l]);
+    float power = table[r % p->samples].power * scl_material(&scene, tri[l]).lidar_reflectance * cosine;
+    if (p->falloff_range > 0.0f) power *= fmin(1.0f, (p->falloff_range / t[l]) * (p->falloff_range / t[l]));
+    sample_range[r] = t[l];
+    sample_power[r] = power;
+  }
+}

@@ -1,0 +1,109 @@
+/* Lidar, stage 2: one work-item per beam. Its samples, sorted by range, are
+ * chained into echoes (a gap wider than range_resolution starts a new one);
+ * an echo's intensity is the power of its samples, its range their
+ * power-weighted mean. The return mode picks up to two echoes; noise is then
+ * added to the raw measurements (range, intensity, azimuth, elevation) before
+ * they become points (report section 4.2), from the counter-based RNG keyed
+ * by (seed, sensor, frame, beam, return).
+ * Outputs per (beam, return): range and intensity (NaN and 0: no return) and
+ * SCL_LIDAR_POINT_FLOATS floats x, y, z (sensor frame at the column's time),
+ * intensity, ring, time offset in the window, return index, valid (0 or 1). */
+#include "lidar_types.h"
+#include "philox.h"
+
+typedef struct Echo {
+  float range;
+  float power;
+} Echo;
+
+/* Indices of the returns the mode reports; -1 where none. */
+inline void pick_returns(uint mode, const Echo* e, int n, int* first, int* second) {
+  *first = -1;
+  *second = -1;
+  if (n == 0) return;
+  int strongest = 0;
+  for (int i = 1; i < n; ++i)
+    if (e[i].power > e[strongest].power) strongest = i; /* ties: the nearer echo */
+  if (mode == SCL_RETURN_FIRST) *first = 0;
+  else if (mode == SCL_RETURN_LAST) *first = n - 1;
+  else if (mode == SCL_RETURN_DUAL) {
+    *first = strongest;
+    if (strongest != n - 1) *second = n - 1; /* Velodyne: strongest and last ... */
+    else if (n > 1) {                         /* ... or, when they coincide, the second strongest */
+      int next = -1;
+      for (int i = 0; i < n; ++i)
+        if (i != strongest && (next < 0 || e[i].power > e[next].power)) next = i;
+      *second = next;
+    }
+  } else *first = strongest; /* strongest; mean has a single echo */
+}
+
+kernel void lidar_reduce(LidarDeviceParams params, global const float* elevations, global const float* sample_range,
+                         global const float* sample_power, global float* out_range, global float* out_intensity,
+                         global float* out_points) {
+  const LidarDeviceParams* p = &params;
+  const uint beam = (uint)get_global_id(0);
+  if (beam >= p->columns * p->channels) return;
+  const uint c = beam % p->columns, ch = beam / p->columns;
+  const uint returns = p->return_mode == SCL_RETURN_DUAL ? 2 : 1;
+
+  /* Samples that hit, sorted by range (insertion sort: at most 121). */
+  float r[SCL_LIDAR_MAX_SAMPLES], w[SCL_LIDAR_MAX_SAMPLES];
+  int n = 0;
+  for (uint s = 0; s < p->samples; ++s) {
+    const float range = sample_range[beam * p->samples + s];
+    if (!(range < INFINITY)) continue;
+    const float power = sample_power[beam * p->samples + s];
+    int i = n++;
+    for (; i > 0 && r[i - 1] > range; --i) {
+      r[i] = r[i - 1];
+      w[i] = w[i - 1];
+    }
+    r[i] = range;
+    w[i] = power;
+  }
+  Echo echoes[SCL_LIDAR_MAX_SAMPLES];
+  int ne = 0;
+  float weighted = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    const int joins = ne > 0 && (p->return_mode == SCL_RETURN_MEAN || r[i] - r[i - 1] <= p->range_resolution);
+    if (!joins) {
+      if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[i - 1];
+      echoes[ne].power = 0.0f;
+      weighted = 0.0f;
+      ++ne;
+    }
+    echoes[ne - 1].power += w[i];
+    weighted += w[i] * r[i];
+  }
+  if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[n - 1];
+
+  int pick[2];
+  pick_returns(p->return_mode, echoes, ne, &pick[0], &pick[1]);
+  const SclKey key = scl_philox_key(((ulong)p->seed_hi << 32) | p->seed_lo, p->sensor);
+  const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
+  const float az0 = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns;
+  for (uint k = 0; k < returns; ++k) {
+    const uint o = beam * returns + k;
+    global float* pt = out_points + (size_t)o * SCL_LIDAR_POINT_FLOATS;
+    const int e = pick[k];
+    int valid = e >= 0 && echoes[e].power >= p->intensity_threshold;
+    float z[4];
+    scl_gaussian4(scl_philox4x32_10(scl_philox_counter(frame, beam, k), key), z);
+    const float range = valid ? echoes[e].range + p->sigma_range * z[0] : NAN;
+    const float intensity = valid ? fmax(0.0f, echoes[e].power + p->sigma_intensity * z[1]) : 0.0f;
+    valid = valid && range >= p->min_range && range <= p->max_range;
+    const float az = az0 + p->sigma_azimuth * z[2];
+    const float el = elevations[ch] + p->sigma_elevation * z[3];
+    out_range[o] = valid ? range : NAN;
+    out_intensity[o] = valid ? intensity : 0.0f;
+    pt[0] = valid ? range * cos(el) * cos(az) : NAN;
+    pt[1] = valid ? range * cos(el) * sin(az) : NAN;
+    pt[2] = valid ? range * sin(el) : NAN;
+    pt[3] = valid ? intensity : 0.0f;
+    pt[4] = (float)ch;
+    pt[5] = p->window * (float)c / (float)p->columns;
+    pt[6] = (float)k;
+    pt[7] = valid ? 1.0f : 0.0f;
+  }
+}

@@ -1,0 +1,72 @@
+/* Device-visible records of the lidar, shared by host and kernels. */
+#ifndef SENSORCL_KERNELS_LIDAR_TYPES_H
+#define SENSORCL_KERNELS_LIDAR_TYPES_H
+#include "shared.h"
+
+SCL_NAMESPACE_BEGIN
+
+/* One scan. Poses are sensor-to-world at the window's start and end
+ * (position xyz, quaternion xyzw); column i fires at fraction i / columns of
+ * the window and sees the pose interpolated there. Column i points at
+ * azimuth -hfov/2 + hfov (i + 0.5) / columns about the sensor's z axis (x
+ * forward, counter-clockwise); channel j at elevation elevations[j]. */
+typedef struct LidarDeviceParams {
+  float position_start[4];
+  float rotation_start[4];
+  float position_end[4];
+  float rotation_end[4];
+  uint columns;
+  uint channels;
+  uint samples;           /* per beam: (2r - 1)^2 */
+  uint return_mode;       /* SCL_RETURN_* */
+  float hfov;
+  float min_range;
+  float max_range;
+  float range_resolution; /* samples closer than this in range form one echo */
+  float sigma_range;
+  float sigma_intensity;
+  float sigma_azimuth;
+  float sigma_elevation;
+  float intensity_threshold;
+  float falloff_range;    /* > 0: intensity *= min(1, (falloff_range / range)^2) */
+  float window;           /* collection window, s */
+  uint sensor;
+  uint seed_lo;
+  uint seed_hi;
+  uint frame_lo;
+  uint frame_hi;
+} LidarDeviceParams;
+
+/* One sample ray of a beam, relative to the beam axis: angular offsets (rad)
+ * and its share of the beam's power (the shares of a beam add up to 1). */
+typedef struct LidarSample {
+  float d_azimuth;
+  float d_elevation;
+  float power;
+  float pad;
+} LidarSample;
+
+SCL_NAMESPACE_END
+
+#define SCL_RETURN_STRONGEST 0u
+#define SCL_RETURN_FIRST 1u
+#define SCL_RETURN_LAST 2u
+#define SCL_RETURN_MEAN 3u
+#define SCL_RETURN_DUAL 4u
+/* Floats per point of the dense point channel. */
+#define SCL_LIDAR_POINT_FLOATS 8
+#define SCL_LIDAR_MAX_SAMPLES 121
+
+#define SCL_LIDAR_LAYOUT_FIELDS(X)                                                          \
+  X(LidarDeviceParams, position_start) X(LidarDeviceParams, rotation_end) X(LidarDeviceParams, columns)       \
+  X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
+  X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
+  X(LidarSample, d_azimuth) X(LidarSample, power)
+#define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample)
+
+#ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 140);
+static_assert(sizeof(sensorcl::LidarSample) == 16);
+#endif
+
+#endif

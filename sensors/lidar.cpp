@@ -1,0 +1,206 @@
+#include "sensors/lidar.hpp"
+
+#include <cmath>
+
+#include "engine/device_scene.hpp"
+#include "engine/error.hpp"
+#include "engine/raycaster.hpp"
+#include "kernels/lidar_types.h"
+
+namespace sensorcl {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+uint32_t mode_code(ReturnMode m) {
+  switch (m) {
+    case ReturnMode::First: return SCL_RETURN_FIRST;
+    case ReturnMode::Last: return SCL_RETURN_LAST;
+    case ReturnMode::Mean: return SCL_RETURN_MEAN;
+    case ReturnMode::Dual: return SCL_RETURN_DUAL;
+    case ReturnMode::Strongest: break;
+  }
+  return SCL_RETURN_STRONGEST;
+}
+
+void write_pose(const Pose& pose, float* position, float* rotation) {
+  for (int k = 0; k < 3; ++k) position[k] = static_cast<float>(pose.position[k]);
+  position[3] = 0.0f;
+  const Eigen::Quaterniond q = pose.orientation.normalized();
+  rotation[0] = float(q.x()), rotation[1] = float(q.y()), rotation[2] = float(q.z()), rotation[3] = float(q.w());
+}
+
+}  // namespace
+
+LidarParams hdl32e() {
+  LidarParams p;
+  p.channels = 32;
+  p.columns = 2250;  // 0.16 deg at 10 Hz
+  p.vfov_min = -30.67 * kDeg;
+  p.vfov_max = 10.67 * kDeg;
+  for (int i = 0; i < 32; ++i) p.elevations.push_back((-30.67 + 1.33 * i) * kDeg);
+  p.min_range = 1.0;
+  p.max_range = 100.0;
+  p.h_divergence = p.v_divergence = 3e-3;
+  p.noise.range = 0.02;
+  return p;
+}
+
+LidarParams vlp16() {
+  LidarParams p;
+  p.channels = 16;
+  p.columns = 1800;  // 0.2 deg at 10 Hz
+  p.vfov_min = -15.0 * kDeg;
+  p.vfov_max = 15.0 * kDeg;
+  for (int i = 0; i < 16; ++i) p.elevations.push_back((-15.0 + 2.0 * i) * kDeg);
+  p.min_range = 0.5;
+  p.max_range = 100.0;
+  p.h_divergence = 3e-3;
+  p.v_divergence = 1.5e-3;
+  p.noise.range = 0.03;
+  return p;
+}
+
+std::vector<LidarPoint> lidar_points(const Frame& frame) {
+  std::vector<LidarPoint> out;
+  const Channel* pts = frame.find("points");
+  if (!pts || pts->components != SCL_LIDAR_POINT_FLOATS) return out;
+  for (uint32_t i = 0; i < pts->width; ++i) {
+    const float* v = &pts->values[size_t(i) * SCL_LIDAR_POINT_FLOATS];
+    if (v[7] != 1.0f) continue;
+    out.push_back({v[0], v[1], v[2], v[3], uint32_t(v[4]), v[5], uint32_t(v[6])});
+  }
+  return out;
+}
+
+Lidar::Lidar(std::string name, Mount mount, SensorTiming timing, LidarParams params)
+    : RayTracedSensor(std::move(name), mount, timing), params_(std::move(params)) {
+  build_sample_table();
+}
+
+// The beam's sample rays on a (2r - 1)^2 grid of cell centres over the
+// divergence, optionally cut to an ellipse; power uniform or Gaussian,
+// normalised to 1 per beam.
+void Lidar::build_sample_table() {
+  table_.clear();
+  if (params_.sample_radius == 0 || params_.sample_radius > 6) return;
+  const int n = 2 * int(params_.sample_radius) - 1;
+  double total = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double u = (i + 0.5) / n * 2.0 - 1.0, v = (j + 0.5) / n * 2.0 - 1.0;
+      if (params_.beam_shape == BeamShape::Elliptical && u * u + v * v > 1.0 + 1e-12) continue;
+      const double s = params_.beam_sigma;
+      const double power = s > 0 ? std::exp(-(u * u + v * v) / (2 * s * s)) : 1.0;
+      table_.push_back({float(0.5 * u * params_.h_divergence), float(0.5 * v * params_.v_divergence), float(power), 0});
+      total += power;
+    }
+  for (auto& t : table_) t.power = float(t.power / total);
+}
+
+std::vector<double> Lidar::channel_elevations() const {
+  if (!params_.elevations.empty()) return params_.elevations;
+  std::vector<double> e(params_.channels);
+  for (uint32_t i = 0; i < params_.channels; ++i)
+    e[i] = params_.channels == 1 ? 0.5 * (params_.vfov_min + params_.vfov_max)
+                                 : params_.vfov_min + (params_.vfov_max - params_.vfov_min) * i / (params_.channels - 1);
+  return e;
+}
+
+void Lidar::validate() const {
+  RayTracedSensor::validate();
+  const auto& p = params_;
+  const std::string where = "lidar '" + name() + "'";
+  if (p.columns == 0 || p.channels == 0) throw Error("columns and channels must be at least 1", where);
+  if (p.sample_radius == 0 || p.sample_radius > 6) throw Error("sample radius must be 1..6 ((2r-1)^2 <= 121 rays per beam)", where);
+  if (!(p.hfov > 0 && p.hfov <= 2 * M_PI + 1e-9)) throw Error("horizontal FOV must be in (0, 360] degrees", where);
+  if (!p.elevations.empty() && p.elevations.size() != p.channels)
+    throw Error("elevation table has " + std::to_string(p.elevations.size()) + " entries for " +
+                    std::to_string(p.channels) + " channels",
+                where);
+  for (double e : channel_elevations())
+    if (!(std::abs(e) <= M_PI / 2)) throw Error("channel elevations must lie within +-90 degrees", where);
+  if (!(p.min_range >= 0) || !(p.max_range > p.min_range)) throw Error("need 0 <= min range < max range", where);
+  if (!(p.h_divergence >= 0) || !(p.v_divergence >= 0)) throw Error("divergence angles must be >= 0", where);
+  if (!(p.range_resolution >= 0)) throw Error("range resolution must be >= 0", where);
+  if (!(p.beam_sigma >= 0)) throw Error("beam sigma must be >= 0", where);
+  const auto& n = p.noise;
+  if (!(n.range >= 0 && n.intensity >= 0 && n.azimuth >= 0 && n.elevation >= 0))
+    throw Error("noise standard deviations must be >= 0", where);
+  if (!(p.intensity_threshold >= 0) || !(p.falloff_range >= 0))
+    throw Error("intensity threshold and falloff range must be >= 0", where);
+  if (table_.empty()) throw Error("the beam shape leaves no sample ray", where);
+}
+
+uint64_t Lidar::rays_per_frame() const { return uint64_t(params_.columns) * params_.channels * table_.size(); }
+
+void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
+  Device& dev = *ctx.device;
+  const auto& p = params_;
+  const size_t beams = size_t(p.columns) * p.channels, samples = beams * table_.size();
+  if (device_ != &dev) {
+    const std::string packet = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
+    samples_kernel_ = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
+    reduce_kernel_ = dev.kernel("lidar_reduce.cl", "lidar_reduce");
+    std::vector<float> elev;
+    for (double e : channel_elevations()) elev.push_back(float(e));
+    elevations_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, elev.size() * sizeof(float), elev.data());
+    table_buffer_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, table_.size() * sizeof(SampleRay),
+                               table_.data());
+    // Reused every frame: the device queue runs in order.
+    sample_range_ = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+    sample_power_ = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+    device_ = &dev;
+  }
+  LidarDeviceParams d{};
+  write_pose(ctx.pose_start, d.position_start, d.rotation_start);
+  Pose end = ctx.pose_end;
+  if (end.orientation.coeffs().dot(ctx.pose_start.orientation.coeffs()) < 0) end.orientation.coeffs() *= -1.0;
+  write_pose(end, d.position_end, d.rotation_end);
+  d.columns = p.columns;
+  d.channels = p.channels;
+  d.samples = static_cast<uint32_t>(table_.size());
+  d.return_mode = mode_code(p.return_mode);
+  d.hfov = float(p.hfov);
+  d.min_range = float(p.min_range);
+  d.max_range = float(p.max_range);
+  d.range_resolution = float(p.range_resolution);
+  d.sigma_range = float(p.noise.range);
+  d.sigma_intensity = float(p.noise.intensity);
+  d.sigma_azimuth = float(p.noise.azimuth);
+  d.sigma_elevation = float(p.noise.elevation);
+  d.intensity_threshold = float(p.intensity_threshold);
+  d.falloff_range = float(p.falloff_range);
+  d.window = float(ctx.end - ctx.start);
+  d.sensor = ctx.sensor;
+  d.seed_lo = uint32_t(ctx.seed), d.seed_hi = uint32_t(ctx.seed >> 32);
+  d.frame_lo = uint32_t(ctx.frame), d.frame_hi = uint32_t(ctx.frame >> 32);
+
+  samples_kernel_.setArg(0, sizeof(d), &d);
+  samples_kernel_.setArg(1, elevations_);
+  samples_kernel_.setArg(2, table_buffer_);
+  samples_kernel_.setArg(3, sample_range_);
+  samples_kernel_.setArg(4, sample_power_);
+  ctx.scene->set_args(samples_kernel_, 5);
+  const int pw = dev.packet_width();
+  dev.launch("lidar samples", samples_kernel_, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
+
+  const uint32_t R = returns_per_beam();
+  DeviceChannel range{"range", p.columns, p.channels, R, {}}, intensity{"intensity", p.columns, p.channels, R, {}};
+  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {}};
+  for (DeviceChannel* c : {&range, &intensity, &points})
+    c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
+  reduce_kernel_.setArg(0, sizeof(d), &d);
+  reduce_kernel_.setArg(1, elevations_);
+  reduce_kernel_.setArg(2, sample_range_);
+  reduce_kernel_.setArg(3, sample_power_);
+  reduce_kernel_.setArg(4, range.buffer);
+  reduce_kernel_.setArg(5, intensity.buffer);
+  reduce_kernel_.setArg(6, points.buffer);
+  dev.launch("lidar reduce", reduce_kernel_, packet_global_range(beams, 1), packet_local_range(1));
+  out.channels.push_back(std::move(range));
+  out.channels.push_back(std::move(intensity));
+  out.channels.push_back(std::move(points));
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,114 @@
+#pragma once
+/* Lidar - a spinning multi-beam lidar with beam divergence, multiple returns,
+ * intensity, noise on the raw measurements and a rolling scan (report §4).
+ *
+ * | parameter           | unit | default      | meaning                                          |
+ * |---------------------|------|--------------|--------------------------------------------------|
+ * | columns             | -    | 1800         | horizontal samples (beams per channel) per scan   |
+ * | channels            | -    | 16           | vertical channels (rings)                         |
+ * | hfov                | rad  | 2 pi         | horizontal field of view, (0, 2 pi]               |
+ * | vfov_min, vfov_max  | rad  | -15°, +15°   | uniform channel elevations, when no table         |
+ * | elevations          | rad  | (empty)      | explicit per-channel elevations (size channels)   |
+ * | min_range/max_range | m    | 0.5 / 100    | returns outside are dropped                       |
+ * | beam_shape          | -    | rectangular  | sample grid kept whole, or cut to an ellipse      |
+ * | sample_radius r     | -    | 1            | (2r - 1)^2 sample rays per beam                    |
+ * | h/v_divergence      | rad  | 3e-3 / 3e-3  | full divergence angles of the beam                |
+ * | beam_sigma          | -    | 0            | Gaussian power profile, sigma in half-divergences; 0: uniform |
+ * | return_mode         | -    | strongest    | strongest, first, last, mean, dual                |
+ * | range_resolution    | m    | 0.1          | samples closer in range form one echo             |
+ * | noise               | m, -, rad | 0       | Gaussian sigma of range, intensity, azimuth, elevation |
+ * | intensity_threshold | -    | 0            | weaker echoes give no return                      |
+ * | falloff_range       | m    | 0 (off)      | intensity x min(1, (falloff_range / range)^2)     |
+ *
+ * Intensity is the share of the beam's power an echo returns: sample share x
+ * lidar reflectance x cos(incidence), summed over the echo's samples (1: the
+ * whole beam back from a perpendicular perfect reflector). Dual mode reports
+ * the strongest and the last echo (the second strongest when they coincide).
+ *
+ * Timing: with a collection window w, column i fires at start + w i / columns
+ * with the sensor pose interpolated there (the scene is that of the frame's
+ * start). Outputs: "range" and "intensity" (columns x channels x returns) and
+ * "points" (columns * channels * returns elements of 8 floats: x, y, z in the
+ * sensor frame at the column's time, intensity, ring, time offset, return
+ * index, valid). lidar_points() extracts the valid points.
+ */
+#include <cstdint>
+#include <vector>
+
+#include "engine/sensor.hpp"
+
+namespace sensorcl {
+
+enum class ReturnMode { Strongest, First, Last, Mean, Dual };
+enum class BeamShape { Rectangular, Elliptical };
+
+struct LidarNoise {
+  double range = 0;      // m
+  double intensity = 0;  // relative
+  double azimuth = 0;    // rad
+  double elevation = 0;  // rad
+};
+
+struct LidarParams {
+  uint32_t columns = 1800;
+  uint32_t channels = 16;
+  double hfov = 6.283185307179586;
+  double vfov_min = -0.2617993877991494;
+  double vfov_max = 0.2617993877991494;
+  std::vector<double> elevations;
+  double min_range = 0.5;
+  double max_range = 100.0;
+  BeamShape beam_shape = BeamShape::Rectangular;
+  uint32_t sample_radius = 1;
+  double h_divergence = 3e-3;
+  double v_divergence = 3e-3;
+  double beam_sigma = 0.0;
+  ReturnMode return_mode = ReturnMode::Strongest;
+  double range_resolution = 0.1;
+  LidarNoise noise;
+  double intensity_threshold = 0.0;
+  double falloff_range = 0.0;
+};
+
+// Published figures: Velodyne HDL-32E (32 channels -30.67..+10.67 deg, 10 Hz,
+// 0.16 deg steps, 3 mrad divergence: a 15 cm spot at 50 m, +-2 cm) and VLP-16
+// (16 channels -15..+15 deg, 10 Hz, 0.2 deg, 3 x 1.5 mrad, +-3 cm).
+LidarParams hdl32e();
+LidarParams vlp16();
+constexpr double kVelodyneRate = 10.0;
+
+struct LidarPoint {
+  float x, y, z, intensity;
+  uint32_t ring;
+  float time;  // s after the frame's start
+  uint32_t return_index;
+};
+std::vector<LidarPoint> lidar_points(const Frame& frame);
+
+class Lidar : public RayTracedSensor {
+public:
+  Lidar(std::string name, Mount mount, SensorTiming timing, LidarParams params);
+
+  void validate() const override;
+  uint64_t rays_per_frame() const override;
+  void generate(DeviceFrame& out, const RenderContext& ctx) override;
+
+  const LidarParams& params() const { return params_; }
+  std::vector<double> channel_elevations() const;
+  uint32_t samples_per_beam() const { return static_cast<uint32_t>(table_.size()); }
+  uint32_t returns_per_beam() const { return params_.return_mode == ReturnMode::Dual ? 2 : 1; }
+
+private:
+  struct SampleRay {
+    float d_azimuth, d_elevation, power, pad;
+  };
+  void build_sample_table();
+
+  LidarParams params_;
+  std::vector<SampleRay> table_;
+  Device* device_ = nullptr;
+  cl::Kernel samples_kernel_, reduce_kernel_;
+  cl::Buffer elevations_, table_buffer_, sample_range_, sample_power_;
+};
+
+}  // namespace sensorcl

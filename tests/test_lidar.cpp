@@ -1,0 +1,275 @@
+// The lidar against analytic answers: planes, a box room, noise statistics,
+// the report's two-wall experiment (Figure 4.5), return modes, rolling scan.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "engine/error.hpp"
+#include "engine/sensor_manager.hpp"
+#include "scene/procedural.hpp"
+#include "sensors/lidar.hpp"
+#include "tests/support.hpp"
+
+using namespace sensorcl;
+
+namespace {
+
+Mesh slab(Eigen::Vector3f half, float reflectance) {
+  Mesh m = make_box(half);
+  m.materials[0].lidar_reflectance = reflectance;
+  return m;
+}
+
+// Runs one or more frames of `lidar` over `scene`, the lidar on `body`.
+std::vector<Frame> scan(const Scene& scene, World& world, std::shared_ptr<Lidar> lidar, int frames,
+                        const std::vector<std::pair<InstanceId, BodyId>>& attached = {}, uint64_t seed = 1) {
+  SensorManager manager(scene, world, test::devices(), {.seed = seed});
+  for (auto [i, b] : attached) manager.attach_instance(i, b);
+  manager.add_sensor(lidar);
+  const double period = 1.0 / lidar->timing().rate;
+  const int steps = static_cast<int>(std::round((frames - 1) * period / 0.01)) + 1 +
+                    static_cast<int>(std::ceil(lidar->timing().window / 0.01));
+  for (int i = 0; i < steps; ++i) {
+    world.step(0.01);
+    manager.update();
+  }
+  manager.flush();
+  std::vector<Frame> out;
+  while (auto f = lidar->output().pop()) out.push_back(*f);
+  return out;
+}
+
+LidarParams narrow(uint32_t columns, uint32_t channels, double hfov, double vmin, double vmax) {
+  LidarParams p;
+  p.columns = columns;
+  p.channels = channels;
+  p.hfov = hfov;
+  p.vfov_min = vmin;
+  p.vfov_max = vmax;
+  p.h_divergence = p.v_divergence = 0;
+  p.min_range = 0.1;
+  p.max_range = 200;
+  return p;
+}
+
+// A wall whose face is the plane x = d, facing the origin.
+Scene wall_at(float d, float reflectance = 1.0f) {
+  Scene s;
+  s.add_instance(s.add_mesh(slab({0.5f, 100, 100}, reflectance), "wall"),
+                 Eigen::Affine3f(Eigen::Translation3f(d + 0.5f, 0, 0)));
+  return s;
+}
+
+double azimuth(const LidarParams& p, uint32_t c) { return -0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns; }
+
+}  // namespace
+
+TEST_CASE("lidar: facing a plane at distance d every beam returns d along its direction") {
+  const float d = 23.5f;
+  Scene scene = wall_at(d, 0.8f);
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  const LidarParams p = narrow(64, 8, 1.0, -0.3, 0.3);
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  const auto frames = scan(scene, world, lidar, 1);
+  REQUIRE(frames.size() == 1);
+  const Channel& range = *frames[0].find("range");
+  const Channel& intensity = *frames[0].find("intensity");
+  const auto elev = lidar->channel_elevations();
+  for (uint32_t ch = 0; ch < p.channels; ++ch)
+    for (uint32_t c = 0; c < p.columns; ++c) {
+      const double cosine = std::cos(elev[ch]) * std::cos(azimuth(p, c));
+      CHECK(range.at(c, ch) == doctest::Approx(d / cosine).epsilon(2e-6));
+      CHECK(intensity.at(c, ch) == doctest::Approx(0.8 * cosine).epsilon(1e-4));  // reflectance x cos(incidence)
+    }
+  const auto points = lidar_points(frames[0]);
+  CHECK(points.size() == p.columns * p.channels);
+  for (const auto& pt : points) CHECK(pt.x == doctest::Approx(d).epsilon(2e-6));
+}
+
+TEST_CASE("lidar: points of a scan inside a box room lie on its faces") {
+  Scene scene;
+  scene.add_instance(scene.add_mesh(slab({5, 4, 3}, 0.5f), "room"), Eigen::Affine3f(Eigen::Translation3f(0.5f, -0.3f, 0.2f)));
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = vlp16();
+  p.columns = 360;
+  p.noise = {};
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  const auto points = lidar_points(scan(scene, world, lidar, 1).at(0));
+  CHECK(points.size() == 360 * 16);  // closed room: every beam returns
+  for (const auto& pt : points) {
+    const double dx = std::abs(std::abs(pt.x - 0.5) - 5), dy = std::abs(std::abs(pt.y + 0.3) - 4),
+                 dz = std::abs(std::abs(pt.z - 0.2) - 3);
+    CHECK(std::min({dx, dy, dz}) < 2e-4);
+  }
+}
+
+TEST_CASE("lidar: measured noise matches its sigmas, zero noise is exact, every run is repeatable") {
+  const float d = 30.0f;
+  Scene scene = wall_at(d);
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = narrow(400, 50, 1.2, -0.5, 0.5);
+  p.noise = {0.05, 0.02, 0.0, 0.0};
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  const Frame f = scan(scene, world, lidar, 1).at(0);
+  const auto elev = lidar->channel_elevations();
+  double sr = 0, sr2 = 0, si = 0, si2 = 0;
+  const int n = int(p.columns * p.channels);
+  for (uint32_t ch = 0; ch < p.channels; ++ch)
+    for (uint32_t c = 0; c < p.columns; ++c) {
+      const double cosine = std::cos(elev[ch]) * std::cos(azimuth(p, c));
+      const double er = f.find("range")->at(c, ch) - d / cosine, ei = f.find("intensity")->at(c, ch) - cosine;
+      sr += er, sr2 += er * er, si += ei, si2 += ei * ei;
+    }
+  // 20000 beams: the standard error of a measured sigma is 0.5 %.
+  CHECK(std::sqrt(sr2 / n - (sr / n) * (sr / n)) == doctest::Approx(0.05).epsilon(0.03));
+  CHECK(std::sqrt(si2 / n - (si / n) * (si / n)) == doctest::Approx(0.02).epsilon(0.03));
+  CHECK(std::abs(sr / n) < 4 * 0.05 / std::sqrt(n));
+
+  World w2;
+  const BodyId b2 = w2.add_kinematic(Pose{}, ConstantVelocity{});
+  auto again = std::make_shared<Lidar>("l", Mount{b2, Pose{}}, SensorTiming{.rate = 10}, p);
+  const Frame g = scan(scene, w2, again, 1).at(0);
+  CHECK(g.find("range")->values == f.find("range")->values);  // same seed: identical
+}
+
+namespace {
+// The report's Figure 4.5 set-up: a beam (3 mrad) at a near wall at 50 m
+// whose edge sits `offset` metres to the side of the beam axis (the wall
+// covers y > offset), and a far wall at 60 m behind it. Perfect reflectors.
+Frame walls_frame(uint32_t radius, ReturnMode mode, double offset) {
+  Scene scene;
+  const MeshId near_mesh = scene.add_mesh(slab({0.5f, 50, 50}, 1.0f), "near");
+  const MeshId far_mesh = scene.add_mesh(slab({0.5f, 100, 100}, 1.0f), "far");
+  scene.add_instance(near_mesh, Eigen::Affine3f(Eigen::Translation3f(50.5f, float(offset) + 50, 0)));
+  scene.add_instance(far_mesh, Eigen::Affine3f(Eigen::Translation3f(60.5f, 0, 0)));
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = narrow(1, 1, 0.01, 0, 0);
+  p.sample_radius = radius;
+  p.h_divergence = p.v_divergence = 3e-3;
+  p.return_mode = mode;
+  auto lidar = std::make_shared<Lidar>("beam", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  return scan(scene, world, lidar, 1).at(0);
+}
+}  // namespace
+
+TEST_CASE("lidar: the two-wall experiment of report Figure 4.5 (1, 9, 81 samples, strongest return)") {
+  std::vector<double> switches;
+  for (uint32_t radius : {1u, 2u, 5u}) {
+    CAPTURE(radius);
+    double min_intensity = 1.0, switch_at = NAN;
+    double previous = 0;
+    for (int i = 0; i <= 40; ++i) {
+      const double offset = -0.1 + 0.005 * i;  // spot half-width at 50 m: 0.075 m
+      const Frame f = walls_frame(radius, ReturnMode::Strongest, offset);
+      const float range = f.find("range")->at(0, 0), intensity = f.find("intensity")->at(0, 0);
+      CHECK((std::abs(range - 50) < 0.01 || std::abs(range - 60) < 0.01));
+      min_intensity = std::min(min_intensity, double(intensity));
+      if (i > 0 && previous < 55 && range > 55) switch_at = offset;
+      previous = range;
+    }
+    const double expected = radius == 1 ? 1.0 : radius == 2 ? 2.0 / 3.0 : 5.0 / 9.0;
+    CHECK(min_intensity == doctest::Approx(expected).epsilon(1e-4));
+    // The edge crosses the beam axis between the offsets 0 and 0.005 m.
+    CHECK(switch_at > -1e-9);
+    CHECK(switch_at < 0.005 + 1e-9);
+    switches.push_back(switch_at);
+  }
+  CHECK(switches[0] == switches[1]);  // the range switches at the same offset for all three
+  CHECK(switches[1] == switches[2]);
+}
+
+TEST_CASE("lidar: return modes against hand-computed echoes") {
+  // 81 samples, the wall edge 0.01 m left of the axis: 5 of 9 sample columns
+  // (u = 0.11 .. 0.89 of the half-width) see the near wall, 4 the far wall.
+  const double offset = -0.01;
+  const Frame strongest = walls_frame(5, ReturnMode::Strongest, offset);
+  CHECK(strongest.find("range")->at(0, 0) == doctest::Approx(50).epsilon(1e-5));
+  CHECK(strongest.find("intensity")->at(0, 0) == doctest::Approx(5.0 / 9).epsilon(1e-4));
+  CHECK(walls_frame(5, ReturnMode::First, offset).find("range")->at(0, 0) == doctest::Approx(50).epsilon(1e-5));
+  const Frame last = walls_frame(5, ReturnMode::Last, offset);
+  CHECK(last.find("range")->at(0, 0) == doctest::Approx(60).epsilon(1e-5));
+  CHECK(last.find("intensity")->at(0, 0) == doctest::Approx(4.0 / 9).epsilon(1e-4));
+  const Frame mean = walls_frame(5, ReturnMode::Mean, offset);
+  CHECK(mean.find("range")->at(0, 0) == doctest::Approx(50 * 5.0 / 9 + 60 * 4.0 / 9).epsilon(1e-4));
+  CHECK(mean.find("intensity")->at(0, 0) == doctest::Approx(1.0).epsilon(1e-4));
+  const Frame dual = walls_frame(5, ReturnMode::Dual, offset);
+  CHECK(dual.find("range")->components == 2);
+  CHECK(dual.find("range")->at(0, 0, 0) == doctest::Approx(50).epsilon(1e-5));  // strongest
+  CHECK(dual.find("range")->at(0, 0, 1) == doctest::Approx(60).epsilon(1e-5));  // last
+  // Edge to the right: the far wall is strongest and last; dual adds the near one.
+  const Frame dual2 = walls_frame(5, ReturnMode::Dual, 0.01);
+  CHECK(dual2.find("range")->at(0, 0, 0) == doctest::Approx(60).epsilon(1e-5));
+  CHECK(dual2.find("intensity")->at(0, 0, 0) == doctest::Approx(5.0 / 9).epsilon(1e-4));
+  CHECK(dual2.find("range")->at(0, 0, 1) == doctest::Approx(50).epsilon(1e-5));
+  // One wall only: dual reports a single return.
+  const Frame single = walls_frame(5, ReturnMode::Dual, -0.2);
+  CHECK(single.find("range")->at(0, 0, 0) == doctest::Approx(50).epsilon(1e-5));
+  CHECK(std::isnan(single.find("range")->at(0, 0, 1)));
+  CHECK(lidar_points(single).size() == 1);
+}
+
+TEST_CASE("lidar: beams that miss give no point; min and max range are respected") {
+  Scene scene = wall_at(30.0f);
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = narrow(36, 2, 2 * M_PI, 0, 0);  // all around: only the front half sees the wall
+  auto all_round = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  const auto pts = lidar_points(scan(scene, world, all_round, 1).at(0));
+  CHECK(!pts.empty());
+  for (const auto& pt : pts) CHECK(pt.x > 29.99f);
+  CHECK(pts.size() < 36 * 2 / 2 + 1);
+  p = narrow(8, 1, 0.2, 0, 0);
+  p.max_range = 25;
+  World w2;
+  const BodyId b2 = w2.add_kinematic(Pose{}, ConstantVelocity{});
+  CHECK(lidar_points(scan(scene, w2, std::make_shared<Lidar>("far", Mount{b2, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)).empty());
+  p.max_range = 100;
+  p.min_range = 40;  // the wall is inside the dead zone: it blocks without a return
+  World w3;
+  const BodyId b3 = w3.add_kinematic(Pose{}, ConstantVelocity{});
+  CHECK(lidar_points(scan(scene, w3, std::make_shared<Lidar>("near", Mount{b3, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)).empty());
+}
+
+TEST_CASE("lidar: a rolling scan moving at v sees the wall shift by v w i / W across columns") {
+  const float d = 20.0f;
+  Scene scene = wall_at(d);
+  World world;
+  const double v = 10.0, w = 0.08;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{v, 0, 0}, {0, 0, 0}});
+  LidarParams p = narrow(40, 1, 0.02, 0, 0);
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10, .window = w}, p);
+  const Frame f = scan(scene, world, lidar, 1).at(0);
+  const auto pts = lidar_points(f);
+  REQUIRE(pts.size() == 40);
+  for (uint32_t i = 0; i < 40; ++i) {
+    const double shift = v * w * i / 40;
+    CHECK(pts[i].time == doctest::Approx(w * i / 40));
+    CHECK(pts[i].x == doctest::Approx(d - shift).epsilon(1e-5));
+  }
+}
+
+TEST_CASE("lidar: impossible parameters are rejected with sensorcl::Error") {
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  Scene scene = wall_at(10);
+  auto bad = [&](auto edit) {
+    LidarParams p = vlp16();
+    edit(p);
+    SensorManager m(scene, world, test::devices());
+    CHECK_THROWS_AS(m.add_sensor(std::make_shared<Lidar>("bad", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p)),
+                    Error);
+  };
+  bad([](LidarParams& p) { p.channels = 0; });
+  bad([](LidarParams& p) { p.columns = 0; });
+  bad([](LidarParams& p) { p.sample_radius = 0; });
+  bad([](LidarParams& p) { p.hfov = 0; });
+  bad([](LidarParams& p) { p.hfov = 7.0; });
+  bad([](LidarParams& p) { p.min_range = 50, p.max_range = 10; });
+  bad([](LidarParams& p) { p.h_divergence = -1e-3; });
+  bad([](LidarParams& p) { p.noise.range = -0.1; });
+  bad([](LidarParams& p) { p.elevations.pop_back(); });
+}
