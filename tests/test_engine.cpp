@@ -9,6 +9,7 @@
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/depth_camera.hpp"
+#include "sensors/lidar.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -384,11 +385,25 @@ std::vector<float> rig_output(size_t devices, uint64_t seed) {
                                                  SensorTiming{.rate = i < 3 ? 10.0 : 5.0, .lag = 0.03}, p));
     manager.add_sensor(cams.back());
   }
+  // A noisy multi-return lidar with a rolling scan: its noise must not
+  // depend on the device either.
+  LidarParams lp = vlp16();
+  lp.columns = 300;
+  lp.sample_radius = 2;
+  lp.return_mode = ReturnMode::Dual;
+  lp.noise = {0.03, 0.01, 1e-4, 1e-4};
+  Pose roof;
+  roof.position = {0, 0, 1.8};
+  auto lidar = std::make_shared<Lidar>("roof", Mount{car, roof}, SensorTiming{.rate = 10, .window = 0.05}, lp);
+  manager.add_sensor(lidar);
   run(world, manager, 0.6, 0.01);
   manager.flush();
   std::vector<float> all;
-  for (auto& c : cams)
-    while (auto f = c->output().pop())
+  std::vector<AccessPoint*> outputs;
+  for (auto& c : cams) outputs.push_back(&c->output());
+  outputs.push_back(&lidar->output());
+  for (AccessPoint* out : outputs)
+    while (auto f = out->pop())
       for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
   return all;
 }

@@ -28,4 +28,5 @@
 #include "sensors/depth_camera.hpp"
 #include "sensors/gps.hpp"
 #include "sensors/imu.hpp"
+#include "sensors/lidar.hpp"
 #include "sensors/magnetometer.hpp"
