@@ -13,6 +13,7 @@ const bench::Study kStudies[] = {
     {"raycast", "SensorCL's ray caster against Embree 3 on the same camera and lidar rays", bench::run_raycast},
     {"engine", "the sensor manager on a 16-camera rig: 2x1 vs 1x2 PoCL devices, dynamics overlap", bench::run_engine},
     {"lockstep", "10 IMUs (1 kHz) + 1 GPS (10 Hz) on a 1 kHz dynamics loop: wall time per simulated second", bench::run_lockstep},
+    {"lidar", "a 3800x48 lidar at 1, 9 and 25 samples per beam; samples per beam vs beams per scan; cost of the reduction", bench::run_lidar},
 };
 }
 

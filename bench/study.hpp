@@ -22,5 +22,6 @@ struct Study {
 int run_raycast(const StudyOptions&);
 int run_engine(const StudyOptions&);
 int run_lockstep(const StudyOptions&);
+int run_lidar(const StudyOptions&);
 
 }  // namespace sensorcl::bench

@@ -68,6 +68,7 @@ bool DeviceScene::use_top_level(uint64_t key, const TopLevelPack& pack) {
   Slot& s = slots_[victim];
   upload(s.nodes, s.nodes_cap, pack.nodes);
   upload(s.instances, s.instances_cap, pack.instances);
+  upload(s.motions, s.motions_cap, pack.motions);
   s.node_count = static_cast<uint32_t>(pack.nodes.size());
   s.key = key;
   s.last_used = clock_;
@@ -88,6 +89,7 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   kernel.setArg(first + 5, tri_ids_);
   kernel.setArg(first + 6, tri_materials_);
   kernel.setArg(first + 7, materials_);
+  kernel.setArg(first + 8, s.motions);
 }
 
 }  // namespace sensorcl

@@ -86,7 +86,8 @@ void DeviceWorker::run() {
 std::unique_ptr<DeviceWorker::InFlight> DeviceWorker::begin(RenderTask& task) {
   auto f = std::make_unique<InFlight>();
   RayTracedSensor& sensor = *task.sensor;
-  scene_.use_top_level(task.scene_start->key, task.scene_start->top);
+  const SceneSnapshot& moment = task.scene_motion ? *task.scene_motion : *task.scene_start;
+  scene_.use_top_level(moment.key, moment.top);
 
   RenderContext& ctx = f->ctx;
   ctx.device = &device_;

@@ -38,6 +38,7 @@ struct RenderTask {
   uint64_t seed = 0;
   Pose pose_start, pose_end;
   std::shared_ptr<const SceneSnapshot> scene_start, scene_end;
+  std::shared_ptr<const SceneSnapshot> scene_motion;  // instances moving over the window, or null
   std::promise<FrameOutput> result;
 };
 

@@ -75,7 +75,7 @@ private:
 
 // What a ray-traced sensor gets to render frame k on its device.
 struct RenderContext : FilterContext {
-  DeviceScene* scene = nullptr;  // top level of the frame start is current
+  DeviceScene* scene = nullptr;  // top level of the frame start (or of the window) is current
   Pose pose_start, pose_end;     // sensor-to-world at window start and end
 };
 
@@ -85,6 +85,11 @@ public:
   Kind kind() const override { return Kind::RayTraced; }
   // Work estimate for the scheduler.
   virtual uint64_t rays_per_frame() const = 0;
+  // True for sensors that fire across their collection window (rolling
+  // scans): the current top level is then the window's motion top level, in
+  // which moving instances are met at their pose of each ray's moment
+  // (scl_trace_at in kernels/raycast.h). Otherwise it is the frame start's.
+  virtual bool samples_window() const { return false; }
   // Enqueues the generating kernel(s); fills `out` with device channels.
   // Called on the worker thread of the one device this sensor runs on.
   virtual void generate(DeviceFrame& out, const RenderContext& ctx) = 0;

@@ -141,10 +141,27 @@ std::shared_ptr<const SceneSnapshot> SensorManager::snapshot_at(double t) {
   auto snap = std::make_shared<SceneSnapshot>();
   snap->key = next_snapshot_key_++;
   snap->time = t;
+  snap->top = scene_.build_top_level(transforms_at(t));
+  snapshots_.emplace(t, snap);
+  return snap;
+}
+
+std::vector<Eigen::Affine3f> SensorManager::transforms_at(double t) const {
   std::vector<Eigen::Affine3f> xfs = static_transforms_;
   for (const auto& a : attachments_) xfs[a.instance] = to_affine(compose(state_at(a.body, t).pose, a.offset));
-  snap->top = scene_.build_top_level(xfs);
-  snapshots_.emplace(t, snap);
+  return xfs;
+}
+
+// Instances moving over [t0, t1], for sensors that sample the whole window;
+// null when nothing moves (nothing attached, or an instantaneous window).
+std::shared_ptr<const SceneSnapshot> SensorManager::motion_snapshot(double t0, double t1) {
+  if (attachments_.empty() || !(t1 > t0)) return nullptr;
+  if (auto it = motion_snapshots_.find({t0, t1}); it != motion_snapshots_.end()) return it->second;
+  auto snap = std::make_shared<SceneSnapshot>();
+  snap->key = next_snapshot_key_++;
+  snap->time = t0;
+  snap->top = scene_.build_motion_top_level(transforms_at(t0), transforms_at(t1));
+  motion_snapshots_.emplace(std::make_pair(t0, t1), snap);
   return snap;
 }
 
@@ -165,6 +182,7 @@ void SensorManager::submit_due_frames() {
         task.pose_end = compose(state_at(s.mount().body, t1).pose, s.mount().pose);
         task.scene_start = snapshot_at(t0);
         task.scene_end = snapshot_at(t1);
+        if (rt->samples_window()) task.scene_motion = motion_snapshot(t0, t1);
         p.result = workers_[plan_.device_of(s.id())]->submit(std::move(task));
       } else {
         auto& ls = static_cast<LockstepSensor&>(s);
@@ -226,6 +244,8 @@ void SensorManager::prune_history() {
   // Keep the last sample at or before `oldest`: interpolation needs it.
   while (history_.size() > 1 && history_[1].time <= oldest) history_.pop_front();
   while (!snapshots_.empty() && snapshots_.begin()->first < oldest - kTimeEps) snapshots_.erase(snapshots_.begin());
+  while (!motion_snapshots_.empty() && motion_snapshots_.begin()->first.first < oldest - kTimeEps)
+    motion_snapshots_.erase(motion_snapshots_.begin());
 }
 
 void SensorManager::update() {

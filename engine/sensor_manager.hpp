@@ -80,6 +80,8 @@ private:
   size_t tracked_index(BodyId body) const;
   BodyState state_at(BodyId body, double t) const;
   std::shared_ptr<const SceneSnapshot> snapshot_at(double t);
+  std::shared_ptr<const SceneSnapshot> motion_snapshot(double t0, double t1);
+  std::vector<Eigen::Affine3f> transforms_at(double t) const;
   void submit_due_frames();
   void deliver_due_frames(double now, bool wait_all);
   void deliver(Pending& p);
@@ -97,6 +99,7 @@ private:
   std::deque<Sample> history_;
   std::map<double, std::shared_ptr<const SceneSnapshot>> snapshots_;
   std::shared_ptr<const SceneSnapshot> static_snapshot_;
+  std::map<std::pair<double, double>, std::shared_ptr<const SceneSnapshot>> motion_snapshots_;
   uint64_t next_snapshot_key_ = 0;
   std::vector<uint64_t> next_frame_;  // per sensor
   std::deque<Pending> pending_;

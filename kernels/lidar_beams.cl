@@ -39,13 +39,14 @@ kernel void lidar_samples(LidarDeviceParams params, global const float* elevatio
   if (base >= total) return;
 
   float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET], dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET];
-  float t1[SCL_PACKET];
+  float t1[SCL_PACKET], when[SCL_PACKET];
   for (int l = 0; l < SCL_PACKET; ++l) {
     const uint r = min(base + (uint)l, total - 1);
     const uint b = r / p->samples, s = r % p->samples;
     const uint c = b % p->columns, ch = b / p->columns;
     float pos[3], q[4];
-    column_pose(p, (float)c / (float)p->columns, pos, q);
+    when[l] = (float)c / (float)p->columns;
+    column_pose(p, when[l], pos, q);
     const float az = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns + table[s].d_azimuth;
     const float el = elevations[ch] + table[s].d_elevation;
     const float d[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
@@ -69,7 +70,7 @@ kernel void lidar_samples(LidarDeviceParams params, global const float* elevatio
   ray.tmin = (realN)(0.0f);
   HitPacket h = scl_no_hit(SCL_LOADN(t1));
   const SceneView scene = SCL_SCENE_VIEW();
-  scl_trace(&scene, &ray, &h, 0);
+  scl_trace_at(&scene, &ray, &h, 0, 1, SCL_LOADN(when));
 
   float t[SCL_PACKET];
   int tri[SCL_PACKET], slot[SCL_PACKET];

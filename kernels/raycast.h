@@ -73,16 +73,18 @@ typedef struct SceneView {
   global const uint* tri_ids;
   global const uint* tri_materials;
   global const DeviceMaterial* materials;
+  global const DeviceMotion* motions;
 } SceneView;
 
 #define SCL_SCENE_PARAMS                                                                \
   global const BvhNode *scene_top, uint scene_top_count,                               \
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
       global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
-      global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials
+      global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials,  \
+      global const DeviceMotion *scene_motions
 #define SCL_SCENE_VIEW()                                                                       \
   ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
-               scene_tri_materials, scene_materials})
+               scene_tri_materials, scene_materials, scene_motions})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;
@@ -205,10 +207,44 @@ SCL_INLINE RayPacket scl_to_object(const RayPacket* r, global const float* m) {
   return o;
 }
 
+/* Rotates (x, y, z) by the conjugate of the unit quaternion q, per lane. */
+SCL_INLINE void scl_unrotate(realN qx, realN qy, realN qz, realN qw, realN* x, realN* y, realN* z) {
+  qx = -qx, qy = -qy, qz = -qz;
+  const realN tx = 2.0f * (qy * *z - qz * *y), ty = 2.0f * (qz * *x - qx * *z), tz = 2.0f * (qx * *y - qy * *x);
+  const realN rx = *x + qw * tx + (qy * tz - qz * ty);
+  const realN ry = *y + qw * ty + (qz * tx - qx * tz);
+  const realN rz = *z + qw * tz + (qx * ty - qy * tx);
+  *x = rx, *y = ry, *z = rz;
+}
+
+/* The packet in the object space of a moving rigid instance, each lane at
+ * its own fraction f of the window (position lerped, rotation nlerped). */
+SCL_INLINE RayPacket scl_to_object_moving(const RayPacket* r, global const DeviceMotion* m, realN f) {
+  const realN px = m->position_start[0] + f * (m->position_end[0] - m->position_start[0]);
+  const realN py = m->position_start[1] + f * (m->position_end[1] - m->position_start[1]);
+  const realN pz = m->position_start[2] + f * (m->position_end[2] - m->position_start[2]);
+  realN qx = m->rotation_start[0] + f * (m->rotation_end[0] - m->rotation_start[0]);
+  realN qy = m->rotation_start[1] + f * (m->rotation_end[1] - m->rotation_start[1]);
+  realN qz = m->rotation_start[2] + f * (m->rotation_end[2] - m->rotation_start[2]);
+  realN qw = m->rotation_start[3] + f * (m->rotation_end[3] - m->rotation_start[3]);
+  const realN inv = rsqrt(qx * qx + qy * qy + qz * qz + qw * qw);
+  qx *= inv, qy *= inv, qz *= inv, qw *= inv;
+  RayPacket o;
+  o.ox = r->ox - px, o.oy = r->oy - py, o.oz = r->oz - pz;
+  o.dx = r->dx, o.dy = r->dy, o.dz = r->dz;
+  scl_unrotate(qx, qy, qz, qw, &o.ox, &o.oy, &o.oz);
+  scl_unrotate(qx, qy, qz, qw, &o.dx, &o.dy, &o.dz);
+  o.tmin = r->tmin;
+  return o;
+}
+
 /* Traces a packet through the top level and the meshes of the instances it
  * meets. The direction is not renormalised in object space, so t is the same
- * in both spaces for any affine instance transform. */
-SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit) {
+ * in both spaces for any affine instance transform. With `timed`, the lanes
+ * are fired at fractions f of the window and moving instances (motion top
+ * levels) are met at their pose of that moment. */
+SCL_INLINE void scl_trace_at(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit, int timed,
+                             realN f) {
   if (s->top_count == 0) return;
   const realN ix = scl_safe_rcp(r->dx), iy = scl_safe_rcp(r->dy), iz = scl_safe_rcp(r->dz);
   const realN oix = r->ox * ix, oiy = r->oy * iy, oiz = r->oz * iz;
@@ -221,7 +257,9 @@ SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, 
       if (n->count > 0) {
         for (int i = 0; i < n->count; ++i) {
           global const DeviceInstance* inst = s->instances + n->first + i;
-          const RayPacket obj = scl_to_object(r, inst->world_to_object);
+          const RayPacket obj = timed && inst->motion != SCL_NO_HIT
+                                    ? scl_to_object_moving(r, s->motions + inst->motion, f)
+                                    : scl_to_object(r, inst->world_to_object);
           scl_traverse_mesh(s, inst, n->first + i, &obj, h, any_hit);
         }
         if (any_hit && !SCL_ANY(h->t >= r->tmin)) return;
@@ -233,6 +271,10 @@ SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, 
     if (sp == 0) return;
     node = stack[--sp];
   }
+}
+
+SCL_INLINE void scl_trace(const SceneView* s, const RayPacket* r, HitPacket* h, int any_hit) {
+  scl_trace_at(s, r, h, any_hit, 0, (realN)(0.0f));
 }
 
 inline HitPacket scl_no_hit(realN tmax) {

@@ -27,15 +27,26 @@ typedef struct Triangle {
 } Triangle;
 
 /* An instance as the device sees it, in top-level BVH order: world-to-object
- * affine map (row-major 3x4), the root of its mesh's BVH, where its triangles
- * start, and its index in the Scene (what hits report). */
+ * affine map (row-major 3x4) at the snapshot's start, the root of its mesh's
+ * BVH, where its triangles start, its motion record (SCL_NO_HIT: none) and
+ * its index in the Scene (what hits report). */
 typedef struct DeviceInstance {
   float world_to_object[12];
   uint root;
   uint triangle_base;
-  uint mesh;
+  uint motion;
   uint instance;
 } DeviceInstance;
+
+/* A rigid instance moving over a collection window: object-to-world poses
+ * (position, unit quaternion xyzw) at its start and end. Rays fired at
+ * fraction f of the window see the pose interpolated at f. */
+typedef struct DeviceMotion {
+  float position_start[4];
+  float rotation_start[4];
+  float position_end[4];
+  float rotation_end[4];
+} DeviceMotion;
 
 /* Surface properties as kernels read them; per mesh material, indexed per
  * triangle through the scene's triangle-material table. */
@@ -73,16 +84,18 @@ SCL_NAMESPACE_END
   X(BvhNode, lo) X(BvhNode, first) X(BvhNode, hi) X(BvhNode, count)                \
   X(Triangle, v0) X(Triangle, v1) X(Triangle, v2) X(Triangle, n)                   \
   X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
-  X(DeviceInstance, triangle_base) X(DeviceInstance, mesh) X(DeviceInstance, instance) \
+  X(DeviceInstance, triangle_base) X(DeviceInstance, motion) X(DeviceInstance, instance) \
+  X(DeviceMotion, position_start) X(DeviceMotion, rotation_end)                    \
   X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance)                   \
   X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
   X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
-#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceMaterial) X(Ray) X(Hit)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
 static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
 static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
+static_assert(sizeof(sensorcl::DeviceMotion) == 64 && offsetof(sensorcl::DeviceMotion, rotation_end) == 48);
 static_assert(sizeof(sensorcl::DeviceMaterial) == 16 && offsetof(sensorcl::DeviceMaterial, lidar_reflectance) == 12);
 static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);
 static_assert(sizeof(sensorcl::Hit) == 32 && offsetof(sensorcl::Hit, normal) == 20);

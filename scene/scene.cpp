@@ -77,12 +77,25 @@ struct Scene::Impl {
     }
   }
 
-  TopLevelPack build_top(const std::vector<Eigen::Affine3f>& xfs) const {
+  TopLevelPack build_top(const std::vector<Eigen::Affine3f>& xfs, const std::vector<Eigen::Affine3f>* ends = nullptr) const {
     TopLevelPack pack;
     std::vector<Aabb> boxes;
     boxes.reserve(instances.size());
-    for (size_t i = 0; i < instances.size(); ++i)
+    for (size_t i = 0; i < instances.size(); ++i) {
       boxes.push_back(transformed_box(mesh_bounds[instances[i].mesh], xfs[i]));
+      // Between its end poses a point p of a moving instance strays from the
+      // chord of its two positions by at most |p| (1 - cos(angle / 2)) <=
+      // |p| angle^2 / 8: the box over both poses is padded by that.
+      if (ends && !(*ends)[i].isApprox(xfs[i], 0.0f)) {
+        const Aabb& local = mesh_bounds[instances[i].mesh];
+        boxes.back().grow(transformed_box(local, (*ends)[i]));
+        const float angle = Eigen::AngleAxisf(Eigen::Quaternionf((*ends)[i].linear() * xfs[i].linear().transpose())).angle();
+        const float radius = local.lo.cwiseAbs().cwiseMax(local.hi.cwiseAbs()).norm();
+        const float pad = radius * angle * angle / 8.0f;
+        boxes.back().lo.array() -= pad;
+        boxes.back().hi.array() += pad;
+      }
+    }
     BvhBuildOptions opt;
     opt.max_leaf_size = 2;
     const BuiltBvh bvh = build_bvh(boxes, opt);
@@ -96,11 +109,35 @@ struct Scene::Impl {
         for (int c = 0; c < 4; ++c) d.world_to_object[r * 4 + c] = w2o(r, c);
       d.root = geometry.root_of_mesh[inst.mesh];
       d.triangle_base = geometry.triangle_base_of_mesh[inst.mesh];
-      d.mesh = inst.mesh;
+      d.motion = SCL_NO_HIT;
       d.instance = idx;
+      if (ends && !(*ends)[idx].isApprox(xfs[idx], 0.0f)) {
+        d.motion = static_cast<uint32_t>(pack.motions.size());
+        pack.motions.push_back(motion_record(xfs[idx], (*ends)[idx]));
+      }
       pack.instances.push_back(d);
     }
     return pack;
+  }
+
+  static DeviceMotion motion_record(const Eigen::Affine3f& a, const Eigen::Affine3f& b) {
+    DeviceMotion m{};
+    auto put = [](const Eigen::Affine3f& xf, float* pos, float* rot) {
+      const Eigen::Matrix3f r = xf.linear();
+      if (!(r.transpose() * r).isIdentity(1e-4f) || r.determinant() < 0)
+        throw Error("a moving instance must have a rigid transform (no scale)", "Scene::build_motion_top_level");
+      const Eigen::Quaternionf q(r);
+      for (int k = 0; k < 3; ++k) pos[k] = xf.translation()[k];
+      rot[0] = q.x(), rot[1] = q.y(), rot[2] = q.z(), rot[3] = q.w();
+    };
+    put(a, m.position_start, m.rotation_start);
+    put(b, m.position_end, m.rotation_end);
+    // One hemisphere, so that the kernel's normalised lerp takes the short way.
+    float dot = 0;
+    for (int k = 0; k < 4; ++k) dot += m.rotation_start[k] * m.rotation_end[k];
+    if (dot < 0)
+      for (float& v : m.rotation_end) v = -v;
+    return m;
   }
 
   std::vector<Eigen::Affine3f> current_transforms() const {
@@ -177,6 +214,14 @@ TopLevelPack Scene::build_top_level(const std::vector<Eigen::Affine3f>& object_t
                     std::to_string(impl_->instances.size()) + " instances",
                 "Scene::build_top_level");
   return impl_->build_top(object_to_world);
+}
+
+TopLevelPack Scene::build_motion_top_level(const std::vector<Eigen::Affine3f>& start,
+                                           const std::vector<Eigen::Affine3f>& end) const {
+  if (start.size() != impl_->instances.size() || end.size() != impl_->instances.size())
+    throw Error("transform counts do not match the " + std::to_string(impl_->instances.size()) + " instances",
+                "Scene::build_motion_top_level");
+  return impl_->build_top(start, &end);
 }
 
 std::vector<Eigen::Affine3f> Scene::transforms() const { return impl_->current_transforms(); }

@@ -42,6 +42,7 @@ struct GeometryPack {
 struct TopLevelPack {
   std::vector<BvhNode> nodes;        // empty for a scene without instances
   std::vector<DeviceInstance> instances;
+  std::vector<DeviceMotion> motions;  // of the instances that move (motion top levels only)
 };
 
 class Scene {
@@ -75,6 +76,11 @@ public:
   // order), leaving the scene untouched: how the sensor manager builds the
   // snapshot of a moment. Thread-safe while no mesh or instance is added.
   TopLevelPack build_top_level(const std::vector<Eigen::Affine3f>& object_to_world) const;
+  // A top level for a window in which instances move from `start` to `end`
+  // transforms: boxes cover both, and every instance whose transform differs
+  // gets a motion record (its transforms must be rigid: Error otherwise).
+  TopLevelPack build_motion_top_level(const std::vector<Eigen::Affine3f>& start,
+                                      const std::vector<Eigen::Affine3f>& end) const;
   // Every instance's current transform, in instance order.
   std::vector<Eigen::Affine3f> transforms() const;
 

@@ -26,8 +26,8 @@
  * the strongest and the last echo (the second strongest when they coincide).
  *
  * Timing: with a collection window w, column i fires at start + w i / columns
- * with the sensor pose interpolated there (the scene is that of the frame's
- * start). Outputs: "range" and "intensity" (columns x channels x returns) and
+ * with the sensor pose and every moving instance interpolated there (6-DoF:
+ * positions lerped, rotations nlerped). Outputs: "range" and "intensity" (columns x channels x returns) and
  * "points" (columns * channels * returns elements of 8 floats: x, y, z in the
  * sensor frame at the column's time, intensity, ring, time offset, return
  * index, valid). lidar_points() extracts the valid points.
@@ -91,6 +91,7 @@ public:
 
   void validate() const override;
   uint64_t rays_per_frame() const override;
+  bool samples_window() const override { return true; }
   void generate(DeviceFrame& out, const RenderContext& ctx) override;
 
   const LidarParams& params() const { return params_; }

@@ -273,3 +273,37 @@ TEST_CASE("lidar: impossible parameters are rejected with sensorcl::Error") {
   bad([](LidarParams& p) { p.noise.range = -0.1; });
   bad([](LidarParams& p) { p.elevations.pop_back(); });
 }
+
+TEST_CASE("lidar: a rolling scan meets a moving instance at its pose of each column's moment") {
+  const float d = 20.0f;
+  Scene scene = wall_at(d);
+  World world;
+  const double v = 12.0, w = 0.08, spin = 0.5;
+  const BodyId still = world.add_kinematic(Pose{}, ConstantVelocity{});
+  // The wall (origin at its centre, 0.5 m behind its face) moves away and yaws slowly.
+  Pose wall_start;
+  wall_start.position = {d + 0.5, 0, 0};
+  const BodyId mover = world.add_kinematic(wall_start, ConstantVelocity{{v, 0, 0}, {0, 0, spin}});
+  LidarParams p = narrow(40, 1, 0.02, 0, 0);
+  auto lidar = std::make_shared<Lidar>("l", Mount{still, Pose{}}, SensorTiming{.rate = 10, .window = w}, p);
+  SensorManager manager(scene, world, test::devices());
+  manager.attach_instance(0, mover, Pose{});  // instance transform := body pose
+  manager.add_sensor(lidar);
+  for (int i = 0; i < 10; ++i) {
+    world.step(0.01);
+    manager.update();
+  }
+  manager.flush();
+  const auto frame = lidar->output().pop();
+  REQUIRE(frame);
+  const auto pts = lidar_points(*frame);
+  REQUIRE(pts.size() == 40);
+  for (uint32_t i = 0; i < 40; ++i) {
+    const double tau = w * i / 40, yaw = spin * tau, az = azimuth(p, i);
+    // The face is the plane through the wall centre's -x side, normal rotated by yaw.
+    const double cx = d + 0.5 + v * tau;
+    const double nx = std::cos(yaw), ny = std::sin(yaw);
+    const double range = (cx * nx - 0.5) / (std::cos(az) * nx + std::sin(az) * ny);
+    CHECK(pts[i].x == doctest::Approx(range * std::cos(az)).epsilon(1e-4));
+  }
+}
