@@ -31,8 +31,9 @@ inline void column_pose(const LidarDeviceParams* p, float f, float* pos, float* 
   for (int k = 0; k < 4; ++k) q[k] *= n;
 }
 
-kernel void lidar_samples(LidarDeviceParams params, global const float* elevations, global const LidarSample* table,
-                          global float* sample_range, global float* sample_power, SCL_SCENE_PARAMS) {
+kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns, global const CosSin* channels,
+                          global const LidarSample* table, global float* sample_range, global float* sample_power,
+                          SCL_SCENE_PARAMS) {
   const LidarDeviceParams* p = &params;
   const uint total = p->columns * p->channels * p->samples;
   const uint base = (uint)get_global_id(0) * SCL_PACKET;
@@ -40,16 +41,21 @@ kernel void lidar_samples(LidarDeviceParams params, global const float* elevatio
 
   float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET], dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET];
   float t1[SCL_PACKET], when[SCL_PACKET];
+  /* Divide once per packet, then step (sample, column, channel) with carries. */
+  uint s = base % p->samples, b = base / p->samples;
+  uint c = b % p->columns, ch = b / p->columns;
   for (int l = 0; l < SCL_PACKET; ++l) {
-    const uint r = min(base + (uint)l, total - 1);
-    const uint b = r / p->samples, s = r % p->samples;
-    const uint c = b % p->columns, ch = b / p->columns;
+    const uint cc = ch < p->channels ? c : p->columns - 1, chh = min(ch, p->channels - 1);
     float pos[3], q[4];
-    when[l] = (float)c / (float)p->columns;
+    when[l] = (float)cc / (float)p->columns;
     column_pose(p, when[l], pos, q);
-    const float az = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns + table[s].d_azimuth;
-    const float el = elevations[ch] + table[s].d_elevation;
-    const float d[3] = {cos(el) * cos(az), cos(el) * sin(az), sin(el)};
+    /* Beam axis (column, channel) turned by the sample's offsets, by the
+     * angle-sum formulas on precomputed cosines and sines. */
+    const LidarSample t = table[s];
+    const CosSin a = columns[cc], e = channels[chh];
+    const float ca = a.c * t.cos_d_azimuth - a.s * t.sin_d_azimuth, sa = a.s * t.cos_d_azimuth + a.c * t.sin_d_azimuth;
+    const float ce = e.c * t.cos_d_elevation - e.s * t.sin_d_elevation, se = e.s * t.cos_d_elevation + e.c * t.sin_d_elevation;
+    const float d[3] = {ce * ca, ce * sa, se};
     float w[3];
     rotate(q, d, w);
     ox[l] = pos[0];
@@ -59,6 +65,10 @@ kernel void lidar_samples(LidarDeviceParams params, global const float* elevatio
     dy[l] = w[1];
     dz[l] = w[2];
     t1[l] = base + (uint)l < total ? p->max_range : -INFINITY;
+    if (++s == p->samples) {
+      s = 0;
+      if (++c == p->columns) c = 0, ++ch;
+    }
   }
   RayPacket ray;
   ray.ox = SCL_LOADN(ox);

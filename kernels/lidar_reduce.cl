@@ -82,14 +82,17 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
   pick_returns(p->return_mode, echoes, ne, &pick[0], &pick[1]);
   const SclKey key = scl_philox_key(((ulong)p->seed_hi << 32) | p->seed_lo, p->sensor);
   const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
+  const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
+                    p->sigma_elevation > 0.0f;
   const float az0 = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns;
   for (uint k = 0; k < returns; ++k) {
     const uint o = beam * returns + k;
     global float* pt = out_points + (size_t)o * SCL_LIDAR_POINT_FLOATS;
     const int e = pick[k];
     int valid = e >= 0 && echoes[e].power >= p->intensity_threshold;
-    float z[4];
-    scl_gaussian4(scl_philox4x32_10(scl_philox_counter(frame, beam, k), key), z);
+    /* The draw costs more than the rest of the reduction: only with noise on. */
+    float z[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    if (noisy) scl_gaussian4(scl_philox4x32_10(scl_philox_counter(frame, beam, k), key), z);
     const float range = valid ? echoes[e].range + p->sigma_range * z[0] : NAN;
     const float intensity = valid ? fmax(0.0f, echoes[e].power + p->sigma_intensity * z[1]) : 0.0f;
     valid = valid && range >= p->min_range && range <= p->max_range;

@@ -37,14 +37,23 @@ typedef struct LidarDeviceParams {
   uint frame_hi;
 } LidarDeviceParams;
 
-/* One sample ray of a beam, relative to the beam axis: angular offsets (rad)
- * and its share of the beam's power (the shares of a beam add up to 1). */
+/* One sample ray of a beam, relative to the beam axis: cosine and sine of
+ * its angular offsets (precomputed: no trigonometry per ray) and its share of
+ * the beam's power (the shares of a beam add up to 1). */
 typedef struct LidarSample {
-  float d_azimuth;
-  float d_elevation;
+  float cos_d_azimuth;
+  float sin_d_azimuth;
+  float cos_d_elevation;
+  float sin_d_elevation;
   float power;
-  float pad;
+  float pad[3];
 } LidarSample;
+
+/* Cosine and sine of an angle: per column (azimuth) and channel (elevation). */
+typedef struct CosSin {
+  float c;
+  float s;
+} CosSin;
 
 SCL_NAMESPACE_END
 
@@ -61,12 +70,12 @@ SCL_NAMESPACE_END
   X(LidarDeviceParams, position_start) X(LidarDeviceParams, rotation_end) X(LidarDeviceParams, columns)       \
   X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
   X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
-  X(LidarSample, d_azimuth) X(LidarSample, power)
-#define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample)
+  X(LidarSample, cos_d_azimuth) X(LidarSample, power) X(CosSin, s)
+#define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 140);
-static_assert(sizeof(sensorcl::LidarSample) == 16);
+static_assert(sizeof(sensorcl::LidarSample) == 32 && sizeof(sensorcl::CosSin) == 8);
 #endif
 
 #endif

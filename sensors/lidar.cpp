@@ -92,7 +92,9 @@ void Lidar::build_sample_table() {
       if (params_.beam_shape == BeamShape::Elliptical && u * u + v * v > 1.0 + 1e-12) continue;
       const double s = params_.beam_sigma;
       const double power = s > 0 ? std::exp(-(u * u + v * v) / (2 * s * s)) : 1.0;
-      table_.push_back({float(0.5 * u * params_.h_divergence), float(0.5 * v * params_.v_divergence), float(power), 0});
+      const double daz = 0.5 * u * params_.h_divergence, del = 0.5 * v * params_.v_divergence;
+      table_.push_back({float(std::cos(daz)), float(std::sin(daz)), float(std::cos(del)), float(std::sin(del)),
+                        float(power), {0, 0, 0}});
       total += power;
     }
   for (auto& t : table_) t.power = float(t.power / total);
@@ -143,8 +145,21 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
     samples_kernel_ = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
     reduce_kernel_ = dev.kernel("lidar_reduce.cl", "lidar_reduce");
     std::vector<float> elev;
-    for (double e : channel_elevations()) elev.push_back(float(e));
-    elevations_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, elev.size() * sizeof(float), elev.data());
+    std::vector<CosSin> channel_cs, column_cs;
+    for (double e : channel_elevations()) {
+      elev.push_back(float(e));
+      channel_cs.push_back({float(std::cos(e)), float(std::sin(e))});
+    }
+    for (uint32_t c = 0; c < p.columns; ++c) {
+      const double az = -0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns;  // as in lidar_reduce.cl
+      column_cs.push_back({float(std::cos(az)), float(std::sin(az))});
+    }
+    auto make = [&](auto& v) {
+      return cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]), v.data());
+    };
+    elevations_ = make(elev);
+    channel_angles_ = make(channel_cs);
+    column_angles_ = make(column_cs);
     table_buffer_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, table_.size() * sizeof(SampleRay),
                                table_.data());
     // Reused every frame: the device queue runs in order.
@@ -177,11 +192,12 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.frame_lo = uint32_t(ctx.frame), d.frame_hi = uint32_t(ctx.frame >> 32);
 
   samples_kernel_.setArg(0, sizeof(d), &d);
-  samples_kernel_.setArg(1, elevations_);
-  samples_kernel_.setArg(2, table_buffer_);
-  samples_kernel_.setArg(3, sample_range_);
-  samples_kernel_.setArg(4, sample_power_);
-  ctx.scene->set_args(samples_kernel_, 5);
+  samples_kernel_.setArg(1, column_angles_);
+  samples_kernel_.setArg(2, channel_angles_);
+  samples_kernel_.setArg(3, table_buffer_);
+  samples_kernel_.setArg(4, sample_range_);
+  samples_kernel_.setArg(5, sample_power_);
+  ctx.scene->set_args(samples_kernel_, 6);
   const int pw = dev.packet_width();
   dev.launch("lidar samples", samples_kernel_, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
 

@@ -101,7 +101,7 @@ public:
 
 private:
   struct SampleRay {
-    float d_azimuth, d_elevation, power, pad;
+    float cos_daz, sin_daz, cos_del, sin_del, power, pad[3];
   };
   void build_sample_table();
 
@@ -109,7 +109,7 @@ private:
   std::vector<SampleRay> table_;
   Device* device_ = nullptr;
   cl::Kernel samples_kernel_, reduce_kernel_;
-  cl::Buffer elevations_, table_buffer_, sample_range_, sample_power_;
+  cl::Buffer elevations_, column_angles_, channel_angles_, table_buffer_, sample_range_, sample_power_;
 };
 
 }  // namespace sensorcl
