@@ -49,6 +49,9 @@
 //   DIR/gps.csv                frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m
 //                              (t = the fix time; noisy fix, geodetic and local)
 //   DIR/imu.csv                t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z (sensor frame, SI)
+//   DIR/lidar/<k:06d>.pcd      HDL-32E on the roof (10 Hz, 9 rays per beam, dual returns, a
+//                              rolling scan over the whole revolution): binary PCD, fields
+//                              x y z intensity ring time return (pointcloud_io.hpp)
 // Older <6 digits>.exr/.png files in DIR/<sensor>/ are removed first, so the
 // directory always matches the manifest. Outputs depend only on the options
 // (not on the device count or speed): the same seed gives identical files.
@@ -79,6 +82,8 @@
 #include "sensors/depth_camera.hpp"
 #include "sensors/gps.hpp"
 #include "sensors/imu.hpp"
+#include "sensors/lidar.hpp"
+#include "engine/pointcloud_io.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
@@ -100,6 +105,8 @@ constexpr double kGpsHeight = 1.5;  // m, antenna above the car origin
 constexpr double kImuHeight = 1.0;  // m
 const SensorTiming kGpsTiming{.rate = 10.0, .lag = 0.1};
 const SensorTiming kImuTiming{.rate = 100.0};
+constexpr double kLidarHeight = 1.9;  // m, roof
+const SensorTiming kLidarTiming{.rate = kVelodyneRate, .window = 1.0 / kVelodyneRate};
 
 struct CameraSpec {
   const char* name;
@@ -150,7 +157,7 @@ void prepare_sensor_dir(const fs::path& dir) {
     const std::string name = entry.path().filename().string();
     const std::string ext = entry.path().extension().string();
     const std::string stem = entry.path().stem().string();
-    const bool ours = (ext == ".exr" || ext == ".png") && stem.size() == 6 &&
+    const bool ours = (ext == ".exr" || ext == ".png" || ext == ".pcd") && stem.size() == 6 &&
                       stem.find_first_not_of("0123456789") == std::string::npos;
     if (ours && entry.is_regular_file()) fs::remove(entry.path(), ec);
     if (ec) throw Error("cannot remove an old frame: " + ec.message(), entry.path().string());
@@ -176,6 +183,16 @@ public:
     if (frame.sequence % kPreviewEvery == 0)
       write_png(dir_ / sensor / (stem + ".png"), range_to_gray8(*range, static_cast<float>(kMaxRange)),
                 range->width, range->height, 1);
+    char times[128];
+    std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
+    manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
+    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+  }
+
+  // A lidar frame: its valid points as a binary PCD, loadable by PCL.
+  void write_cloud(const std::string& sensor, const Frame& frame) {
+    const std::string file = sensor + "/" + frame_stem(frame.sequence) + ".pcd";
+    write_pcd(dir_ / file, lidar_points(frame), true);
     char times[128];
     std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
     manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
@@ -340,6 +357,18 @@ int main(int argc, char** argv) {
     imu->output().on_frame([&imu_csv](const Frame& f) { write_imu_row(imu_csv, f); });
     manager.add_sensor(gps);
     manager.add_sensor(imu);
+    // An HDL-32E on the roof, 9 sample rays per beam, dual returns, its scan
+    // rolling over the whole revolution (window = period).
+    LidarParams lidar_params = hdl32e();
+    lidar_params.sample_radius = 2;
+    lidar_params.return_mode = ReturnMode::Dual;
+    Pose roof;
+    roof.position = {0.0, 0.0, kLidarHeight};
+    auto lidar = std::make_shared<Lidar>("lidar", Mount{car, roof}, kLidarTiming, lidar_params);
+    prepare_sensor_dir(out_dir / "lidar");
+    lidar->output().set_history(1);
+    lidar->output().on_frame([&recorder](const Frame& frame) { recorder.write_cloud("lidar", frame); });
+    manager.add_sensor(lidar);
     const double setup_seconds = seconds_since(t_start);
 
     const auto t_sim = std::chrono::steady_clock::now();
@@ -400,6 +429,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(gps->output().delivered()));
     std::printf("  %-6s %3g Hz: %llu frames (imu.csv)\n", imu->name().c_str(), imu->timing().rate,
                 static_cast<unsigned long long>(imu->output().delivered()));
+    std::printf("  %-6s %3g Hz: %llu frames (lidar/<frame>.pcd)\n", lidar->name().c_str(), lidar->timing().rate,
+                static_cast<unsigned long long>(lidar->output().delivered()));
     std::printf("devices used: %zu\n", devices.size());
     for (const auto& r : report)
       std::printf("  %s: %llu frames rendered, %llu scene updates\n", r.device.c_str(),
@@ -408,7 +439,7 @@ int main(int argc, char** argv) {
     std::printf("wall time %.2f s (setup %.2f s, simulation %.2f s); "
                 "real-time factor %.2f (simulated / simulation wall time)\n",
                 total_seconds, setup_seconds, sim_seconds, sim_seconds > 0 ? simulated / sim_seconds : 0.0);
-    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr, gps.csv, imu.csv)\n",
+    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr, lidar/<frame>.pcd, gps.csv, imu.csv)\n",
                 out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {

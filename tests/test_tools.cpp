@@ -3,6 +3,7 @@
 // exit codes and messages checked.
 #include <doctest/doctest.h>
 
+#include "engine/pointcloud_io.hpp"
 #include "tests/support.hpp"
 
 #include <sys/wait.h>
@@ -392,8 +393,26 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
     last_available = row.available;
     by_sensor[row.sensor].push_back(row);
   }
-  CHECK(by_sensor.size() == 4);
-  CHECK(rows.size() == 16 + 16 + 5 + 5);
+  CHECK(by_sensor.size() == 5);
+  CHECK(rows.size() == 16 + 16 + 5 + 5 + 5);  // + lidar: k / 10 + 0.1 <= 0.5, k = 0..4
+
+  // The roof lidar: one binary PCD per frame, of points of the scene.
+  const auto& scans = by_sensor["lidar"];
+  REQUIRE(scans.size() == 5);
+  for (uint64_t k = 0; k < scans.size(); ++k) {
+    CAPTURE(k);
+    CHECK(scans[k].frame == k);
+    CHECK(std::abs(scans[k].available - (k / 10.0 + 0.1)) <= 1e-6);
+    CHECK(scans[k].file == frame_file("lidar", k, ".pcd"));
+    const auto points = sensorcl::read_pcd(out / scans[k].file);
+    CHECK(points.size() > 20000);  // 2250 x 32 beams, most of the lower channels hit the ground
+    for (size_t i = 0; i < points.size(); i += 97) {
+      CHECK(points[i].ring < 32);
+      CHECK(points[i].time >= 0.0f);
+      CHECK(points[i].time < 0.1f);
+      CHECK(std::sqrt(points[i].x * points[i].x + points[i].y * points[i].y + points[i].z * points[i].z) <= 100.5f);
+    }
+  }
 
   for (const auto& cam : kQuickstartCameras) {
     const std::string name = cam.name;
@@ -504,8 +523,8 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   // plan.txt is the same too (it holds no timings); only stdout has wall times.
   REQUIRE(fa.size() == fb.size());
   // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan,
-  // gps.csv, imu.csv.
-  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2);
+  // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3).
+  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3);
   for (const auto& [name, bytes] : fa) {
     CAPTURE(name);
     REQUIRE(fb.count(name));
