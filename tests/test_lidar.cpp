@@ -307,3 +307,18 @@ TEST_CASE("lidar: a rolling scan meets a moving instance at its pose of each col
     CHECK(pts[i].x == doctest::Approx(range * std::cos(az)).epsilon(1e-4));
   }
 }
+
+TEST_CASE("lidar: elliptical beams keep the grid cells inside the ellipse; a Gaussian profile keeps the power") {
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = narrow(4, 1, 0.1, 0, 0);
+  p.sample_radius = 3;  // 5 x 5 cell centres at -0.8 .. 0.8 half-widths
+  p.h_divergence = p.v_divergence = 3e-3;
+  p.beam_shape = BeamShape::Elliptical;
+  p.beam_sigma = 0.5;
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+  CHECK(lidar->samples_per_beam() == 21);  // the four corners (0.8, 0.8) fall outside
+  const Frame f = scan(wall_at(10.0f, 0.6f), world, lidar, 1).at(0);
+  for (uint32_t c = 0; c < 4; ++c)  // the whole beam on one wall: reflectance x cos, whatever the profile
+    CHECK(f.find("intensity")->at(c, 0) == doctest::Approx(0.6 * std::cos(azimuth(p, c))).epsilon(1e-4));
+}
