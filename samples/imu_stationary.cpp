@@ -31,6 +31,7 @@
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
 #include "samples/cli.hpp"
+#include "samples/plot.hpp"
 #include "scene/scene.hpp"
 #include "sensors/imu.hpp"
 
@@ -42,26 +43,9 @@ namespace {
 constexpr double kRate = 100.0;  // Hz, IMU and world
 constexpr double kAccelSigma = 0.0075, kAccelB0 = 0.001, kAccelTa = 0.1, kGyroSigma = 0.001;
 
-std::string quoted(const fs::path& p) {
-  std::string q = "'";
-  for (char c : p.string()) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw Error("cannot write", path.string());
-}
-
-bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
-// Runs gnuplot on `script` inside `dir`; true on success.
-bool run_gnuplot(const fs::path& dir, const std::string& script) {
-  const std::string cmd = "cd " + quoted(dir) + " && gnuplot " + script + " 2>&1";
-  return std::system(cmd.c_str()) == 0;
-}
+using plot::have_gnuplot;
+using plot::run_gnuplot;
+using plot::write_file;
 
 }  // namespace
 

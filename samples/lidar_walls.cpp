@@ -39,6 +39,7 @@
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
 #include "samples/cli.hpp"
+#include "samples/plot.hpp"
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
 #include "sensors/lidar.hpp"
@@ -62,25 +63,9 @@ struct Row {
   double range, intensity;
 };
 
-std::string quoted(const fs::path& p) {
-  std::string q = "'";
-  for (char c : p.string()) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw Error("cannot write", path.string());
-}
-
-bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
-bool run_gnuplot(const fs::path& dir, const std::string& script) {
-  const std::string cmd = "cd " + quoted(dir) + " && gnuplot " + script + " 2>&1";
-  return std::system(cmd.c_str()) == 0;
-}
+using plot::have_gnuplot;
+using plot::run_gnuplot;
+using plot::write_file;
 
 // A perfectly reflecting slab; its face towards the lidar is at local x = -0.5.
 Mesh slab(const Eigen::Vector3f& half) {

@@ -11,6 +11,7 @@
 #include "sensors/depth_camera.hpp"
 #include "sensors/lidar.hpp"
 #include "tests/support.hpp"
+#include "tests/timing_check.hpp"
 
 using namespace sensorcl;
 
@@ -97,28 +98,16 @@ public:
 }  // namespace
 
 TEST_CASE("engine: a frame becomes readable exactly at start + window + lag") {
-  Scene scene = wall_scene();
-  World world;
-  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
-  auto cam = small_camera("cam", body, {.rate = 10, .lag = 0.05, .window = 0.02});
-  SensorManager manager(scene, world, test::devices());
-  manager.add_sensor(cam);
-  for (int i = 1; i <= 100; ++i) {
-    world.step(0.01);
-    manager.update();
-    const double t = world.time();
-    // Frames k with k/10 + 0.07 <= t are readable, no more.
-    uint64_t expected = 0;
-    while (expected / 10.0 + 0.07 <= t + 1e-9) ++expected;
-    CHECK(cam->output().delivered() == expected);
-  }
-  const auto f = cam->output().pop();
-  REQUIRE(f);
-  CHECK(f->sequence == 0);
-  CHECK(f->start == 0.0);
-  CHECK(f->end == doctest::Approx(0.02));
-  CHECK(f->available == doctest::Approx(0.07));
-  CHECK(centre_range(*f) == doctest::Approx(centre_expected(20.0)).epsilon(1e-5));
+  const Frame f = test::check_timing_rule(wall_scene(), [](BodyId body, SensorTiming timing) {
+    return small_camera("cam", body, timing);
+  });
+  CHECK(centre_range(f) == doctest::Approx(centre_expected(20.0)).epsilon(1e-5));
+}
+
+TEST_CASE("lidar: a frame becomes readable exactly at start + window + lag") {
+  test::check_timing_rule(wall_scene(), [](BodyId body, SensorTiming timing) {
+    return std::make_shared<Lidar>("lidar", Mount{body, Pose{}}, timing, vlp16());
+  });
 }
 
 TEST_CASE("engine: a body at constant velocity is seen at its interpolated pose, whatever the step") {

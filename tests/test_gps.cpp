@@ -15,6 +15,7 @@
 #include "scene/scene.hpp"
 #include "sensors/gps.hpp"
 #include "tests/support.hpp"
+#include "tests/timing_check.hpp"
 
 using namespace sensorcl;
 
@@ -180,26 +181,9 @@ TEST_CASE("gps: a body moving at constant v reports the midpoint of its collecti
 }
 
 TEST_CASE("gps: a frame becomes readable exactly at start + window + lag") {
-  World world;
-  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
-  Scene scene;
-  SensorManager manager(scene, world, test::devices());
-  auto gps = std::make_shared<Gps>("gps", Mount{body, Pose{}}, SensorTiming{.rate = 10, .lag = 0.05, .window = 0.02});
-  manager.add_sensor(gps);
-  for (int i = 1; i <= 100; ++i) {
-    world.step(0.01);
-    manager.update();
-    const double t = world.time();
-    uint64_t expected = 0;  // frames k with k/10 + 0.07 <= t
-    while (expected / 10.0 + 0.07 <= t + 1e-9) ++expected;
-    CHECK(gps->output().delivered() == expected);
-  }
-  const auto f = gps->output().pop();
-  REQUIRE(f);
-  CHECK(f->sequence == 0);
-  CHECK(f->start == 0.0);
-  CHECK(f->end == doctest::Approx(0.02));
-  CHECK(f->available == doctest::Approx(0.07));
+  test::check_timing_rule(Scene{}, [](BodyId body, SensorTiming timing) {
+    return std::make_shared<Gps>("gps", Mount{body, Pose{}}, timing, GpsParams{});
+  });
 }
 
 TEST_CASE("gps: the first-order Gauss-Markov bias has the stationary sigma and correlation time asked for") {

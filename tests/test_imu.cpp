@@ -21,6 +21,7 @@
 #include "sensors/gps.hpp"
 #include "sensors/imu.hpp"
 #include "tests/support.hpp"
+#include "tests/timing_check.hpp"
 
 using namespace sensorcl;
 
@@ -218,27 +219,10 @@ TEST_CASE("imu: a body accelerating at a reads a (plus the gravity reaction), in
 }
 
 TEST_CASE("imu: the collection window averages the truth; a frame becomes readable exactly at start + window + lag") {
-  SUBCASE("lag and window, as tests/test_engine.cpp for a camera") {
-    World world;
-    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
-    Scene scene;
-    SensorManager manager(scene, world, test::devices());
-    auto imu = std::make_shared<Imu>("imu", Mount{body, Pose{}}, SensorTiming{.rate = 10, .lag = 0.05, .window = 0.02});
-    manager.add_sensor(imu);
-    for (int i = 1; i <= 100; ++i) {
-      world.step(0.01);
-      manager.update();
-      const double t = world.time();
-      uint64_t expected = 0;  // frames k with k/10 + 0.07 <= t
-      while (expected / 10.0 + 0.07 <= t + 1e-9) ++expected;
-      CHECK(imu->output().delivered() == expected);
-    }
-    const auto f = imu->output().pop();
-    REQUIRE(f);
-    CHECK(f->sequence == 0);
-    CHECK(f->start == 0.0);
-    CHECK(f->end == doctest::Approx(0.02));
-    CHECK(f->available == doctest::Approx(0.07));
+  SUBCASE("lag and window, as for every sensor") {
+    test::check_timing_rule(Scene{}, [](BodyId body, SensorTiming timing) {
+      return std::make_shared<Imu>("imu", Mount{body, Pose{}}, timing, ImuParams{});
+    });
   }
   SUBCASE("a(t) = j t averaged over [start, end] is j (start + end) / 2, for any step") {
     const double j = 3.0;  // m/s^3

@@ -12,6 +12,7 @@
 #include "scene/scene.hpp"
 #include "sensors/magnetometer.hpp"
 #include "tests/support.hpp"
+#include "tests/timing_check.hpp"
 
 using namespace sensorcl;
 
@@ -114,26 +115,9 @@ TEST_CASE("magnetometer: white noise has the sigma asked for; the magnitude is t
 }
 
 TEST_CASE("magnetometer: a frame becomes readable exactly at start + window + lag") {
-  World world;
-  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
-  Scene scene;
-  SensorManager manager(scene, world, test::devices());
-  auto mag = std::make_shared<Magnetometer>("mag", Mount{body, Pose{}}, SensorTiming{.rate = 10, .lag = 0.05, .window = 0.02});
-  manager.add_sensor(mag);
-  for (int i = 1; i <= 100; ++i) {
-    world.step(0.01);
-    manager.update();
-    const double t = world.time();
-    uint64_t expected = 0;  // frames k with k/10 + 0.07 <= t
-    while (expected / 10.0 + 0.07 <= t + 1e-9) ++expected;
-    CHECK(mag->output().delivered() == expected);
-  }
-  const auto f = mag->output().pop();
-  REQUIRE(f);
-  CHECK(f->sequence == 0);
-  CHECK(f->start == 0.0);
-  CHECK(f->end == doctest::Approx(0.02));
-  CHECK(f->available == doctest::Approx(0.07));
+  test::check_timing_rule(Scene{}, [](BodyId body, SensorTiming timing) {
+    return std::make_shared<Magnetometer>("mag", Mount{body, Pose{}}, timing, MagnetometerParams{});
+  });
 }
 
 TEST_CASE("magnetometer: GeographicLib's MagneticModel is used only when its data is installed, and says so") {
