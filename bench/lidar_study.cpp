@@ -96,10 +96,7 @@ int run_lidar(const StudyOptions& opt) {
   Pose pose;
   pose.position = Eigen::Vector3d(0.0, 0.0, double(info.ground_height(0.0f, 0.0f)) + 2.0);
 
-  DeviceSelector sel;
-  sel.kind = parse_device_kind(opt.device_kind);
-  sel.max_devices = 1;
-  DeviceSet devices = DeviceSet::open(sel);
+  DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
   DeviceScene ds(dev);
   ds.sync(scene);

@@ -120,10 +120,7 @@ Result run_rig(const Rig& rig, DeviceSet& devices, double seconds, uint64_t seed
 }  // namespace
 
 int run_lockstep(const StudyOptions& opt) {
-  DeviceSelector sel;
-  sel.kind = parse_device_kind(opt.device_kind);
-  sel.max_devices = 1;
-  DeviceSet devices = DeviceSet::open(sel);  // the manager needs one; lockstep sensors never use it
+  DeviceSet devices = open_one_device(opt);  // the manager needs one; lockstep sensors never use it
 
   const double seconds = opt.quick ? 2.0 : 20.0;
   const int reps = opt.quick ? 3 : 5;

@@ -17,6 +17,13 @@ const bench::Study kStudies[] = {
 };
 }
 
+DeviceSet bench::open_one_device(const StudyOptions& opt) {
+  DeviceSelector sel;
+  sel.kind = parse_device_kind(opt.device_kind);
+  sel.max_devices = 1;
+  return DeviceSet::open(sel);
+}
+
 int main(int argc, char** argv) {
   std::string summary = "Reproduces SensorCL's scaling studies. Studies:\n";
   for (const auto& s : kStudies) summary += "  " + std::string(s.name) + ": " + s.summary + "\n";

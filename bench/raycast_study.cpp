@@ -228,10 +228,7 @@ int run_raycast(const StudyOptions& opt) {
   const double build_s = seconds_since(t_build);
   const Eigen::Vector3f origin(0.0f, 0.0f, info.ground_height(0.0f, 0.0f) + 2.0f);
 
-  DeviceSelector sel;
-  sel.kind = parse_device_kind(opt.device_kind);
-  sel.max_devices = 1;
-  DeviceSet devices = DeviceSet::open(sel);
+  DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
   DeviceScene ds(dev);
   ds.sync(scene);

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include "engine/device_set.hpp"
+
 namespace sensorcl::bench {
 
 struct StudyOptions {
@@ -12,6 +14,9 @@ struct StudyOptions {
   uint64_t seed = 1;
   std::string device_kind = "any";
 };
+
+// The one device a single-device study runs on (--device-kind).
+DeviceSet open_one_device(const StudyOptions& opt);
 
 struct Study {
   const char* name;

@@ -25,20 +25,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kA = 6378137.0, kF = 1 / 298.257223563;  // WGS84
 
 void run(World& world, SensorManager& manager, double seconds, double dt) {
-  manager.update();  // records t = 0
-  const auto n = static_cast<long long>(std::llround(seconds / dt));
-  for (long long i = 0; i < n; ++i) {
-    world.step(dt);
-    manager.update();
-  }
-  manager.flush();
+  test::run_and_flush(world, manager, seconds, dt);
 }
-
-std::vector<Frame> frames_of(Sensor& s) {
-  std::vector<Frame> out;
-  while (auto f = s.output().pop()) out.push_back(std::move(*f));
-  return out;
-}
+using test::frames_of;
 
 std::vector<Frame> record(const Pose& start, const ConstantVelocity& v, GpsParams params, SensorTiming timing,
                           double seconds, double dt = 0.01, const Pose& mount = {}, uint64_t seed = 1) {

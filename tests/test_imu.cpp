@@ -40,20 +40,9 @@ Eigen::Vector3d vec3(const Frame& f, const char* name) {
 // Runs `seconds` of steps of dt, update() once before the first step (so
 // that t = 0 is recorded) and after every step; then flush().
 void run(World& world, SensorManager& manager, double seconds, double dt) {
-  manager.update();
-  const auto n = static_cast<long long>(std::llround(seconds / dt));
-  for (long long i = 0; i < n; ++i) {
-    world.step(dt);
-    manager.update();
-  }
-  manager.flush();
+  test::run_and_flush(world, manager, seconds, dt);
 }
-
-std::vector<Frame> frames_of(Sensor& s) {
-  std::vector<Frame> out;
-  while (auto f = s.output().pop()) out.push_back(std::move(*f));
-  return out;
-}
+using test::frames_of;
 
 // The IMU readings (channel `name`) of a sensor mounted with `mount` on a
 // body moving along `trajectory`, at 100 Hz over `seconds`.

@@ -1,9 +1,11 @@
 #pragma once
-// The one definition of the timing rule, checked for every kind of sensor:
+// Shared sensor-test helpers, and the one definition of the timing rule,
+// checked for every kind of sensor:
 // frame k (rate 10 Hz, window 0.02 s, lag 0.05 s) becomes readable exactly
 // at k / 10 + 0.07 s, never earlier, stamped [k / 10, k / 10 + 0.02].
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <functional>
 #include <memory>
 
@@ -11,6 +13,25 @@
 #include "tests/support.hpp"
 
 namespace sensorcl::test {
+
+// Records t = 0, steps the world for `seconds` updating the manager after
+// every step, then flushes.
+inline void run_and_flush(World& world, SensorManager& manager, double seconds, double dt) {
+  manager.update();
+  const auto n = static_cast<long long>(std::llround(seconds / dt));
+  for (long long i = 0; i < n; ++i) {
+    world.step(dt);
+    manager.update();
+  }
+  manager.flush();
+}
+
+// Every frame delivered to a sensor's output, in order.
+inline std::vector<Frame> frames_of(Sensor& s) {
+  std::vector<Frame> out;
+  while (auto f = s.output().pop()) out.push_back(std::move(*f));
+  return out;
+}
 
 using SensorFactory = std::function<std::shared_ptr<Sensor>(BodyId body, SensorTiming timing)>;
 
