@@ -30,6 +30,7 @@ find_package(doctest REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(embree 3 QUIET)
 
 # --- Kernel sources embedded as C++ strings at build time -------------------
@@ -54,6 +55,7 @@ target_compile_options(sensorcl PRIVATE ${SENSORCL_WARNINGS})
 target_link_libraries(sensorcl PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
                       PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG ${GeographicLib_LIBRARIES})
 target_include_directories(sensorcl PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(sensorcl PRIVATE JPEG::JPEG)
 
 function(sensorcl_executable name)
   add_executable(${name} ${ARGN})

@@ -1,0 +1,444 @@
+#include "sensors/camera_filters.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include <jpeglib.h>
+
+#include "engine/error.hpp"
+
+namespace sensorcl {
+
+namespace {
+
+constexpr uint32_t kMaxSize = 65536;
+constexpr size_t kGroup = 64;
+
+cl::NDRange global_for(size_t n) { return cl::NDRange((n + kGroup - 1) / kGroup * kGroup); }
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+float checked_sigma(double sigma, const char* what, const char* filter) {
+  if (!std::isfinite(sigma) || sigma < 0 || sigma > 1e6)
+    throw Error(std::string(what) + " must be finite and >= 0, got " + num(sigma), filter);
+  return static_cast<float>(sigma);
+}
+
+uint32_t checked_stage(uint32_t stage, const char* filter) {
+  if (stage > 0xFFFF) throw Error("stage must be 0..65535, got " + std::to_string(stage), filter);
+  return stage;
+}
+
+uint8_t to_byte(float v) {
+  if (!(v > 0.0f)) return 0;  // NaN too
+  if (v >= 1.0f) return 255;
+  return static_cast<uint8_t>(std::lround(v * 255.0f));
+}
+
+}  // namespace
+
+// --- ImageDeviceFilter ---------------------------------------------------------
+
+DeviceChannel& ImageDeviceFilter::target(DeviceFrame& frame) const {
+  DeviceChannel* c = frame.find(channel_);
+  if (!c) fail("the frame has no channel '" + channel_ + "'");
+  if (c->size() == 0) fail("channel '" + channel_ + "' is empty");
+  if (c->size() > 0xFFFFFFFFull) fail("channel '" + channel_ + "' has more than 2^32 values");
+  return *c;
+}
+
+cl::Kernel& ImageDeviceFilter::kernel(Device& dev, const char* name) {
+  auto key = std::make_pair(&dev, std::string(name));
+  auto it = kernels_.find(key);
+  if (it == kernels_.end()) it = kernels_.emplace(key, dev.kernel("image.cl", name)).first;
+  return it->second;
+}
+
+void ImageDeviceFilter::fail(const std::string& what) const { throw Error(what, name()); }
+
+// --- BoxDownsample ---------------------------------------------------------------
+
+BoxDownsample::BoxDownsample(uint32_t factor, std::string channel)
+    : ImageDeviceFilter(std::move(channel)), factor_(factor) {
+  if (factor == 0 || factor > 256) throw Error("factor must be 1..256, got " + std::to_string(factor), "box downsample");
+}
+
+std::string BoxDownsample::name() const { return "box downsample x" + std::to_string(factor_); }
+
+void BoxDownsample::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  if (factor_ == 1) return;
+  if (c.width % factor_ || c.height % factor_)
+    fail("channel '" + channel() + "' is " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+         ", not divisible by " + std::to_string(factor_));
+  Device& dev = *ctx.device;
+  const uint32_t w = c.width / factor_, h = c.height / factor_;
+  cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(w) * h * c.components * sizeof(float));
+  {
+    std::lock_guard lock(mutex_);
+    cl::Kernel& k = kernel(dev, "image_box_downsample");
+    k.setArg(0, c.buffer);
+    k.setArg(1, out);
+    k.setArg(2, cl_uint(c.width));
+    k.setArg(3, cl_uint(w));
+    k.setArg(4, cl_uint(h));
+    k.setArg(5, cl_uint(c.components));
+    k.setArg(6, cl_uint(factor_));
+    k.setArg(7, 1.0f / float(factor_ * factor_));
+    dev.launch("box downsample", k, global_for(size_t(w) * h), cl::NDRange(kGroup));
+  }
+  c.buffer = out;  // the old buffer is released once the launch is done with it
+  c.width = w;
+  c.height = h;
+}
+
+// --- Resize ----------------------------------------------------------------------
+
+Resize::Resize(uint32_t width, uint32_t height, std::string channel)
+    : ImageDeviceFilter(std::move(channel)), width_(width), height_(height) {
+  if (width == 0 || height == 0 || width > kMaxSize || height > kMaxSize)
+    throw Error("size must be 1..65536 x 1..65536, got " + std::to_string(width) + "x" + std::to_string(height),
+                "resize");
+}
+
+std::string Resize::name() const { return "resize " + std::to_string(width_) + "x" + std::to_string(height_); }
+
+void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  if (c.width == width_ && c.height == height_) return;
+  Device& dev = *ctx.device;
+  cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(width_) * height_ * c.components * sizeof(float));
+  {
+    std::lock_guard lock(mutex_);
+    cl::Kernel& k = kernel(dev, "image_resize_bilinear");
+    k.setArg(0, c.buffer);
+    k.setArg(1, out);
+    k.setArg(2, cl_uint(c.width));
+    k.setArg(3, cl_uint(c.height));
+    k.setArg(4, cl_uint(width_));
+    k.setArg(5, cl_uint(height_));
+    k.setArg(6, cl_uint(c.components));
+    k.setArg(7, float(double(c.width) / width_));
+    k.setArg(8, float(double(c.height) / height_));
+    dev.launch("resize", k, global_for(size_t(width_) * height_), cl::NDRange(kGroup));
+  }
+  c.buffer = out;
+  c.width = width_;
+  c.height = height_;
+}
+
+// --- Noise -----------------------------------------------------------------------
+
+namespace {
+void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, float s1sq, float s2sq, const FilterContext& ctx,
+                   uint32_t draw_base, const char* label) {
+  const size_t pixels = size_t(c.width) * c.height;
+  k.setArg(0, c.buffer);
+  k.setArg(1, cl_uint(pixels));
+  k.setArg(2, cl_uint(c.components));
+  k.setArg(3, s1sq);
+  k.setArg(4, s2sq);
+  k.setArg(5, cl_ulong(ctx.seed));
+  k.setArg(6, cl_uint(ctx.sensor));
+  k.setArg(7, cl_ulong(ctx.frame));
+  k.setArg(8, cl_uint(draw_base));
+  dev.launch(label, k, global_for(pixels), cl::NDRange(kGroup));
+}
+}  // namespace
+
+GaussianNoise::GaussianNoise(double sigma, std::string channel, uint32_t stage)
+    : ImageDeviceFilter(std::move(channel)),
+      sigma_(checked_sigma(sigma, "sigma", "gaussian noise")),
+      stage_(checked_stage(stage, "gaussian noise")) {}
+
+std::string GaussianNoise::name() const { return "gaussian noise sigma=" + num(sigma_); }
+
+void GaussianNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  if (c.components > 1024) fail("more than 1024 components");
+  if (sigma_ == 0.0f) return;
+  std::lock_guard lock(mutex_);
+  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
+                noise_draw_base(kGaussianNoiseKind, stage_), "gaussian noise");
+}
+
+PixelDependentNoise::PixelDependentNoise(double sigma1, double sigma2, std::string channel, uint32_t stage)
+    : ImageDeviceFilter(std::move(channel)),
+      sigma1_(checked_sigma(sigma1, "sigma1", "pixel-dependent noise")),
+      sigma2_(checked_sigma(sigma2, "sigma2", "pixel-dependent noise")),
+      stage_(checked_stage(stage, "pixel-dependent noise")) {}
+
+std::string PixelDependentNoise::name() const {
+  return "pixel-dependent noise sigma1=" + num(sigma1_) + " sigma2=" + num(sigma2_);
+}
+
+void PixelDependentNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  if (c.components > 1024) fail("more than 1024 components");
+  if (sigma1_ == 0.0f && sigma2_ == 0.0f) return;
+  std::lock_guard lock(mutex_);
+  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
+                noise_draw_base(kPixelDependentNoiseKind, stage_), "pixel-dependent noise");
+}
+
+// --- Encodings -------------------------------------------------------------------
+
+Gamma::Gamma(double gamma, std::string channel) : ImageDeviceFilter(std::move(channel)), gamma_(float(gamma)) {
+  if (!std::isfinite(gamma) || gamma <= 0 || gamma > 100) throw Error("gamma must be in (0, 100], got " + num(gamma), "gamma");
+}
+
+std::string Gamma::name() const { return "gamma " + num(gamma_); }
+
+void Gamma::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  Device& dev = *ctx.device;
+  std::lock_guard lock(mutex_);
+  cl::Kernel& k = kernel(dev, "image_gamma");
+  k.setArg(0, c.buffer);
+  k.setArg(1, cl_uint(c.size()));
+  k.setArg(2, 1.0f / gamma_);
+  dev.launch("gamma", k, global_for(c.size()), cl::NDRange(kGroup));
+}
+
+SrgbEncode::SrgbEncode(std::string channel) : ImageDeviceFilter(std::move(channel)) {}
+
+void SrgbEncode::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  Device& dev = *ctx.device;
+  std::lock_guard lock(mutex_);
+  cl::Kernel& k = kernel(dev, "image_srgb");
+  k.setArg(0, c.buffer);
+  k.setArg(1, cl_uint(c.size()));
+  k.setArg(2, cl_uint(c.components));
+  k.setArg(3, cl_uint(c.components == 4 ? 3 : c.components));
+  dev.launch("srgb encode", k, global_for(c.size()), cl::NDRange(kGroup));
+}
+
+Grayscale::Grayscale(std::string channel) : ImageDeviceFilter(std::move(channel)) {}
+
+void Grayscale::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
+  DeviceChannel& c = target(frame);
+  if (c.components == 1) return;
+  if (c.components != 3 && c.components != 4)
+    fail("channel '" + channel() + "' has " + std::to_string(c.components) + " components (needs 1, 3 or 4)");
+  Device& dev = *ctx.device;
+  const size_t pixels = size_t(c.width) * c.height;
+  cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, pixels * sizeof(float));
+  {
+    std::lock_guard lock(mutex_);
+    cl::Kernel& k = kernel(dev, "image_grayscale");
+    k.setArg(0, c.buffer);
+    k.setArg(1, out);
+    k.setArg(2, cl_uint(pixels));
+    k.setArg(3, cl_uint(c.components));
+    k.setArg(4, 0.2126f);
+    k.setArg(5, 0.7152f);
+    k.setArg(6, 0.0722f);
+    dev.launch("grayscale", k, global_for(pixels), cl::NDRange(kGroup));
+  }
+  c.buffer = out;
+  c.components = 1;
+}
+
+// --- JPEG ------------------------------------------------------------------------
+
+namespace {
+
+struct JpegError {
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX];
+};
+
+void jpeg_error_exit(j_common_ptr info) {
+  auto* err = reinterpret_cast<JpegError*>(info->err);
+  (*info->err->format_message)(info, err->message);
+  std::longjmp(err->jump, 1);
+}
+
+void jpeg_silent(j_common_ptr, int) {}
+
+// Encode then decode; false (with err->message) on a libjpeg error. Plain C
+// data only between setjmp and longjmp.
+bool jpeg_round_trip_c(const uint8_t* in, uint8_t* out, uint32_t width, uint32_t height, int components,
+                       int quality, JpegError* err) {
+  jpeg_compress_struct cinfo;
+  jpeg_decompress_struct dinfo;
+  unsigned char* mem = nullptr;
+  unsigned long mem_size = 0;
+  bool compress_made = false, decompress_made = false;
+  cinfo.err = jpeg_std_error(&err->mgr);
+  err->mgr.error_exit = jpeg_error_exit;
+  err->mgr.emit_message = jpeg_silent;
+  if (setjmp(err->jump)) {
+    if (compress_made) jpeg_destroy_compress(&cinfo);
+    if (decompress_made) jpeg_destroy_decompress(&dinfo);
+    std::free(mem);
+    return false;
+  }
+  jpeg_create_compress(&cinfo);
+  compress_made = true;
+  jpeg_mem_dest(&cinfo, &mem, &mem_size);
+  cinfo.image_width = width;
+  cinfo.image_height = height;
+  cinfo.input_components = components;
+  cinfo.in_color_space = components == 1 ? JCS_GRAYSCALE : JCS_RGB;
+  jpeg_set_defaults(&cinfo);
+  jpeg_set_quality(&cinfo, quality, TRUE);
+  jpeg_start_compress(&cinfo, TRUE);
+  const size_t stride = size_t(width) * components;
+  while (cinfo.next_scanline < cinfo.image_height) {
+    JSAMPROW row = const_cast<JSAMPROW>(in + cinfo.next_scanline * stride);
+    jpeg_write_scanlines(&cinfo, &row, 1);
+  }
+  jpeg_finish_compress(&cinfo);
+  jpeg_destroy_compress(&cinfo);
+  compress_made = false;
+
+  dinfo.err = &err->mgr;
+  jpeg_create_decompress(&dinfo);
+  decompress_made = true;
+  jpeg_mem_src(&dinfo, mem, mem_size);
+  jpeg_read_header(&dinfo, TRUE);
+  dinfo.out_color_space = components == 1 ? JCS_GRAYSCALE : JCS_RGB;
+  dinfo.dct_method = JDCT_ISLOW;  // the same bytes on every machine
+  jpeg_start_decompress(&dinfo);
+  if (dinfo.output_width != width || dinfo.output_height != height || dinfo.output_components != components) {
+    std::snprintf(err->message, sizeof err->message, "decoded image has another size");
+    jpeg_destroy_decompress(&dinfo);
+    std::free(mem);
+    return false;
+  }
+  while (dinfo.output_scanline < dinfo.output_height) {
+    JSAMPROW row = out + dinfo.output_scanline * stride;
+    jpeg_read_scanlines(&dinfo, &row, 1);
+  }
+  jpeg_finish_decompress(&dinfo);
+  jpeg_destroy_decompress(&dinfo);
+  std::free(mem);
+  return true;
+}
+
+}  // namespace
+
+std::vector<uint8_t> jpeg_round_trip(const std::vector<uint8_t>& pixels, uint32_t width, uint32_t height,
+                                     uint32_t components, int quality) {
+  if (quality < 1 || quality > 100) throw Error("quality must be 1..100, got " + std::to_string(quality), "jpeg");
+  if (components != 1 && components != 3)
+    throw Error("JPEG needs 1 or 3 components, got " + std::to_string(components), "jpeg");
+  if (width == 0 || height == 0 || width > 65500 || height > 65500)
+    throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " not 1..65500", "jpeg");
+  if (pixels.size() != size_t(width) * height * components) throw Error("pixel count does not match the size", "jpeg");
+  std::vector<uint8_t> out(pixels.size());
+  JpegError err{};
+  if (!jpeg_round_trip_c(pixels.data(), out.data(), width, height, int(components), quality, &err))
+    throw Error(std::string("libjpeg: ") + err.message, "jpeg");
+  return out;
+}
+
+JpegArtifacts::JpegArtifacts(int quality, std::string channel) : quality_(quality), channel_(std::move(channel)) {
+  if (quality < 1 || quality > 100) throw Error("quality must be 1..100, got " + std::to_string(quality), "jpeg artifacts");
+}
+
+std::string JpegArtifacts::name() const { return "jpeg artifacts q" + std::to_string(quality_); }
+
+void JpegArtifacts::apply(Frame& frame, const FilterContext&) {
+  Channel* c = nullptr;
+  for (auto& ch : frame.channels)
+    if (ch.name == channel_) c = &ch;
+  if (!c) throw Error("the frame has no channel '" + channel_ + "'", name());
+  const uint32_t n = c->components;
+  if (n != 1 && n != 3 && n != 4)
+    throw Error("channel '" + channel_ + "' has " + std::to_string(n) + " components (needs 1, 3 or 4)", name());
+  const uint32_t jc = n == 1 ? 1 : 3;
+  const size_t pixels = size_t(c->width) * c->height;
+  if (c->values.size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
+  std::vector<uint8_t> bytes(pixels * jc);
+  for (size_t p = 0; p < pixels; ++p)
+    for (uint32_t k = 0; k < jc; ++k) bytes[p * jc + k] = to_byte(c->values[p * n + k]);
+  const std::vector<uint8_t> back = jpeg_round_trip(bytes, c->width, c->height, jc, quality_);
+  for (size_t p = 0; p < pixels; ++p)
+    for (uint32_t k = 0; k < jc; ++k) c->values[p * n + k] = float(back[p * jc + k]) / 255.0f;
+}
+
+// --- RGBA8 -----------------------------------------------------------------------
+
+ToRgba8::ToRgba8(std::string channel, std::string output) : channel_(std::move(channel)), output_(std::move(output)) {
+  if (output_.empty()) throw Error("output channel name is empty", "to rgba8");
+}
+
+void ToRgba8::apply(Frame& frame, const FilterContext&) {
+  const Channel* c = frame.find(channel_);
+  if (!c) throw Error("the frame has no channel '" + channel_ + "'", name());
+  const uint32_t n = c->components;
+  if (n != 1 && n != 3 && n != 4)
+    throw Error("channel '" + channel_ + "' has " + std::to_string(n) + " components (needs 1, 3 or 4)", name());
+  const size_t pixels = size_t(c->width) * c->height;
+  if (c->values.size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
+  Channel out{output_, c->width, c->height, 4, std::vector<float>(pixels * 4)};
+  for (size_t p = 0; p < pixels; ++p) {
+    const float* v = c->values.data() + p * n;
+    float* o = out.values.data() + p * 4;
+    for (int k = 0; k < 3; ++k) o[k] = to_byte(v[n == 1 ? 0 : k]);
+    o[3] = n == 4 ? to_byte(v[3]) : 255.0f;
+  }
+  for (auto& ch : frame.channels)
+    if (ch.name == output_) {
+      ch = std::move(out);
+      return;
+    }
+  frame.channels.push_back(std::move(out));
+}
+
+std::vector<uint8_t> rgba8_bytes(const Channel& rgba8) {
+  if (rgba8.components != 4 || rgba8.values.size() != size_t(rgba8.width) * rgba8.height * 4)
+    throw Error("not an rgba8 channel (4 components, width x height pixels)", rgba8.name);
+  std::vector<uint8_t> bytes(rgba8.values.size());
+  for (size_t i = 0; i < bytes.size(); ++i)
+    bytes[i] = static_cast<uint8_t>(std::clamp(std::lround(rgba8.values[i]), 0L, 255L));
+  return bytes;
+}
+
+// --- Without a sensor ------------------------------------------------------------
+
+DeviceFrame upload(Device& device, const Frame& frame) {
+  DeviceFrame out;
+  for (const auto& c : frame.channels) {
+    if (c.values.size() != size_t(c.width) * c.height * c.components)
+      throw Error("channel '" + c.name + "' has the wrong value count", "upload");
+    DeviceChannel d{c.name, c.width, c.height, c.components, {}};
+    if (!c.values.empty())
+      d.buffer = cl::Buffer(device.context(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, c.values.size() * sizeof(float),
+                            const_cast<float*>(c.values.data()));
+    out.channels.push_back(std::move(d));
+  }
+  return out;
+}
+
+Frame download(Device& device, const DeviceFrame& frame) {
+  Frame out;
+  for (const auto& d : frame.channels) {
+    Channel c{d.name, d.width, d.height, d.components, std::vector<float>(d.size())};
+    if (!c.values.empty())
+      device.queue().enqueueReadBuffer(d.buffer, CL_FALSE, 0, c.values.size() * sizeof(float), c.values.data());
+    out.channels.push_back(std::move(c));
+  }
+  device.queue().finish();
+  return out;
+}
+
+void run_device_filters(const std::vector<std::shared_ptr<DeviceFilter>>& filters, DeviceFrame& frame,
+                        const FilterContext& ctx) {
+  if (!ctx.device) throw Error("the filter context has no device", "run_device_filters");
+  for (const auto& f : filters) f->enqueue(frame, ctx);
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,184 @@
+#pragma once
+/* Camera filters - the image chain of report Figure 2.3 (antialias, resize,
+ * noise, gamma, JPEG, 8-bit output) as filters that work on any image
+ * channel: a row-major float image of width x height pixels with
+ * `components` interleaved values (default channel "color", linear RGB, 3
+ * components). Device filters enqueue kernels of kernels/image.cl on the
+ * sensor's device queue (no host round trip); host filters run after
+ * download.
+ *
+ * | filter                       | where  | parameters      | effect                                                  |
+ * |------------------------------|--------|-----------------|---------------------------------------------------------|
+ * | BoxDownsample(f)             | device | f >= 1          | antialias: mean of each f x f block; size / f (w, h must divide) |
+ * | Resize(w, h)                 | device | 1..65536        | bilinear, pixel centres aligned, edges clamped           |
+ * | GaussianNoise(sigma)         | device | sigma >= 0      | AWGN: v + sigma z, per pixel and component               |
+ * | PixelDependentNoise(s1, s2)  | device | s1, s2 >= 0     | eq. 3.5: v + z sqrt(max(v, 0) s1^2 + s2^2)               |
+ * | Gamma(g)                     | device | g > 0           | clamp(v, 0, 1)^(1/g) (display encoding, g = 2.2 typical) |
+ * | SrgbEncode()                 | device | -               | sRGB transfer function on clamp(v, 0, 1); a 4th (alpha) component only clamped |
+ * | Grayscale()                  | device | -               | Rec. 709 weights 0.2126 R + 0.7152 G + 0.0722 B; 3 or 4 components in, 1 out |
+ * | JpegArtifacts(q)             | host   | q in 1..100     | libjpeg-turbo encode + decode (4:2:0) of round(255 clamp(v, 0, 1)); back as k / 255 |
+ * | ToRgba8()                    | host   | -               | adds channel "rgba8": 4 components, round(255 clamp(v, 0, 1)) as floats 0..255 |
+ *
+ * Noise belongs in linear space, before Gamma/SrgbEncode (report §3.2). The
+ * noise filters never clip (a pixel may leave [0, 1]); the encodings and the
+ * 8-bit conversions clamp. Zero sigmas launch nothing and change nothing.
+ *
+ * Randomness: the project's Philox keying (kernels/philox.h) with
+ *   (seed, sensor, frame) = the FilterContext's, element = pixel index,
+ *   draw = (kind << 24) | (stage << 8) | (component / 4)
+ * with kind 0xC1 for GaussianNoise and 0xC2 for PixelDependentNoise. One
+ * Philox call gives 4 normals (components 4b .. 4b+3). So one filter of each
+ * kind in a chain never share numbers; two of the same kind need distinct
+ * `stage` values (0..65535, constructor argument). Same seed, same device
+ * kind: the same bytes; normals may differ in the last ulps between device
+ * kinds (philox.h, Box-Muller's log/sin/cos).
+ *
+ * Size-changing filters (BoxDownsample, Resize, Grayscale) give the channel
+ * a new buffer and size; the others work in place. A missing channel, a
+ * size that does not divide, or a component count a filter cannot take
+ * throws sensorcl::Error naming the filter and channel; bad parameters throw
+ * from the constructor.
+ *
+ * Without a sensor (tests, offline processing), upload()/download() move a
+ * Frame to and from a device, and run_device_filters() enqueues a chain.
+ */
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "engine/filter.hpp"
+
+namespace sensorcl {
+
+// Shared plumbing: the channel to work on, and one kernel object per device
+// (a filter may serve sensors on several devices; the lock covers setArg + launch).
+class ImageDeviceFilter : public DeviceFilter {
+public:
+  const std::string& channel() const { return channel_; }
+
+protected:
+  explicit ImageDeviceFilter(std::string channel) : channel_(std::move(channel)) {}
+  DeviceChannel& target(DeviceFrame& frame) const;      // throws when missing or empty
+  cl::Kernel& kernel(Device& dev, const char* name);   // call with mutex_ held
+  [[noreturn]] void fail(const std::string& what) const;
+  std::mutex mutex_;
+
+private:
+  std::string channel_;
+  std::map<std::pair<Device*, std::string>, cl::Kernel> kernels_;
+};
+
+class BoxDownsample : public ImageDeviceFilter {
+public:
+  explicit BoxDownsample(uint32_t factor, std::string channel = "color");
+  std::string name() const override;
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+  uint32_t factor() const { return factor_; }
+
+private:
+  uint32_t factor_;
+};
+
+class Resize : public ImageDeviceFilter {
+public:
+  Resize(uint32_t width, uint32_t height, std::string channel = "color");
+  std::string name() const override;
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+
+private:
+  uint32_t width_, height_;
+};
+
+// Draw-index layout of the noise filters (see the table above).
+constexpr uint32_t kGaussianNoiseKind = 0xC1;
+constexpr uint32_t kPixelDependentNoiseKind = 0xC2;
+constexpr uint32_t noise_draw_base(uint32_t kind, uint32_t stage) { return (kind << 24) | (stage << 8); }
+
+class GaussianNoise : public ImageDeviceFilter {
+public:
+  explicit GaussianNoise(double sigma, std::string channel = "color", uint32_t stage = 0);
+  std::string name() const override;
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+
+private:
+  float sigma_;
+  uint32_t stage_;
+};
+
+class PixelDependentNoise : public ImageDeviceFilter {
+public:
+  PixelDependentNoise(double sigma1, double sigma2, std::string channel = "color", uint32_t stage = 0);
+  std::string name() const override;
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+
+private:
+  float sigma1_, sigma2_;
+  uint32_t stage_;
+};
+
+class Gamma : public ImageDeviceFilter {
+public:
+  explicit Gamma(double gamma, std::string channel = "color");
+  std::string name() const override;
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+
+private:
+  float gamma_;
+};
+
+class SrgbEncode : public ImageDeviceFilter {
+public:
+  explicit SrgbEncode(std::string channel = "color");
+  std::string name() const override { return "sRGB encode"; }
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+};
+
+class Grayscale : public ImageDeviceFilter {
+public:
+  explicit Grayscale(std::string channel = "color");
+  std::string name() const override { return "grayscale"; }
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+};
+
+class JpegArtifacts : public HostFilter {
+public:
+  // Channels of 1 (gray) or 3 (RGB) components; a 4th component is kept as is.
+  explicit JpegArtifacts(int quality, std::string channel = "color");
+  std::string name() const override;
+  void apply(Frame& frame, const FilterContext& ctx) override;
+
+private:
+  int quality_;
+  std::string channel_;
+};
+
+class ToRgba8 : public HostFilter {
+public:
+  // From 1 (gray, replicated), 3 (RGB, alpha 255) or 4 (RGBA) components.
+  explicit ToRgba8(std::string channel = "color", std::string output = "rgba8");
+  std::string name() const override { return "to rgba8"; }
+  void apply(Frame& frame, const FilterContext& ctx) override;
+
+private:
+  std::string channel_, output_;
+};
+
+// Bytes of an "rgba8" channel (values 0..255) for write_png(..., 4).
+std::vector<uint8_t> rgba8_bytes(const Channel& rgba8);
+
+// JPEG round trip of interleaved 8-bit pixels (components 1 or 3) at quality
+// 1..100; the decoded pixels, same size. Throws sensorcl::Error on failure.
+std::vector<uint8_t> jpeg_round_trip(const std::vector<uint8_t>& pixels, uint32_t width, uint32_t height,
+                                     uint32_t components, int quality);
+
+// Frame <-> device without a sensor: upload copies every channel into a new
+// buffer; download reads every channel back (blocking).
+DeviceFrame upload(Device& device, const Frame& frame);
+Frame download(Device& device, const DeviceFrame& frame);
+void run_device_filters(const std::vector<std::shared_ptr<DeviceFilter>>& filters, DeviceFrame& frame,
+                        const FilterContext& ctx);
+
+}  // namespace sensorcl
