@@ -3,6 +3,7 @@
 #include "scene_types.h"
 #include "sensor_types.h"
 #include "lidar_types.h"
+#include "lens.h"
 
 #define SCL_PROBE_SIZE(S) if (i < count) out[i] = (uint)sizeof(S); ++i;
 #define SCL_PROBE_FIELD(S, f) if (i < count) out[i] = (uint)__builtin_offsetof(S, f); ++i;
@@ -16,4 +17,6 @@ kernel void layout_probe(global uint* out, uint count) {
   SCL_SENSOR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
   SCL_LIDAR_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
   SCL_LIDAR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
+  SCL_LENS_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
+  SCL_LENS_LAYOUT_FIELDS(SCL_PROBE_FIELD)
 }

@@ -10,6 +10,7 @@
 #include "kernels/scene_types.h"
 #include "kernels/sensor_types.h"
 #include "kernels/lidar_types.h"
+#include "kernels/lens.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -25,6 +26,8 @@ std::vector<uint32_t> host_layout() {
   SCL_SENSOR_LAYOUT_FIELDS(HOST_FIELD)
   SCL_LIDAR_LAYOUT_STRUCTS(HOST_SIZE)
   SCL_LIDAR_LAYOUT_FIELDS(HOST_FIELD)
+  SCL_LENS_LAYOUT_STRUCTS(HOST_SIZE)
+  SCL_LENS_LAYOUT_FIELDS(HOST_FIELD)
 #undef HOST_SIZE
 #undef HOST_FIELD
   return v;
