@@ -4,6 +4,7 @@
 #include "sensor_types.h"
 #include "lidar_types.h"
 #include "lens.h"
+#include "camera_types.h"
 
 #define SCL_PROBE_SIZE(S) if (i < count) out[i] = (uint)sizeof(S); ++i;
 #define SCL_PROBE_FIELD(S, f) if (i < count) out[i] = (uint)__builtin_offsetof(S, f); ++i;
@@ -19,4 +20,6 @@ kernel void layout_probe(global uint* out, uint count) {
   SCL_LIDAR_LAYOUT_FIELDS(SCL_PROBE_FIELD)
   SCL_LENS_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
   SCL_LENS_LAYOUT_FIELDS(SCL_PROBE_FIELD)
+  SCL_CAMERA_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
+  SCL_CAMERA_LAYOUT_FIELDS(SCL_PROBE_FIELD)
 }

@@ -11,6 +11,7 @@
 #include "kernels/sensor_types.h"
 #include "kernels/lidar_types.h"
 #include "kernels/lens.h"
+#include "kernels/camera_types.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -28,6 +29,8 @@ std::vector<uint32_t> host_layout() {
   SCL_LIDAR_LAYOUT_FIELDS(HOST_FIELD)
   SCL_LENS_LAYOUT_STRUCTS(HOST_SIZE)
   SCL_LENS_LAYOUT_FIELDS(HOST_FIELD)
+  SCL_CAMERA_LAYOUT_STRUCTS(HOST_SIZE)
+  SCL_CAMERA_LAYOUT_FIELDS(HOST_FIELD)
 #undef HOST_SIZE
 #undef HOST_FIELD
   return v;

@@ -28,6 +28,7 @@
 #include "sensors/depth_camera.hpp"
 #include "sensors/gps.hpp"
 #include "sensors/imu.hpp"
+#include "sensors/camera.hpp"
 #include "sensors/camera_filters.hpp"
 #include "sensors/lens.hpp"
 #include "sensors/lidar.hpp"

@@ -1,0 +1,165 @@
+/* Shaded camera (sensors/camera.hpp): one ray per sample of the
+ * (s width) x (s height) sample image, traced SCL_TILE_W x SCL_TILE_H samples
+ * per work-item as a packet; one any-hit shadow packet per light.
+ *
+ * Sample (su, sv) is at the continuous OUTPUT-image point
+ * ((su + 0.5) / s, (sv + 0.5) / s), i.e. s x s positions inside each pixel;
+ * its ray is scl_lens_direction (lens.h) of that point, rotated to the world
+ * by the frame-start pose.
+ *
+ * Radiance (linear, no 1/pi): a hit with albedo a and unit normal n (facing
+ * the ray) reads
+ *   L = a * (sum_lights E_i * max(0, n . l_i) * visible_i + ambient)
+ * with E_i the light's irradiance (directional) or I / d^2 (point); a miss
+ * reads sky.
+ *
+ * Outputs: color[(sv * s w + su) * 3 + c]: the sample image (BoxDownsample(s)
+ * on the host side reduces it). depth / normal / instance: OUTPUT size, from
+ * the sample (s/2, s/2) of each pixel (the centre for odd s). */
+#include "raycast.h"
+#include "camera_types.h"
+
+kernel void camera(CameraKernelParams params, global float* color, global float* depth, global float* normal,
+                   global float* instance, SCL_SCENE_PARAMS) {
+  const CameraKernelParams* p = &params;
+  const uint s = p->supersample;
+  const uint sw = p->width * s, sh = p->height * s;
+  const uint tiles_x = (sw + SCL_TILE_W - 1) / SCL_TILE_W;
+  const uint tile = (uint)get_global_id(0);
+  const uint tx = (tile % tiles_x) * SCL_TILE_W, ty = (tile / tiles_x) * SCL_TILE_H;
+  if (ty >= sh) return;
+  const float* m = p->sensor_to_world;
+  const float inv_s = 1.0f / (float)s;
+
+  float dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET], t1[SCL_PACKET];
+  for (int l = 0; l < SCL_PACKET; ++l) {
+    const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
+    const float px = ((float)min(su, sw - 1) + 0.5f) * inv_s;
+    const float py = ((float)min(sv, sh - 1) + 0.5f) * inv_s;
+    const LensDir d = scl_lens_direction(&p->lens, px, py);
+    dx[l] = m[0] * d.x + m[1] * d.y + m[2] * d.z;
+    dy[l] = m[4] * d.x + m[5] * d.y + m[6] * d.z;
+    dz[l] = m[8] * d.x + m[9] * d.y + m[10] * d.z;
+    t1[l] = (su < sw && sv < sh) ? p->max_range : -INFINITY;
+  }
+  RayPacket r;
+  r.ox = (realN)(m[3]);
+  r.oy = (realN)(m[7]);
+  r.oz = (realN)(m[11]);
+  r.dx = SCL_LOADN(dx);
+  r.dy = SCL_LOADN(dy);
+  r.dz = SCL_LOADN(dz);
+  r.tmin = (realN)(0.0f);
+  HitPacket h = scl_no_hit(SCL_LOADN(t1));
+  const SceneView sc = SCL_SCENE_VIEW();
+  scl_trace(&sc, &r, &h, 0);
+
+  float t[SCL_PACKET];
+  int tri[SCL_PACKET], slot[SCL_PACKET];
+  SCL_STOREN(h.t, t);
+  SCL_STOREN(h.tri, tri);
+  SCL_STOREN(h.slot, slot);
+
+  /* Hit points, normals, albedo, accumulated irradiance. */
+  float hx[SCL_PACKET], hy[SCL_PACKET], hz[SCL_PACKET];
+  float nx[SCL_PACKET], ny[SCL_PACKET], nz[SCL_PACKET];
+  float ar[SCL_PACKET], ag[SCL_PACKET], ab[SCL_PACKET];
+  float er[SCL_PACKET], eg[SCL_PACKET], eb[SCL_PACKET];
+  int any_hit = 0;
+  for (int l = 0; l < SCL_PACKET; ++l) {
+    er[l] = p->ambient[0];
+    eg[l] = p->ambient[1];
+    eb[l] = p->ambient[2];
+    if (tri[l] >= 0) {
+      any_hit = 1;
+      hx[l] = m[3] + dx[l] * t[l];
+      hy[l] = m[7] + dy[l] * t[l];
+      hz[l] = m[11] + dz[l] * t[l];
+      float n[3];
+      scl_world_normal(&sc, tri[l], slot[l], dx[l], dy[l], dz[l], n);
+      nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
+      const DeviceMaterial mat = scl_material(&sc, tri[l]);
+      ar[l] = mat.albedo[0], ag[l] = mat.albedo[1], ab[l] = mat.albedo[2];
+    } else {
+      hx[l] = hy[l] = hz[l] = 0.0f;
+      nx[l] = ny[l] = 0.0f, nz[l] = 1.0f;
+      ar[l] = ag[l] = ab[l] = 0.0f;
+    }
+  }
+
+  if (any_hit) {
+    for (uint li = 0; li < p->light_count && li < SCL_CAMERA_MAX_LIGHTS; ++li) {
+      const CameraLight* L = &p->lights[li];
+      float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET];
+      float lx[SCL_PACKET], ly[SCL_PACKET], lz[SCL_PACKET], lt[SCL_PACKET], w[SCL_PACKET];
+      int active = 0;
+      for (int l = 0; l < SCL_PACKET; ++l) {
+        float vx, vy, vz, dist, e_scale;
+        if (L->type == SCL_LIGHT_POINT) {
+          vx = L->v[0] - hx[l], vy = L->v[1] - hy[l], vz = L->v[2] - hz[l];
+          const float d2 = vx * vx + vy * vy + vz * vz;
+          dist = sqrt(d2);
+          const float inv = dist > 0.0f ? 1.0f / dist : 0.0f;
+          vx *= inv, vy *= inv, vz *= inv;
+          e_scale = d2 > 0.0f ? 1.0f / d2 : 0.0f;
+        } else {
+          vx = -L->v[0], vy = -L->v[1], vz = -L->v[2];
+          dist = INFINITY;
+          e_scale = 1.0f;
+        }
+        const float c = nx[l] * vx + ny[l] * vy + nz[l] * vz;
+        const float eps = p->shadow_eps * (1.0f + t[l]);
+        ox[l] = hx[l] + nx[l] * eps;
+        oy[l] = hy[l] + ny[l] * eps;
+        oz[l] = hz[l] + nz[l] * eps;
+        lx[l] = vx, ly[l] = vy, lz[l] = vz;
+        w[l] = c * e_scale;
+        const int lit = tri[l] >= 0 && c > 0.0f && e_scale > 0.0f;
+        /* Point light: stop short of it (the shadow ray must not see past). */
+        lt[l] = lit ? (L->type == SCL_LIGHT_POINT ? dist - eps : 1e30f) : -INFINITY;
+        if (lit) active = 1;
+      }
+      if (!active) continue;
+      RayPacket sr;
+      sr.ox = SCL_LOADN(ox);
+      sr.oy = SCL_LOADN(oy);
+      sr.oz = SCL_LOADN(oz);
+      sr.dx = SCL_LOADN(lx);
+      sr.dy = SCL_LOADN(ly);
+      sr.dz = SCL_LOADN(lz);
+      sr.tmin = (realN)(0.0f);
+      HitPacket sh_hit = scl_no_hit(SCL_LOADN(lt));
+      scl_trace(&sc, &sr, &sh_hit, 1);
+      float st[SCL_PACKET];
+      int stri[SCL_PACKET];
+      SCL_STOREN(sh_hit.t, st);
+      SCL_STOREN(sh_hit.tri, stri);
+      for (int l = 0; l < SCL_PACKET; ++l) {
+        if (lt[l] >= 0.0f && stri[l] < 0) {
+          er[l] += L->rgb[0] * w[l];
+          eg[l] += L->rgb[1] * w[l];
+          eb[l] += L->rgb[2] * w[l];
+        }
+      }
+    }
+  }
+
+  const uint mid = s / 2;
+  for (int l = 0; l < SCL_PACKET; ++l) {
+    const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
+    if (su >= sw || sv >= sh) continue;
+    const int hit = tri[l] >= 0;
+    global float* c = color + ((size_t)sv * sw + su) * 3;
+    c[0] = hit ? ar[l] * er[l] : p->sky[0];
+    c[1] = hit ? ag[l] * eg[l] : p->sky[1];
+    c[2] = hit ? ab[l] * eb[l] : p->sky[2];
+    if (su % s == mid && sv % s == mid) {
+      const size_t o = (size_t)(sv / s) * p->width + su / s;
+      depth[o] = hit ? t[l] : INFINITY;
+      normal[o * 3 + 0] = hit ? nx[l] : 0.0f;
+      normal[o * 3 + 1] = hit ? ny[l] : 0.0f;
+      normal[o * 3 + 2] = hit ? nz[l] : 0.0f;
+      instance[o] = hit ? (float)sc.instances[slot[l]].instance : -1.0f;
+    }
+  }
+}

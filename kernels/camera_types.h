@@ -1,0 +1,55 @@
+/* Parameter record of the shaded camera (sensors/camera.hpp, kernels/camera.cl),
+ * shared by host and kernel; passed by value as one kernel argument.
+ * Checked by kernels/layout_probe.cl through SCL_CAMERA_LAYOUT_*. */
+#ifndef SENSORCL_KERNELS_CAMERA_TYPES_H
+#define SENSORCL_KERNELS_CAMERA_TYPES_H
+#include "shared.h"
+#include "lens.h"
+
+#define SCL_CAMERA_MAX_LIGHTS 4
+#define SCL_LIGHT_DIRECTIONAL 0u
+#define SCL_LIGHT_POINT 1u
+
+SCL_NAMESPACE_BEGIN
+
+/* Directional: v = unit direction the light travels (world), rgb = irradiance
+ * on a surface facing it (W/m^2 per channel, or any linear unit).
+ * Point: v = position (world, m), rgb = intensity; irradiance rgb / d^2. */
+typedef struct CameraLight {
+  float v[3];
+  uint type; /* SCL_LIGHT_* */
+  float rgb[3];
+  float pad;
+} CameraLight;
+
+typedef struct CameraKernelParams {
+  float sensor_to_world[12]; /* row-major 3x4 at the frame start */
+  LensParams lens;           /* of the OUTPUT image (width x height) */
+  CameraLight lights[SCL_CAMERA_MAX_LIGHTS];
+  float ambient[3];
+  uint light_count;
+  float sky[3];
+  float max_range;
+  uint width;      /* output image, px */
+  uint height;
+  uint supersample; /* s >= 1: the kernel traces (s width) x (s height) samples */
+  float shadow_eps; /* relative offset of shadow-ray origins (times (1 + t)) */
+} CameraKernelParams;
+
+SCL_NAMESPACE_END
+
+#define SCL_CAMERA_LAYOUT_FIELDS(X)                                                          \
+  X(CameraLight, v) X(CameraLight, type) X(CameraLight, rgb)                                \
+  X(CameraKernelParams, sensor_to_world) X(CameraKernelParams, lens) X(CameraKernelParams, lights)            \
+  X(CameraKernelParams, ambient) X(CameraKernelParams, light_count) X(CameraKernelParams, sky)                \
+  X(CameraKernelParams, max_range) X(CameraKernelParams, width) X(CameraKernelParams, height)                 \
+  X(CameraKernelParams, supersample) X(CameraKernelParams, shadow_eps)
+#define SCL_CAMERA_LAYOUT_STRUCTS(X) X(CameraLight) X(CameraKernelParams)
+
+#ifndef __OPENCL_C_VERSION__
+static_assert(sizeof(sensorcl::CameraLight) == 32);
+static_assert(sizeof(sensorcl::CameraKernelParams) == 48 + 64 + 128 + 48 && offsetof(sensorcl::CameraKernelParams, lens) == 48 &&
+              offsetof(sensorcl::CameraKernelParams, lights) == 112 && offsetof(sensorcl::CameraKernelParams, shadow_eps) == 284);
+#endif
+
+#endif

@@ -1,0 +1,130 @@
+#include "sensors/camera.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "engine/device_scene.hpp"
+#include "engine/error.hpp"
+#include "engine/raycaster.hpp"
+#include "kernels/camera_types.h"
+#include "sensors/camera_filters.hpp"
+
+namespace sensorcl {
+namespace {
+
+constexpr uint32_t kMaxSide = 32768;
+
+void write_pose(const Pose& pose, float* m) {
+  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i * 4 + j] = static_cast<float>(r(i, j));
+    m[i * 4 + 3] = static_cast<float>(pose.position[i]);
+  }
+}
+
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+}  // namespace
+
+Camera::Camera(std::string name, Mount mount, SensorTiming timing, CameraParams params)
+    : RayTracedSensor(std::move(name), mount, timing), params_(std::move(params)) {
+  check();
+  lens_ = make_lens(params_.lens, params_.width, params_.height);
+  intrinsics_ = sensorcl::intrinsics(params_.lens, params_.width, params_.height);
+  if (params_.supersample > 1) add_filter(std::make_shared<BoxDownsample>(params_.supersample, "color"));
+}
+
+void Camera::check() const {
+  const std::string where = "camera '" + name() + "'";
+  const CameraParams& p = params_;
+  if (p.width == 0 || p.height == 0 || p.width > kMaxSide || p.height > kMaxSide)
+    throw Error("image size must be 1 .. 32768 px each way", where);
+  if (p.supersample == 0 || p.supersample > kCameraMaxSupersample)
+    throw Error("supersampling factor must be 1 .. 16", where);
+  if (uint64_t(p.width) * p.supersample > kMaxSide || uint64_t(p.height) * p.supersample > kMaxSide)
+    throw Error("supersampled image must be at most 32768 px each way", where);
+  if (p.lights.size() > kCameraMaxLights) throw Error("at most 4 lights", where);
+  for (const Light& l : p.lights) {
+    if (!finite3(l.vector) || !finite3(l.rgb) || (l.rgb.array() < 0).any())
+      throw Error("light vectors must be finite and light colours finite and >= 0", where);
+    if (l.type == Light::Type::Directional && !(l.vector.norm() > 0))
+      throw Error("a directional light needs a non-zero direction", where);
+  }
+  if (!finite3(p.ambient) || (p.ambient.array() < 0).any()) throw Error("ambient must be finite, >= 0", where);
+  if (!finite3(p.sky)) throw Error("sky colour must be finite", where);
+  if (!(p.max_range > 0) || !std::isfinite(p.max_range)) throw Error("max range must be finite and > 0 m", where);
+  if (!(p.shadow_eps >= 0) || !std::isfinite(p.shadow_eps)) throw Error("shadow epsilon must be >= 0", where);
+}
+
+void Camera::validate() const {
+  RayTracedSensor::validate();
+  check();
+  (void)make_lens(params_.lens, params_.width, params_.height);
+}
+
+uint64_t Camera::rays_per_frame() const {
+  const uint64_t s2 = uint64_t(params_.supersample) * params_.supersample;
+  return uint64_t(params_.width) * params_.height * s2 * (1 + params_.lights.size());
+}
+
+Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
+  return sensorcl::project(intrinsics_, point_in_sensor);
+}
+
+void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
+  Device& dev = *ctx.device;
+  if (device_ != &dev) {
+    kernel_ = dev.kernel("camera.cl", "camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
+    device_ = &dev;
+  }
+  CameraKernelParams k{};
+  write_pose(ctx.pose_start, k.sensor_to_world);
+  k.lens = lens_;
+  k.light_count = static_cast<uint32_t>(params_.lights.size());
+  for (size_t i = 0; i < params_.lights.size(); ++i) {
+    const Light& l = params_.lights[i];
+    CameraLight& d = k.lights[i];
+    const Eigen::Vector3d v = l.type == Light::Type::Directional ? l.vector.normalized() : l.vector;
+    for (int c = 0; c < 3; ++c) {
+      d.v[c] = static_cast<float>(v[c]);
+      d.rgb[c] = static_cast<float>(l.rgb[c]);
+    }
+    d.type = l.type == Light::Type::Point ? SCL_LIGHT_POINT : SCL_LIGHT_DIRECTIONAL;
+  }
+  for (int c = 0; c < 3; ++c) {
+    k.ambient[c] = static_cast<float>(params_.ambient[c]);
+    k.sky[c] = static_cast<float>(params_.sky[c]);
+  }
+  k.max_range = static_cast<float>(params_.max_range);
+  k.width = params_.width;
+  k.height = params_.height;
+  k.supersample = params_.supersample;
+  k.shadow_eps = static_cast<float>(params_.shadow_eps);
+
+  const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;
+  const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps) {
+    DeviceChannel c{nm, w, h, comps, {}};
+    c.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c.size() * sizeof(float));
+    return c;
+  };
+  DeviceChannel color = make("color", sw, sh, 3);
+  DeviceChannel depth = make("depth", params_.width, params_.height, 1);
+  DeviceChannel normal = make("normal", params_.width, params_.height, 3);
+  DeviceChannel instance = make("instance", params_.width, params_.height, 1);
+  kernel_.setArg(0, sizeof(k), &k);
+  kernel_.setArg(1, color.buffer);
+  kernel_.setArg(2, depth.buffer);
+  kernel_.setArg(3, normal.buffer);
+  kernel_.setArg(4, instance.buffer);
+  ctx.scene->set_args(kernel_, 5);
+  const PacketTile tile = packet_tile(dev.packet_width());
+  const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);
+  dev.launch("camera", kernel_, packet_global_range(tiles, dev.packet_width()),
+             packet_local_range(dev.packet_width()));
+  out.channels.push_back(std::move(color));
+  out.channels.push_back(std::move(depth));
+  out.channels.push_back(std::move(normal));
+  out.channels.push_back(std::move(instance));
+}
+
+}  // namespace sensorcl

@@ -1,0 +1,123 @@
+#pragma once
+/* Camera - a shaded RGB camera with lens models, supersampling, shadows and
+ * depth / normal / instance outputs from the same ray launch (report §3).
+ *
+ * | parameter   | unit        | default        | meaning                                              |
+ * |-------------|-------------|----------------|------------------------------------------------------|
+ * | width       | px          | 640            | output image width, 1 .. 32768                       |
+ * | height      | px          | 360            | output image height, 1 .. 32768                      |
+ * | lens        | LensConfig  | pinhole, pi/2  | lens model and horizontal FOV (sensors/lens.hpp)     |
+ * | supersample | -           | 1              | s: s x s samples per pixel, 1 .. 16; s w, s h <= 32768 |
+ * | lights      | CameraLight | none           | up to 4 directional / point lights                   |
+ * | ambient     | linear RGB  | (0, 0, 0)      | irradiance that reaches every surface unshadowed     |
+ * | sky         | linear RGB  | (0.5,0.7,1.0)  | radiance of rays that hit nothing within max_range   |
+ * | max_range   | m           | 1000           | farther surfaces are misses (> 0)                    |
+ * | shadow_eps  | -           | 1e-4           | shadow-ray origin offset along the normal, times (1 + t) m |
+ *
+ * Lights (world frame):
+ *   Light::directional(direction, irradiance)  direction = where the light
+ *       travels (e.g. (0, 0, -1) straight down), irradiance E (RGB) on a
+ *       surface facing it.
+ *   Light::point(position, intensity)  irradiance I / d^2 at distance d.
+ *
+ * Radiometric convention (linear float, no 1/pi): a surface point with
+ * material albedo a and unit normal n reads
+ *     L = a * ( sum_i E_i * max(0, n . l_i) * visible_i + ambient )
+ * where l_i is the unit vector towards light i and visible_i is 1 unless the
+ * light's shadow ray (any-hit, origin offset along n by shadow_eps * (1 + t))
+ * meets geometry. So a plane of albedo a under a directional light E at
+ * incidence angle theta reads exactly a * cos(theta) * E (+ a * ambient), and
+ * a shadowed point reads a * ambient. Misses read `sky`. Albedo comes from
+ * the triangle's material (vertex colours / textures are not used).
+ *
+ * Geometry: the sensor frame is x forward, y left, z up; the rays of output
+ * pixel point (px, py) (continuous, centres at +0.5) are
+ * scl_lens_direction(make_lens(lens, width, height), px, py) (kernels/lens.h),
+ * at the frame-start pose (instantaneous global shutter). With supersample s
+ * the kernel traces the sample image of (s w) x (s h) rays at the points
+ * ((su + 0.5) / s, (sv + 0.5) / s) and the constructor appends
+ * BoxDownsample(s) on "color" as the FIRST filter, so "color" comes out
+ * w x h (the mean of each pixel's s x s samples).
+ *
+ * Output channels (all width x height, row-major, v down):
+ *   "color"    3 comps, linear RGB radiance (above)
+ *   "depth"    1 comp, distance along the ray, m; +inf for a miss
+ *   "normal"   3 comps, unit world-frame normal facing the camera; 0 for a miss
+ *   "instance" 1 comp, Scene instance index as float; -1 for a miss
+ * depth / normal / instance are NOT averaged: they come from one sample per
+ * pixel, sub-sample (s/2, s/2), i.e. the point (u + (s/2 + 0.5)/s,
+ * v + (s/2 + 0.5)/s): the pixel centre for odd s, 1/(2s) px right and down
+ * of it for even s. A "class" channel is not produced (the class id is not
+ * on the device; map instance -> Scene::instance(i).class_id on the host).
+ *
+ *   CameraParams p;
+ *   p.lens = {.model = LensModel::FovLens, .hfov = 1.408};
+ *   p.lights.push_back(Light::directional({0.3, 0.2, -1}, {3, 3, 3}));
+ *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30}, p);
+ *
+ * Bad parameters (sizes, supersample 0 or too large, a lens make_lens
+ * rejects, more than 4 lights, non-finite values, max_range <= 0) throw
+ * sensorcl::Error from the constructor and validate().
+ */
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "engine/sensor.hpp"
+#include "sensors/lens.hpp"
+
+namespace sensorcl {
+
+struct Light {
+  enum class Type { Directional, Point };
+  Type type = Type::Directional;
+  Eigen::Vector3d vector{0, 0, -1};  // direction of travel (directional) or position (point), world
+  Eigen::Vector3d rgb{1, 1, 1};      // irradiance (directional) or intensity (point)
+
+  static Light directional(const Eigen::Vector3d& direction, const Eigen::Vector3d& irradiance) {
+    return {Type::Directional, direction, irradiance};
+  }
+  static Light point(const Eigen::Vector3d& position, const Eigen::Vector3d& intensity) {
+    return {Type::Point, position, intensity};
+  }
+};
+
+struct CameraParams {
+  uint32_t width = 640;
+  uint32_t height = 360;
+  LensConfig lens{};
+  uint32_t supersample = 1;
+  std::vector<Light> lights;
+  Eigen::Vector3d ambient{0, 0, 0};
+  Eigen::Vector3d sky{0.5, 0.7, 1.0};
+  double max_range = 1000.0;
+  double shadow_eps = 1e-4;
+};
+
+constexpr uint32_t kCameraMaxLights = 4;
+constexpr uint32_t kCameraMaxSupersample = 16;
+
+class Camera : public RayTracedSensor {
+public:
+  Camera(std::string name, Mount mount, SensorTiming timing, CameraParams params);
+
+  void validate() const override;
+  uint64_t rays_per_frame() const override;
+  void generate(DeviceFrame& out, const RenderContext& ctx) override;
+
+  const CameraParams& params() const { return params_; }
+  // Of the output image (width x height): K, lens coefficients, omega, s.
+  const Intrinsics& intrinsics() const { return intrinsics_; }
+  // Pixel point (continuous, centres at +0.5) of a sensor-frame point (lens.hpp project()).
+  Eigen::Vector2d project(const Eigen::Vector3d& point_in_sensor) const;
+
+private:
+  void check() const;
+  CameraParams params_;
+  LensParams lens_{};
+  Intrinsics intrinsics_;
+  Device* device_ = nullptr;
+  cl::Kernel kernel_;
+};
+
+}  // namespace sensorcl
