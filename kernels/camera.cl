@@ -18,6 +18,7 @@
  * the sample (s/2, s/2) of each pixel (the centre for odd s). */
 #include "raycast.h"
 #include "camera_types.h"
+#include "camera_rays.h"
 
 kernel void camera(CameraKernelParams params, global float* color, global float* depth, global float* normal,
                    global float* instance, SCL_SCENE_PARAMS) {
@@ -32,24 +33,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
   const float inv_s = 1.0f / (float)s;
 
   float dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET], t1[SCL_PACKET];
-  for (int l = 0; l < SCL_PACKET; ++l) {
-    const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
-    const float px = ((float)min(su, sw - 1) + 0.5f) * inv_s;
-    const float py = ((float)min(sv, sh - 1) + 0.5f) * inv_s;
-    const LensDir d = scl_lens_direction(&p->lens, px, py);
-    dx[l] = m[0] * d.x + m[1] * d.y + m[2] * d.z;
-    dy[l] = m[4] * d.x + m[5] * d.y + m[6] * d.z;
-    dz[l] = m[8] * d.x + m[9] * d.y + m[10] * d.z;
-    t1[l] = (su < sw && sv < sh) ? p->max_range : -INFINITY;
-  }
-  RayPacket r;
-  r.ox = (realN)(m[3]);
-  r.oy = (realN)(m[7]);
-  r.oz = (realN)(m[11]);
-  r.dx = SCL_LOADN(dx);
-  r.dy = SCL_LOADN(dy);
-  r.dz = SCL_LOADN(dz);
-  r.tmin = (realN)(0.0f);
+  const RayPacket r = scl_camera_rays(m, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
   HitPacket h = scl_no_hit(SCL_LOADN(t1));
   const SceneView sc = SCL_SCENE_VIEW();
   scl_trace(&sc, &r, &h, 0);

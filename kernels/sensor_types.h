@@ -4,33 +4,27 @@
 #ifndef SENSORCL_KERNELS_SENSOR_TYPES_H
 #define SENSORCL_KERNELS_SENSOR_TYPES_H
 #include "shared.h"
+#include "lens.h"
 
 SCL_NAMESPACE_BEGIN
 
-/* A pinhole projection: pixel (u, v) (u right, v down, centres at +0.5) sees
- * the sensor-frame direction (1, -(u - cx) / fx, -(v - cy) / fy). */
-typedef struct PinholeParams {
+/* The depth camera's launch: pose and lens (lens.h; rays of every camera
+ * kind come from the same lens models). */
+typedef struct DepthCameraLaunch {
   float sensor_to_world[12];
-  uint width;
-  uint height;
-  float fx;
-  float fy;
-  float cx;
-  float cy;
+  LensParams lens;
   float max_range;
-  uint pad;
-} PinholeParams;
+  uint pad[3];
+} DepthCameraLaunch;
 
 SCL_NAMESPACE_END
 
-#define SCL_SENSOR_LAYOUT_FIELDS(X)                                                 \
-  X(PinholeParams, sensor_to_world) X(PinholeParams, width) X(PinholeParams, height) \
-  X(PinholeParams, fx) X(PinholeParams, fy) X(PinholeParams, cx) X(PinholeParams, cy) \
-  X(PinholeParams, max_range)
-#define SCL_SENSOR_LAYOUT_STRUCTS(X) X(PinholeParams)
+#define SCL_SENSOR_LAYOUT_FIELDS(X) \
+  X(DepthCameraLaunch, sensor_to_world) X(DepthCameraLaunch, lens) X(DepthCameraLaunch, max_range)
+#define SCL_SENSOR_LAYOUT_STRUCTS(X) X(DepthCameraLaunch)
 
 #ifndef __OPENCL_C_VERSION__
-static_assert(sizeof(sensorcl::PinholeParams) == 80 && offsetof(sensorcl::PinholeParams, max_range) == 72);
+static_assert(sizeof(sensorcl::DepthCameraLaunch) == 128 && offsetof(sensorcl::DepthCameraLaunch, max_range) == 112);
 #endif
 
 #endif

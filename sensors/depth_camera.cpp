@@ -6,6 +6,7 @@
 #include "engine/error.hpp"
 #include "engine/raycaster.hpp"
 #include "kernels/sensor_types.h"
+#include "sensors/lens.hpp"
 
 namespace sensorcl {
 namespace {
@@ -31,21 +32,14 @@ void DepthCamera::validate() const {
   if (!(params_.max_range > 0)) throw Error("max range must be > 0 m", where);
 }
 
-double DepthCamera::focal_length() const { return 0.5 * params_.width / std::tan(0.5 * params_.hfov); }
-
-Eigen::Matrix3d DepthCamera::intrinsics() const {
-  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
-  k(0, 0) = k(1, 1) = focal_length();
-  k(0, 2) = 0.5 * params_.width;
-  k(1, 2) = 0.5 * params_.height;
-  return k;
+// The lens models own the camera maths (kernels/lens.h, sensors/lens.hpp).
+Intrinsics DepthCamera::intrinsics() const {
+  return sensorcl::intrinsics(LensConfig{LensModel::Pinhole, params_.hfov}, params_.width, params_.height);
 }
 
-Eigen::Vector2d DepthCamera::project(const Eigen::Vector3d& p) const {
-  const double f = focal_length();
-  // (u + 0.5) is the pixel-centre coordinate; pixel u spans [u, u + 1).
-  return {0.5 * params_.width - f * p.y() / p.x(), 0.5 * params_.height - f * p.z() / p.x()};
-}
+double DepthCamera::focal_length() const { return intrinsics().fx(); }
+
+Eigen::Vector2d DepthCamera::project(const Eigen::Vector3d& p) const { return sensorcl::project(intrinsics(), p); }
 
 void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
@@ -53,13 +47,10 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
     kernel_ = dev.kernel("depth_camera.cl", "depth_camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
     device_ = &dev;
   }
-  PinholeParams p{};
+  DepthCameraLaunch p{};
   write_pose(ctx.pose_start, p.sensor_to_world);
-  p.width = params_.width;
-  p.height = params_.height;
-  p.fx = p.fy = static_cast<float>(focal_length());
-  p.cx = 0.5f * params_.width;
-  p.cy = 0.5f * params_.height;
+  // The same pinhole ray function as the colour camera's (kernels/lens.h).
+  p.lens = make_lens(LensConfig{LensModel::Pinhole, params_.hfov}, params_.width, params_.height);
   p.max_range = static_cast<float>(params_.max_range);
 
   DeviceChannel range{"range", params_.width, params_.height, 1, {}};

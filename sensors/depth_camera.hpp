@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "engine/sensor.hpp"
+#include "sensors/lens.hpp"
 
 namespace sensorcl {
 
@@ -40,8 +41,8 @@ public:
   void generate(DeviceFrame& out, const RenderContext& ctx) override;
 
   const DepthCameraParams& params() const { return params_; }
-  double focal_length() const;       // pixels
-  Eigen::Matrix3d intrinsics() const;  // K (optical convention: z forward, x right, y down)
+  double focal_length() const;  // pixels
+  Intrinsics intrinsics() const;  // K (optical convention) and the lens, as for every camera
   // Pixel coordinates (u, v) of a point given in the sensor frame (x forward).
   Eigen::Vector2d project(const Eigen::Vector3d& point_in_sensor) const;
 
