@@ -50,17 +50,8 @@ Eigen::Vector3d vec3(const Frame& f, const char* name) {
   return {c->values[0], c->values[1], c->values[2]};
 }
 
-struct Stats {
-  double mean = 0, stddev = 0;
-};
-Stats stats(const std::vector<double>& v) {
-  Stats s;
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
-  double ss = 0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.stddev = std::sqrt(ss / double(v.size() - 1));
-  return s;
-}
+using test::Stats;
+using test::stats;
 
 }  // namespace
 

@@ -76,17 +76,8 @@ void check_near(const Eigen::Vector3d& got, const Eigen::Vector3d& want, double 
   CHECK((got - want).cwiseAbs().maxCoeff() <= tol);
 }
 
-struct Stats {
-  double mean = 0, stddev = 0;
-};
-Stats stats(const std::vector<double>& v) {
-  Stats s;
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
-  double ss = 0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.stddev = std::sqrt(ss / double(v.size() - 1));
-  return s;
-}
+using test::Stats;
+using test::stats;
 
 std::vector<double> axis(const std::vector<Frame>& frames, const char* name, int a) {
   std::vector<double> v;

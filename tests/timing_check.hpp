@@ -8,6 +8,8 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <numeric>
+#include <vector>
 
 #include "engine/sensor_manager.hpp"
 #include "tests/support.hpp"
@@ -31,6 +33,19 @@ inline std::vector<Frame> frames_of(Sensor& s) {
   std::vector<Frame> out;
   while (auto f = s.output().pop()) out.push_back(std::move(*f));
   return out;
+}
+
+// Mean and sample standard deviation.
+struct Stats {
+  double mean = 0, stddev = 0;
+};
+inline Stats stats(const std::vector<double>& v) {
+  Stats s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.stddev = std::sqrt(ss / double(v.size() - 1));
+  return s;
 }
 
 using SensorFactory = std::function<std::shared_ptr<Sensor>(BodyId body, SensorTiming timing)>;
