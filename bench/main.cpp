@@ -1,5 +1,6 @@
 // sensorcl-bench: the benchmark runner. One subcommand per study (and `all`);
-// each writes <study>.csv and <study>.md under --out.
+// each writes <study>.csv, <study>.png and <study>.md under --out.
+#include <cmath>
 #include <iostream>
 
 #include "bench/study.hpp"
@@ -25,32 +26,57 @@ DeviceSet bench::open_one_device(const StudyOptions& opt) {
 }
 
 int main(int argc, char** argv) {
-  std::string summary = "Reproduces SensorCL's scaling studies. Studies:\n";
+  std::string summary = "Reproduces the report's scaling studies with SensorCL. Studies:\n";
   for (const auto& s : kStudies) summary += "  " + std::string(s.name) + ": " + s.summary + "\n";
-  summary += "  all: every study in turn";
+  summary += "  all: every study in turn\n"
+             "Each writes STUDY.csv, STUDY.png and STUDY.md under --out.";
   cli::CommandLine cl("sensorcl-bench", summary);
   bench::StudyOptions opt;
   std::string study, out = opt.out.string();
-  cl.positional("STUDY", "which study to run (see above)", &study);
+  double sim_seconds = 0;
+  int64_t max_count = -1, max_pixels = -1;
+  bool list = false;
+  cl.positional("STUDY", "which study to run (see above)", &study, false);
   cl.option("--out", "DIR", "output directory (default out/bench)", &out);
-  cl.flag("--quick", "a short run (seconds), for CI", &opt.quick);
-  cl.option("--seed", "N", "seed of the procedural scene (default 1)", &opt.seed);
+  cl.flag("--quick", "a short run of every configuration class (seconds), for CI", &opt.quick);
+  cl.option("--sim-seconds", "S", "simulated seconds per configuration (default: the study's, 10 for the report's)",
+            &sim_seconds);
+  cl.option("--max-count", "N", "run only sensor counts <= N", &max_count);
+  cl.option("--max-pixels", "N", "run only camera images of <= N pixels (samples included)", &max_pixels);
+  cl.option("--seed", "N", "seed of the procedural scene and the sensors' noise (default 1)", &opt.seed);
   cl.option("--device-kind", "KIND", "any, cpu, gpu or accelerator (default any)", &opt.device_kind);
+  cl.flag("--list", "print the study names, one per line, and exit", &list);
   cl.parse(argc, argv);
+  if (list) {
+    for (const auto& s : kStudies) std::cout << s.name << "\n";
+    return 0;
+  }
+  if (study.empty()) cl.fail("missing argument STUDY (see --help)");
+  if (cl.given("--sim-seconds") && !(sim_seconds > 0 && std::isfinite(sim_seconds)))
+    cl.fail("--sim-seconds must be > 0");
+  if (cl.given("--max-count") && max_count <= 0) cl.fail("--max-count must be >= 1");
+  if (cl.given("--max-pixels") && max_pixels <= 0) cl.fail("--max-pixels must be >= 1");
+  opt.sim_seconds = sim_seconds;
+  opt.max_count = max_count > 0 ? uint64_t(max_count) : 0;
+  opt.max_pixels = max_pixels > 0 ? uint64_t(max_pixels) : 0;
   opt.out = out;
+  bool known = study == "all";
+  for (const auto& s : kStudies) known |= study == s.name;
+  if (!known) cl.fail("unknown study '" + study + "' (see --help)");
   try {
     std::filesystem::create_directories(opt.out);
-    int rc = 0;
-    bool known = false;
-    for (const auto& s : kStudies)
-      if (study == s.name || study == "all") {
-        known = true;
-        rc |= s.run(opt);
-      }
-    if (!known) cl.fail("unknown study '" + study + "' (see --help)");
-    return rc;
-  } catch (const Error& e) {
-    std::cerr << "sensorcl-bench: " << e.what() << "\n";
-    return 1;
+  } catch (const std::exception& e) {
+    cl.fail("cannot create --out directory: " + std::string(e.what()));
   }
+  int rc = 0;
+  for (const auto& s : kStudies) {
+    if (study != s.name && study != "all") continue;
+    try {
+      rc |= s.run(opt);
+    } catch (const Error& e) {
+      std::cerr << "sensorcl-bench " << s.name << ": " << e.what() << "\n";
+      rc |= 1;
+    }
+  }
+  return rc;
 }

@@ -16,3 +16,5 @@ endforeach()
 add_test(NAME multi_device COMMAND sensorcl-tests --test-suite=multi-device)
 set_tests_properties(multi_device PROPERTIES LABELS "device-sweep")
 set_tests_properties(multi_device PROPERTIES TIMEOUT 600 ENVIRONMENT "${SENSORCL_MULTI_DEVICE_ENV}")
+# Every benchmark study's --quick run (tests/test_bench.cpp).
+set_tests_properties(test_bench PROPERTIES LABELS "bench-smoke")

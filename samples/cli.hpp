@@ -42,6 +42,7 @@ public:
         const std::string name = arg.substr(0, eq);
         const Option* opt = find(name);
         if (!opt) fail("unknown option " + name + " (see --help)");
+        given_.push_back(name);
         if (!opt->takes_value) {
           opt->apply("");
           continue;
@@ -58,6 +59,13 @@ public:
     }
     for (size_t p = next_positional; p < positionals_.size(); ++p)
       if (positionals_[p].required) fail("missing argument " + positionals_[p].metavar + " (see --help)");
+  }
+
+  // Whether the option appeared on the command line (after parse()).
+  bool given(const std::string& name) const {
+    for (const auto& g : given_)
+      if (g == name) return true;
+    return false;
   }
 
   [[noreturn]] void fail(const std::string& reason) const {
@@ -109,6 +117,7 @@ private:
   std::string program_, summary_;
   std::vector<Option> options_;
   std::vector<Positional> positionals_;
+  std::vector<std::string> given_;
 };
 
 }  // namespace sensorcl::cli
