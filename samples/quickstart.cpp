@@ -1,8 +1,9 @@
-// quickstart: the README's main job. A car with four depth cameras, a GPS and
-// an IMU drives a circle through the reference scene; every frame of every
-// sensor is written.
+// quickstart: the README's main job. A car with four depth cameras, a shaded
+// hood camera, a roof lidar, a GPS and an IMU drives a circle through the
+// reference scene; every frame of every sensor is written.
 //
 //   quickstart [--out DIR] [--seconds S] [--seed N] [--devices N] [--width W] [--height H]
+//              [--hood-width W] [--hood-height H]
 //
 // The scene is build_reference_scene(seed) (200 m square of terrain, 200
 // trees). The car is a kinematic bicycle (World::add_vehicle) driving
@@ -21,6 +22,16 @@
 // | rear   | backward | 30 Hz | 0      | 0      |
 // | left   | left     | 10 Hz | 0.01 s | 0.05 s |
 // | right  | right    | 10 Hz | 0.01 s | 0.05 s |
+//
+// The hood camera (sensors/camera.hpp, a shaded Camera): 2.5 m ahead of the
+// car's origin (the rear axle) and 0.7 m above it, looking forward, 30 Hz,
+// no window or lag, --hood-width x --hood-height px (default 160 x 90), the
+// FOV lens of report eq. 3.2 with hfov 1.408 rad (the report's ELP camera).
+// Light: a sun (directional, irradiance 1.6, from 40 degrees above the
+// horizon, shadows traced), ambient 0.35 and the default sky (0.5, 0.7, 1.0).
+// Its chain is report Figure 2.3's: supersample 2 (BoxDownsample 2, the
+// first filter), PixelDependentNoise (eq. 3.5, sigma1 0.0325, sigma2
+// 0.00627, keyed by --seed, sensor and frame), SrgbEncode, ToRgba8.
 //
 // Lockstep sensors on the car (sensors/gps.hpp, sensors/imu.hpp):
 //
@@ -52,7 +63,10 @@
 //   DIR/lidar/<k:06d>.pcd      HDL-32E on the roof (10 Hz, 9 rays per beam, dual returns, a
 //                              rolling scan over the whole revolution): binary PCD, fields
 //                              x y z intensity ring time return (pointcloud_io.hpp)
-// Older <6 digits>.exr/.png files in DIR/<sensor>/ are removed first, so the
+//   DIR/hood/<k:06d>.png       every hood camera frame: 8-bit sRGB PNG (RGB, no alpha)
+// The lidar and the hood camera are added after the GPS and IMU, so the
+// sensors before them keep their ids (and so their noise).
+// Older <6 digits>.exr/.png/.pcd files in DIR/<sensor>/ are removed first, so the
 // directory always matches the manifest. Outputs depend only on the options
 // (not on the device count or speed): the same seed gives identical files.
 // Exit status: 0 done, 1 runtime error (message on stderr), 2 usage error.
@@ -79,6 +93,8 @@
 #include "samples/cli.hpp"
 #include "scene/procedural.hpp"
 #include "scene/scene.hpp"
+#include "sensors/camera.hpp"
+#include "sensors/camera_filters.hpp"
 #include "sensors/depth_camera.hpp"
 #include "sensors/gps.hpp"
 #include "sensors/imu.hpp"
@@ -107,6 +123,18 @@ const SensorTiming kGpsTiming{.rate = 10.0, .lag = 0.1};
 const SensorTiming kImuTiming{.rate = 100.0};
 constexpr double kLidarHeight = 1.9;  // m, roof
 const SensorTiming kLidarTiming{.rate = kVelodyneRate, .window = 1.0 / kVelodyneRate};
+// The hood camera (see the top of the file).
+const SensorTiming kHoodTiming{.rate = 30.0};
+constexpr double kHoodForward = 2.5;  // m ahead of the car origin (rear axle; wheelbase 2.7 m)
+constexpr double kHoodHeight = 0.7;   // m above the car origin
+constexpr double kHoodHfov = 1.408;   // rad, FOV lens (report eq. 3.2, ELP camera)
+constexpr uint32_t kHoodSupersample = 2;
+constexpr double kSunElevation = 40.0 * kPi / 180.0;
+constexpr double kSunAzimuth = 30.0 * kPi / 180.0;  // the sun's bearing, counter-clockwise from +x (east)
+constexpr double kSunIrradiance = 1.6;
+constexpr double kAmbient = 0.35;
+constexpr double kNoiseSigma1 = 0.0325, kNoiseSigma2 = 0.00627;  // eq. 3.5, report Figure 3.4
+constexpr int kMaxHoodSide = 4096;
 
 struct CameraSpec {
   const char* name;
@@ -183,20 +211,27 @@ public:
     if (frame.sequence % kPreviewEvery == 0)
       write_png(dir_ / sensor / (stem + ".png"), range_to_gray8(*range, static_cast<float>(kMaxRange)),
                 range->width, range->height, 1);
-    char times[128];
-    std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
-    manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
-    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+    row(sensor, frame, file);
+  }
+
+  // A shaded camera frame: its "rgba8" channel as an RGB PNG.
+  void write_image(const std::string& sensor, const Frame& frame) {
+    const Channel* rgba = frame.find("rgba8");
+    if (!rgba) throw Error("frame " + std::to_string(frame.sequence) + " has no 'rgba8' channel", sensor);
+    const std::vector<uint8_t> rgba_bytes = rgba8_bytes(*rgba);
+    std::vector<uint8_t> rgb(size_t(rgba->width) * rgba->height * 3);
+    for (size_t i = 0, n = rgb.size() / 3; i < n; ++i)
+      for (size_t c = 0; c < 3; ++c) rgb[3 * i + c] = rgba_bytes[4 * i + c];
+    const std::string file = sensor + "/" + frame_stem(frame.sequence) + ".png";
+    write_png(dir_ / file, rgb, rgba->width, rgba->height, 3);
+    row(sensor, frame, file);
   }
 
   // A lidar frame: its valid points as a binary PCD, loadable by PCL.
   void write_cloud(const std::string& sensor, const Frame& frame) {
     const std::string file = sensor + "/" + frame_stem(frame.sequence) + ".pcd";
     write_pcd(dir_ / file, lidar_points(frame), true);
-    char times[128];
-    std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
-    manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
-    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+    row(sensor, frame, file);
   }
 
   void close() {
@@ -205,6 +240,14 @@ public:
   }
 
 private:
+  // The frame's manifest row; `file` relative to the output directory.
+  void row(const std::string& sensor, const Frame& frame, const std::string& file) {
+    char times[128];
+    std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
+    manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
+    if (!manifest_) throw Error("cannot write", manifest_path_.string());
+  }
+
   fs::path dir_, manifest_path_;
   std::ofstream manifest_;
 };
@@ -255,29 +298,42 @@ int main(int argc, char** argv) {
   std::string out_arg = "out/quickstart";
   double seconds = 3.0;
   uint64_t seed = 1;
-  int devices_arg = 0, width = 320, height = 180;
+  int devices_arg = 0, width = 320, height = 180, hood_width = 160, hood_height = 90;
   cli::CommandLine cmd(
       "quickstart",
       "A car with four depth cameras (front and rear at 30 Hz; left and right at 10 Hz with a\n"
-      "0.01 s window and 0.05 s lag; 90 degree FOV, 1.5 m above the car), a GPS (10 Hz, 0.1 s lag)\n"
-      "and an IMU (100 Hz) drives a 25 m circle around the centre of the reference scene at\n"
+      "0.01 s window and 0.05 s lag; 90 degree FOV, 1.5 m above the car), a shaded hood camera\n"
+      "(30 Hz, FOV lens hfov 1.408 rad, sun with shadows, ambient and sky, supersample 2,\n"
+      "pixel-dependent noise, sRGB), an HDL-32E lidar on the roof (10 Hz), a GPS (10 Hz, 0.1 s\n"
+      "lag) and an IMU (100 Hz) drives a 25 m circle around the centre of the reference scene at\n"
       "8 m/s; the world steps at 100 Hz.\n"
-      "Writes every frame as DIR/<sensor>/<frame:06d>.exr (float range in metres, +inf = no\n"
+      "Writes every depth frame as DIR/<sensor>/<frame:06d>.exr (float range in metres, +inf = no\n"
       "return, EXR channel Y), a PNG preview of every 10th frame (near bright, no return black,\n"
-      "200 m scale), DIR/manifest.csv (sensor,frame,start_s,end_s,available_s,file per frame in\n"
-      "delivery order), DIR/plan.txt (schedule and per-device work), DIR/gps.csv\n"
-      "(frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m) and DIR/imu.csv\n"
-      "(t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z; sensor frame, SI), and prints a summary.\n"
-      "Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
+      "200 m scale), every hood camera frame as DIR/hood/<frame:06d>.png (8-bit sRGB), every\n"
+      "lidar scan as DIR/lidar/<frame:06d>.pcd, DIR/manifest.csv (sensor,frame,start_s,end_s,\n"
+      "available_s,file per frame in delivery order), DIR/plan.txt (schedule and per-device work),\n"
+      "DIR/gps.csv (frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m) and\n"
+      "DIR/imu.csv (t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z; sensor frame, SI), and prints\n"
+      "a summary. Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
   cmd.option("--out", "DIR", "output directory, created if missing (default out/quickstart)", &out_arg);
   cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 3)", &seconds);
   cmd.option("--seed", "N", "reference scene and sensor noise seed (default 1)", &seed);
   cmd.option("--devices", "N", "use the first N OpenCL devices; error if fewer exist (default: all)", &devices_arg);
-  cmd.option("--width", "W", "camera image width in pixels (default 320)", &width);
-  cmd.option("--height", "H", "camera image height in pixels (default 180)", &height);
+  cmd.option("--width", "W", "depth camera image width in pixels (default 320)", &width);
+  cmd.option("--height", "H", "depth camera image height in pixels (default 180)", &height);
+  cmd.option("--hood-width", "W", "hood camera image width in pixels (default 160)", &hood_width);
+  cmd.option("--hood-height", "H", "hood camera image height in pixels (default 90)", &hood_height);
   cmd.parse(argc, argv);
   if (width < 1 || width > kMaxSide || height < 1 || height > kMaxSide)
     cmd.fail("--width and --height must be between 1 and " + std::to_string(kMaxSide));
+  if (hood_width < 1 || hood_width > kMaxHoodSide || hood_height < 1 || hood_height > kMaxHoodSide)
+    cmd.fail("--hood-width and --hood-height must be between 1 and " + std::to_string(kMaxHoodSide));
+  const LensConfig hood_lens{.model = LensModel::FovLens, .hfov = kHoodHfov};
+  try {
+    (void)make_lens(hood_lens, static_cast<uint32_t>(hood_width), static_cast<uint32_t>(hood_height));
+  } catch (const Error& e) {
+    cmd.fail(std::string("--hood-width / --hood-height: ") + e.what());  // too tall for the FOV lens
+  }
   if (!(seconds >= kStep / 2 && seconds <= kMaxSeconds))
     cmd.fail("--seconds must be between 0.01 and " + std::to_string(static_cast<int>(kMaxSeconds)));
   if (devices_arg < 0) cmd.fail("--devices must be >= 1 (0 or absent: all)");
@@ -369,6 +425,28 @@ int main(int argc, char** argv) {
     lidar->output().set_history(1);
     lidar->output().on_frame([&recorder](const Frame& frame) { recorder.write_cloud("lidar", frame); });
     manager.add_sensor(lidar);
+    // The hood camera, with report Figure 2.3's chain (BoxDownsample comes
+    // first, from the supersampling).
+    CameraParams hood_params;
+    hood_params.width = static_cast<uint32_t>(hood_width);
+    hood_params.height = static_cast<uint32_t>(hood_height);
+    hood_params.lens = hood_lens;
+    hood_params.supersample = kHoodSupersample;
+    const Eigen::Vector3d towards_sun(std::cos(kSunElevation) * std::cos(kSunAzimuth),
+                                      std::cos(kSunElevation) * std::sin(kSunAzimuth), std::sin(kSunElevation));
+    hood_params.lights.push_back(Light::directional(-towards_sun, Eigen::Vector3d::Constant(kSunIrradiance)));
+    hood_params.ambient = Eigen::Vector3d::Constant(kAmbient);
+    hood_params.max_range = kMaxRange;
+    Pose hood_mount;
+    hood_mount.position = {kHoodForward, 0.0, kHoodHeight};
+    auto hood = std::make_shared<Camera>("hood", Mount{car, hood_mount}, kHoodTiming, hood_params);
+    hood->add_filter(std::make_shared<PixelDependentNoise>(kNoiseSigma1, kNoiseSigma2));
+    hood->add_filter(std::make_shared<SrgbEncode>());
+    hood->add_filter(std::make_shared<ToRgba8>());
+    prepare_sensor_dir(out_dir / "hood");
+    hood->output().set_history(1);
+    hood->output().on_frame([&recorder](const Frame& frame) { recorder.write_image("hood", frame); });
+    manager.add_sensor(hood);
     const double setup_seconds = seconds_since(t_start);
 
     const auto t_sim = std::chrono::steady_clock::now();
@@ -410,6 +488,16 @@ int main(int argc, char** argv) {
                       s->id(), s->name().c_str(), t.rate, t.window, t.lag, s->mount().pose.position.z());
         plan << line;
       }
+      {
+        const auto& t = hood->timing();
+        std::snprintf(line, sizeof line,
+                      "  %u %s: %g Hz, window %g s, lag %g s, shaded camera %u x %u px, %s lens hfov %g rad, "
+                      "supersample %u, %.1f m ahead and %.1f m above the car origin, looking forward\n",
+                      hood->id(), hood->name().c_str(), t.rate, t.window, t.lag, hood_params.width,
+                      hood_params.height, std::string(lens_model_name(hood_lens.model)).c_str(), kHoodHfov,
+                      kHoodSupersample, kHoodForward, kHoodHeight);
+        plan << line;
+      }
       plan << "\nplan:\n" << manager.plan().describe() << "\nreport:\n";
       for (const auto& r : report)
         plan << r.device << ": " << r.frames_rendered << " frames rendered, " << r.scene_updates
@@ -420,8 +508,9 @@ int main(int argc, char** argv) {
 
     const double total_seconds = seconds_since(t_start);
     std::printf("quickstart: %.2f s simulated (%lld steps of %.2f s), seed %llu, 4 depth cameras %d x %d px, "
-                "GPS, IMU\n",
-                simulated, steps, kStep, static_cast<unsigned long long>(seed), width, height);
+                "hood camera %d x %d px, lidar, GPS, IMU\n",
+                simulated, steps, kStep, static_cast<unsigned long long>(seed), width, height, hood_width,
+                hood_height);
     for (const auto& c : cameras)
       std::printf("  %-6s %3g Hz: %llu frames\n", c->name().c_str(), c->timing().rate,
                   static_cast<unsigned long long>(c->output().delivered()));
@@ -431,6 +520,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(imu->output().delivered()));
     std::printf("  %-6s %3g Hz: %llu frames (lidar/<frame>.pcd)\n", lidar->name().c_str(), lidar->timing().rate,
                 static_cast<unsigned long long>(lidar->output().delivered()));
+    std::printf("  %-6s %3g Hz: %llu frames (hood/<frame>.png)\n", hood->name().c_str(), hood->timing().rate,
+                static_cast<unsigned long long>(hood->output().delivered()));
     std::printf("devices used: %zu\n", devices.size());
     for (const auto& r : report)
       std::printf("  %s: %llu frames rendered, %llu scene updates\n", r.device.c_str(),
@@ -439,7 +530,8 @@ int main(int argc, char** argv) {
     std::printf("wall time %.2f s (setup %.2f s, simulation %.2f s); "
                 "real-time factor %.2f (simulated / simulation wall time)\n",
                 total_seconds, setup_seconds, sim_seconds, sim_seconds > 0 ? simulated / sim_seconds : 0.0);
-    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr, lidar/<frame>.pcd, gps.csv, imu.csv)\n",
+    std::printf("outputs in %s (manifest.csv, plan.txt, <sensor>/<frame>.exr, hood/<frame>.png, lidar/<frame>.pcd, "
+                "gps.csv, imu.csv)\n",
                 out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {

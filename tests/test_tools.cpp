@@ -25,6 +25,8 @@
 #include "engine/frame.hpp"
 #include "engine/image_io.hpp"
 
+#include <png.h>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -208,6 +210,53 @@ std::map<std::string, std::string> output_files(const fs::path& out) {
 
 std::string quickstart(const std::string& args) { return quote(tool("quickstart")) + " " + args; }
 
+// quickstart's hood camera, as its header and --help document it: 30 Hz,
+// no window or lag; the default sky (0.5, 0.7, 1.0) (sensors/camera.hpp);
+// eq. 3.5 noise with sigma1 0.0325, sigma2 0.00627, then sRGB.
+constexpr CameraTiming kQuickstartHood{"hood", 30, 0, 0};
+constexpr double kHoodSky[3] = {0.5, 0.7, 1.0};
+constexpr double kHoodSigma1 = 0.0325, kHoodSigma2 = 0.00627;
+
+// The sRGB transfer function (IEC 61966-2-1) and its derivative, on [0, 1].
+double srgb(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055; }
+double srgb_slope(double v) { return v <= 0.0031308 ? 12.92 : 1.055 / 2.4 * std::pow(v, 1 / 2.4 - 1); }
+
+struct Rgb8Image {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> pixels;  // RGB, rows top to bottom
+  const uint8_t* at(uint32_t x, uint32_t y) const { return &pixels[(size_t(y) * width + x) * 3]; }
+};
+
+// Reads a PNG with libpng, after checking its header is an 8-bit RGB image.
+Rgb8Image read_rgb_png(const fs::path& path) {
+  const std::string bytes = slurp(path);
+  REQUIRE(bytes.size() > 33);
+  REQUIRE(bytes.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+  REQUIRE(bytes.substr(12, 4) == "IHDR");
+  CHECK(static_cast<uint8_t>(bytes[24]) == 8);  // bit depth
+  CHECK(static_cast<uint8_t>(bytes[25]) == 2);  // colour type RGB
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE_MESSAGE(png_image_begin_read_from_file(&image, path.string().c_str()), image.message);
+  image.format = PNG_FORMAT_RGB;
+  Rgb8Image out;
+  out.width = image.width;
+  out.height = image.height;
+  out.pixels.resize(PNG_IMAGE_SIZE(image));
+  const int ok = png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr);
+  CHECK_MESSAGE(ok, image.message);
+  png_image_free(&image);
+  // The header's width and height (big-endian) agree with libpng's.
+  const auto be32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<uint8_t>(bytes[at + i]);
+    return v;
+  };
+  CHECK(be32(16) == out.width);
+  CHECK(be32(20) == out.height);
+  return out;
+}
+
 // quickstart's lockstep sensors, as its header documents them.
 constexpr CameraTiming kQuickstartGps{"gps", 10, 0, 0.1};
 constexpr CameraTiming kQuickstartImu{"imu", 100, 0, 0};
@@ -378,7 +427,7 @@ TEST_CASE("tools: raycast errors name the missing file or the malformed line, ex
 
 TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow, each an EXR in the manifest") {
   TempDir dir;
-  const Run r = run(dir, quickstart("--seconds 0.5 --width 32 --height 18 --out out"));
+  const Run r = run(dir, quickstart("--seconds 0.5 --width 32 --height 18 --hood-width 64 --hood-height 36 --out out"));
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());
@@ -393,8 +442,9 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
     last_available = row.available;
     by_sensor[row.sensor].push_back(row);
   }
-  CHECK(by_sensor.size() == 5);
-  CHECK(rows.size() == 16 + 16 + 5 + 5 + 5);  // + lidar: k / 10 + 0.1 <= 0.5, k = 0..4
+  CHECK(by_sensor.size() == 6);
+  // Depth cameras, lidar (k / 10 + 0.1 <= 0.5, k = 0..4), hood camera (k / 30 <= 0.5, k = 0..15).
+  CHECK(rows.size() == 16 + 16 + 5 + 5 + 5 + 16);
 
   // The roof lidar: one binary PCD per frame, of points of the scene.
   const auto& scans = by_sensor["lidar"];
@@ -475,6 +525,80 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
         reported = true;
     CHECK_MESSAGE(reported, r.out);
   }
+  // The hood camera: one 8-bit RGB PNG per frame, a real render of the
+  // scene through the noise and sRGB filters.
+  {
+    const uint64_t n = expected_frames(kQuickstartHood, 0.5);
+    CHECK(n == 16);
+    const auto& got = by_sensor["hood"];
+    REQUIRE(got.size() == n);
+    std::vector<std::string> listed;
+    // Pure-sky pixels (B saturated: only an unmixed sky pixel, linear blue
+    // 1.0, gets there with its noise) over all frames.
+    double sky_n = 0, sky_r = 0, sky_g = 0, sky_r2 = 0;
+    for (uint64_t k = 0; k < n; ++k) {
+      CAPTURE(k);
+      const ManifestRow& row = got[k];
+      CHECK(row.frame == k);
+      CHECK(std::abs(row.start - static_cast<double>(k) / kQuickstartHood.rate) <= 1e-6);
+      CHECK(std::abs(row.end - row.start) <= 1e-6);
+      CHECK(std::abs(row.available - row.start) <= 1e-6);
+      CHECK(row.file == frame_file("hood", k, ".png"));
+      listed.push_back(fs::path(row.file).filename().string());
+      REQUIRE(fs::exists(out / row.file));
+      const Rgb8Image img = read_rgb_png(out / row.file);
+      REQUIRE(img.width == 64);
+      REQUIRE(img.height == 36);
+      REQUIRE(img.pixels.size() == 64u * 36u * 3u);
+      // Not uniform: sky, trees and ground give a spread far above the noise.
+      double sum = 0, sum2 = 0;
+      for (uint8_t v : img.pixels) sum += v, sum2 += double(v) * v;
+      const double count = static_cast<double>(img.pixels.size());
+      const double sd = std::sqrt(std::max(0.0, sum2 / count - (sum / count) * (sum / count)));
+      CHECK(sd > 15.0);
+      // Bluish = B above R by 30 levels: the sky (R ~ 188, B 255) is; the
+      // ground (albedo 0.35, 0.3, 0.2), bark and foliage are not.
+      const auto bluish = [](const uint8_t* p) { return int(p[2]) > int(p[0]) + 30; };
+      uint32_t top = 0, bottom = 0;
+      for (uint32_t x = 0; x < img.width; ++x) {
+        top += bluish(img.at(x, 0));
+        bottom += bluish(img.at(x, img.height - 1));
+      }
+      CHECK(top >= img.width / 2);  // the top row looks ~21 degrees up: mostly sky
+      CHECK(bottom == 0);           // the bottom row looks ~21 degrees down at the ground 3 m ahead
+      for (uint32_t y = 0; y < img.height / 3; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+          const uint8_t* p = img.at(x, y);
+          if (p[2] != 255) continue;
+          sky_n += 1;
+          sky_r += p[0];
+          sky_g += p[1];
+          sky_r2 += double(p[0]) * p[0];
+        }
+    }
+    CHECK(files_with(out / "hood", ".png") == listed);
+    // The sky reads sRGB(0.5, 0.7) on average, with eq. 3.5's noise
+    // (sigma^2 = sigma1^2 v + sigma2^2 at v = 0.5) through sRGB's slope.
+    REQUIRE(sky_n >= 200);
+    const double mean_r = sky_r / sky_n, mean_g = sky_g / sky_n;
+    const double sd_r = std::sqrt(sky_r2 / sky_n - mean_r * mean_r);
+    CHECK(std::abs(mean_r - 255 * srgb(kHoodSky[0])) < 1.0);
+    CHECK(std::abs(mean_g - 255 * srgb(kHoodSky[1])) < 1.0);
+    const double sd_expected =
+        255 * srgb_slope(kHoodSky[0]) * std::sqrt(kHoodSigma1 * kHoodSigma1 * kHoodSky[0] + kHoodSigma2 * kHoodSigma2);
+    CHECK(sd_r > 0.85 * sd_expected);
+    CHECK(sd_r < 1.15 * sd_expected);
+  }
+  for (const auto& s : {kQuickstartHood}) {
+    const uint64_t n = expected_frames(s, 0.5);
+    bool reported = false;
+    for (const auto& line : lines_of(r.out))
+      if (line.find(std::string(" ") + s.name + " ") != std::string::npos &&
+          line.find(std::string(" ").append(std::to_string(n)).append(" frames")) != std::string::npos)
+        reported = true;
+    CHECK_MESSAGE(reported, r.out);
+  }
+
   // GPS and IMU: their CSVs, and their counts in the summary.
   check_quickstart_lockstep(out, 0.5);
   CHECK(expected_frames(kQuickstartGps, 0.5) == 5);   // k / 10 + 0.1 <= 0.5
@@ -511,7 +635,7 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
 
 TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identical files, another seed not") {
   TempDir dir;
-  const std::string args = "--seconds 0.3 --width 32 --height 18 ";
+  const std::string args = "--seconds 0.3 --width 32 --height 18 --hood-width 32 --hood-height 18 ";
   const Run a = run(dir, quickstart(args + "--seed 3 --out a"));
   const Run b = run(dir, quickstart(args + "--seed 3 --out b"));
   const Run c = run(dir, quickstart(args + "--seed 4 --out c"));
@@ -523,8 +647,9 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   // plan.txt is the same too (it holds no timings); only stdout has wall times.
   REQUIRE(fa.size() == fb.size());
   // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan,
-  // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3).
-  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3);
+  // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3), hood PNGs (k / 30 <= 0.3).
+  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3 + 10);
+  CHECK(fa.count("hood/000009.png") == 1);
   for (const auto& [name, bytes] : fa) {
     CAPTURE(name);
     REQUIRE(fb.count(name));
@@ -532,6 +657,7 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   }
   CHECK(fa["manifest.csv"] == fc["manifest.csv"]);  // timing does not depend on the seed
   CHECK(fa["front/000000.exr"] != fc["front/000000.exr"]);  // the scene does
+  CHECK(fa["hood/000000.png"] != fc["hood/000000.png"]);
   CHECK(fa["gps.csv"] != fc["gps.csv"]);                    // and the noise
   CHECK(fa["imu.csv"] != fc["imu.csv"]);
   check_quickstart_lockstep(dir / "a", 0.3);
@@ -556,7 +682,7 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
 
 TEST_CASE("tools: quickstart into a used directory leaves only this run's frames") {
   TempDir dir;
-  const std::string args = "--width 16 --height 9 --out out ";
+  const std::string args = "--width 16 --height 9 --hood-width 16 --hood-height 9 --out out ";
   REQUIRE(run(dir, quickstart(args + "--seconds 0.5")).code == 0);
   spit(dir / "out/front/notes.txt", "mine\n");
   const Run r = run(dir, quickstart(args + "--seconds 0.2"));
@@ -568,6 +694,7 @@ TEST_CASE("tools: quickstart into a used directory leaves only this run's frames
   CHECK(front_rows == expected_frames(kQuickstartCameras[0], 0.2));  // 7: k = 0..6
   CHECK(files_with(dir / "out/front", ".exr").size() == front_rows);
   CHECK(files_with(dir / "out/front", ".png").size() == 1);
+  CHECK(files_with(dir / "out/hood", ".png").size() == expected_frames(kQuickstartHood, 0.2));  // 7
   CHECK(fs::exists(dir / "out/front/notes.txt"));  // not a frame file: kept
 }
 
@@ -584,12 +711,14 @@ TEST_CASE("tools: quickstart exits 1 with one line when --devices asks for more 
   const Run help = run(dir, quickstart("--help"));
   CHECK(help.code == 0);
   CHECK(help.err.empty());
-  for (const char* word : {"--out", "--seconds", "--seed", "--devices", "--width", "--height", "manifest.csv",
-                           "plan.txt", ".exr", "+inf", "gps.csv", "imu.csv"})
+  for (const char* word : {"--out", "--seconds", "--seed", "--devices", "--width", "--height", "--hood-width",
+                           "--hood-height", "manifest.csv", "plan.txt", ".exr", "+inf", "gps.csv", "imu.csv",
+                           "hood/", ".pcd"})
     CHECK_MESSAGE(help.out.find(word) != std::string::npos, word);
 
   for (const std::string bad : {"--no-such-option", "--seconds 0", "--seconds -1", "--seconds x", "--devices -1",
-                                "--devices two", "--height 0", "--width 100000", "stray"}) {
+                                "--devices two", "--height 0", "--width 100000", "--hood-width 0",
+                                "--hood-height 100000", "--hood-width 16 --hood-height 64", "stray"}) {
     CAPTURE(bad);
     const Run r = run(dir, quickstart(bad));
     CHECK(r.code == 2);
