@@ -4,7 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "engine/pointcloud_io.hpp"
-#include "tests/support.hpp"
+#include "tests/process.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,21 +31,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tool(const std::string& name) { return fs::path(SENSORCL_BIN_DIR) / name; }
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-std::string quote(const fs::path& p) { return quote(p.string()); }
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using sensorcl::test::lines_of;
+using sensorcl::test::quote;
+using sensorcl::test::slurp;
+using sensorcl::test::tool;
+using TempDir = sensorcl::test::TempDir;
+using Run = sensorcl::test::ProcessResult;
 
 void spit(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -53,32 +44,7 @@ void spit(const fs::path& path, const std::string& text) {
   REQUIRE(out.good());
 }
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
-using TempDir = sensorcl::test::TempDir;
-
-struct Run {
-  int code = -1;  // exit status, or -1 when the process did not exit normally
-  std::string out, err;
-};
-
-// Runs `args` (already quoted) in `dir`, capturing stdout and stderr.
-Run run(const TempDir& dir, const std::string& args) {
-  const fs::path out = dir / "_stdout", err = dir / "_stderr";
-  const std::string command =
-      "cd " + quote(dir.path) + " && " + args + " >" + quote(out) + " 2>" + quote(err) + " </dev/null";
-  const int status = std::system(command.c_str());
-  Run r;
-  if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+Run run(const TempDir& dir, const std::string& args) { return sensorcl::test::run_process(dir, args); }
 
 // The closed cube [-1, 1]^3 as an OBJ with one counter-clockwise quad per
 // face. Fan triangulation of quad k (a b c d) gives triangle 2k = (a b c) and
