@@ -68,6 +68,7 @@ bool DeviceScene::use_top_level(uint64_t key, const TopLevelPack& pack) {
   Slot& s = slots_[victim];
   upload(s.nodes, s.nodes_cap, pack.nodes);
   upload(s.instances, s.instances_cap, pack.instances);
+  upload(s.shading, s.shading_cap, pack.shading);
   upload(s.motions, s.motions_cap, pack.motions);
   s.node_count = static_cast<uint32_t>(pack.nodes.size());
   s.key = key;
@@ -90,6 +91,7 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   kernel.setArg(first + 6, tri_materials_);
   kernel.setArg(first + 7, materials_);
   kernel.setArg(first + 8, s.motions);
+  kernel.setArg(first + 9, s.shading);
 }
 
 }  // namespace sensorcl

@@ -13,7 +13,7 @@
 namespace sensorcl {
 
 // Kernel arguments taken by SCL_SCENE_PARAMS (kernels/raycast.h).
-constexpr cl_uint SCL_SCENE_ARG_COUNT = 9;
+constexpr cl_uint SCL_SCENE_ARG_COUNT = 10;
 
 class DeviceScene {
 public:
@@ -40,8 +40,8 @@ private:
     uint64_t key = ~uint64_t(0);
     uint64_t last_used = 0;
     uint32_t node_count = 0;
-    cl::Buffer nodes, instances, motions;
-    size_t nodes_cap = 0, instances_cap = 0, motions_cap = 0;
+    cl::Buffer nodes, instances, shading, motions;
+    size_t nodes_cap = 0, instances_cap = 0, shading_cap = 0, motions_cap = 0;
   };
   template <class T>
   void upload(cl::Buffer& buffer, size_t& capacity, const std::vector<T>& data);

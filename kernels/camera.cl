@@ -14,14 +14,14 @@
  * reads sky.
  *
  * Outputs: color[(sv * s w + su) * 3 + c]: the sample image (BoxDownsample(s)
- * on the host side reduces it). depth / normal / instance: OUTPUT size, from
- * the sample (s/2, s/2) of each pixel (the centre for odd s). */
+ * on the host side reduces it). depth / normal / instance / class: OUTPUT
+ * size, from the sample (s/2, s/2) of each pixel (the centre for odd s). */
 #include "raycast.h"
 #include "camera_types.h"
 #include "camera_rays.h"
 
 kernel void camera(CameraKernelParams params, global float* color, global float* depth, global float* normal,
-                   global float* instance, SCL_SCENE_PARAMS) {
+                   global float* instance, global float* class_id, SCL_SCENE_PARAMS) {
   const CameraKernelParams* p = &params;
   const uint s = p->supersample;
   const uint sw = p->width * s, sh = p->height * s;
@@ -144,6 +144,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       normal[o * 3 + 1] = hit ? ny[l] : 0.0f;
       normal[o * 3 + 2] = hit ? nz[l] : 0.0f;
       instance[o] = hit ? (float)sc.instances[slot[l]].instance : -1.0f;
+      class_id[o] = hit ? (float)sc.shading[slot[l]].class_id : -1.0f;
     }
   }
 }

@@ -74,6 +74,7 @@ typedef struct SceneView {
   global const uint* tri_materials;
   global const DeviceMaterial* materials;
   global const DeviceMotion* motions;
+  global const DeviceInstanceShading* shading; /* per slot, read at shade time only */
 } SceneView;
 
 #define SCL_SCENE_PARAMS                                                                \
@@ -81,10 +82,10 @@ typedef struct SceneView {
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
       global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
       global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials,  \
-      global const DeviceMotion *scene_motions
+      global const DeviceMotion *scene_motions, global const DeviceInstanceShading *scene_shading
 #define SCL_SCENE_VIEW()                                                                       \
   ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
-               scene_tri_materials, scene_materials, scene_motions})
+               scene_tri_materials, scene_materials, scene_motions, scene_shading})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;

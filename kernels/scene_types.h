@@ -38,6 +38,15 @@ typedef struct DeviceInstance {
   uint instance;
 } DeviceInstance;
 
+/* What shading needs of an instance and nothing traversal reads: a record
+ * parallel to the top level's DeviceInstance array (same slot order), so the
+ * instance records traversal walks stay 64 bytes. class_id is the Scene
+ * instance's semantic class (segmentation). */
+typedef struct DeviceInstanceShading {
+  uint class_id;
+  uint pad[3];
+} DeviceInstanceShading;
+
 /* A rigid instance moving over a collection window: object-to-world poses
  * (position, unit quaternion xyzw) at its start and end. Rays fired at
  * fraction f of the window see the pose interpolated at f. */
@@ -85,16 +94,18 @@ SCL_NAMESPACE_END
   X(Triangle, v0) X(Triangle, v1) X(Triangle, v2) X(Triangle, n)                   \
   X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
   X(DeviceInstance, triangle_base) X(DeviceInstance, motion) X(DeviceInstance, instance) \
+  X(DeviceInstanceShading, class_id)                                               \
   X(DeviceMotion, position_start) X(DeviceMotion, rotation_end)                    \
   X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance)                   \
   X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
   X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
-#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceInstanceShading) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
 static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
 static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
+static_assert(sizeof(sensorcl::DeviceInstanceShading) == 16 && offsetof(sensorcl::DeviceInstanceShading, class_id) == 0);
 static_assert(sizeof(sensorcl::DeviceMotion) == 64 && offsetof(sensorcl::DeviceMotion, rotation_end) == 48);
 static_assert(sizeof(sensorcl::DeviceMaterial) == 16 && offsetof(sensorcl::DeviceMaterial, lidar_reflectance) == 12);
 static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);

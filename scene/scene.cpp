@@ -101,6 +101,7 @@ struct Scene::Impl {
     const BuiltBvh bvh = build_bvh(boxes, opt);
     pack.nodes = bvh.nodes;
     pack.instances.reserve(bvh.order.size());
+    pack.shading.reserve(bvh.order.size());
     for (uint32_t idx : bvh.order) {
       const Instance& inst = instances[idx];
       const Eigen::Matrix<float, 3, 4> w2o = xfs[idx].inverse().matrix().topRows<3>();
@@ -116,6 +117,9 @@ struct Scene::Impl {
         pack.motions.push_back(motion_record(xfs[idx], (*ends)[idx]));
       }
       pack.instances.push_back(d);
+      DeviceInstanceShading sh{};
+      sh.class_id = inst.class_id;
+      pack.shading.push_back(sh);
     }
     return pack;
   }

@@ -42,6 +42,7 @@ struct GeometryPack {
 struct TopLevelPack {
   std::vector<BvhNode> nodes;        // empty for a scene without instances
   std::vector<DeviceInstance> instances;
+  std::vector<DeviceInstanceShading> shading;  // parallel to instances (same order)
   std::vector<DeviceMotion> motions;  // of the instances that move (motion top levels only)
 };
 

@@ -111,12 +111,14 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   DeviceChannel depth = make("depth", params_.width, params_.height, 1);
   DeviceChannel normal = make("normal", params_.width, params_.height, 3);
   DeviceChannel instance = make("instance", params_.width, params_.height, 1);
+  DeviceChannel class_id = make("class", params_.width, params_.height, 1);
   kernel_.setArg(0, sizeof(k), &k);
   kernel_.setArg(1, color.buffer);
   kernel_.setArg(2, depth.buffer);
   kernel_.setArg(3, normal.buffer);
   kernel_.setArg(4, instance.buffer);
-  ctx.scene->set_args(kernel_, 5);
+  kernel_.setArg(5, class_id.buffer);
+  ctx.scene->set_args(kernel_, 6);
   const PacketTile tile = packet_tile(dev.packet_width());
   const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);
   dev.launch("camera", kernel_, packet_global_range(tiles, dev.packet_width()),
@@ -125,6 +127,7 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   out.channels.push_back(std::move(depth));
   out.channels.push_back(std::move(normal));
   out.channels.push_back(std::move(instance));
+  out.channels.push_back(std::move(class_id));
 }
 
 }  // namespace sensorcl

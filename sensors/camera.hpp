@@ -1,6 +1,6 @@
 #pragma once
 /* Camera - a shaded RGB camera with lens models, supersampling, shadows and
- * depth / normal / instance outputs from the same ray launch (report §3).
+ * depth / normal / instance / class outputs from the same ray launch (report §3).
  *
  * | parameter   | unit        | default        | meaning                                              |
  * |-------------|-------------|----------------|------------------------------------------------------|
@@ -44,11 +44,12 @@
  *   "depth"    1 comp, distance along the ray, m; +inf for a miss
  *   "normal"   3 comps, unit world-frame normal facing the camera; 0 for a miss
  *   "instance" 1 comp, Scene instance index as float; -1 for a miss
- * depth / normal / instance are NOT averaged: they come from one sample per
- * pixel, sub-sample (s/2, s/2), i.e. the point (u + (s/2 + 0.5)/s,
- * v + (s/2 + 0.5)/s): the pixel centre for odd s, 1/(2s) px right and down
- * of it for even s. A "class" channel is not produced (the class id is not
- * on the device; map instance -> Scene::instance(i).class_id on the host).
+ *   "class"    1 comp, that instance's Scene::instance(i).class_id as float
+ *              (exact up to 2^24); -1 for a miss
+ * depth / normal / instance / class are NOT averaged: they come from one
+ * sample per pixel (the same one for all four), sub-sample (s/2, s/2), i.e.
+ * the point (u + (s/2 + 0.5)/s, v + (s/2 + 0.5)/s): the pixel centre for odd
+ * s, 1/(2s) px right and down of it for even s.
  *
  *   CameraParams p;
  *   p.lens = {.model = LensModel::FovLens, .hfov = 1.408};

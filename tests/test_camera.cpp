@@ -10,49 +10,15 @@
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/camera.hpp"
-#include "tests/support.hpp"
+#include "tests/camera_support.hpp"
 
 using namespace sensorcl;
 
-namespace {
-
-Mesh coloured(Mesh mesh, const Eigen::Vector3f& albedo) {
-  mesh.materials[0].albedo = albedo;
-  return mesh;
-}
-
-Eigen::Affine3f at(float x, float y, float z) { return Eigen::Affine3f(Eigen::Translation3f(x, y, z)); }
-
-// Renders frame 0 of one camera at a fixed pose.
-Frame render(const Scene& scene, const CameraParams& p, const Pose& pose = {}) {
-  World world;
-  const BodyId body = world.add_kinematic(pose, ConstantVelocity{});
-  SensorManager manager(scene, world, test::devices());
-  auto cam = std::make_shared<Camera>("cam", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
-  manager.add_sensor(cam);
-  world.step(0.01);
-  manager.update();
-  manager.flush();
-  auto f = cam->output().pop();
-  REQUIRE(f.has_value());
-  return *f;
-}
-
-const Channel& channel(const Frame& f, const char* name) {
-  const Channel* c = f.find(name);
-  REQUIRE(c != nullptr);
-  return *c;
-}
-
-// Looking straight down (sensor x -> world -z); image up is world +x.
-Pose looking_down(double height) {
-  Pose p;
-  p.position = {0, 0, height};
-  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
-  return p;
-}
-
-}  // namespace
+using test::at;
+using test::channel;
+using test::coloured;
+using test::looking_down;
+using test::render;
 
 TEST_CASE("camera: pinhole - a small box shows up at its projected pixel") {
   Scene scene;

@@ -273,7 +273,7 @@ TEST_CASE("raycast: moving an instance re-uploads only the top level") {
   CHECK(caster.cast(ds, {down})[0].t == doctest::Approx(5.0f));
   scene.set_transform(id, Eigen::Affine3f(Eigen::Translation3f(0, 0, 2)));
   ds.sync(scene);
-  CHECK(ds.uploaded_bytes() - first_upload == sizeof(BvhNode) + sizeof(DeviceInstance));
+  CHECK(ds.uploaded_bytes() - first_upload == sizeof(BvhNode) + sizeof(DeviceInstance) + sizeof(DeviceInstanceShading));
   CHECK(caster.cast(ds, {down})[0].t == doctest::Approx(3.0f));
   scene.set_transform(id, Eigen::Affine3f(Eigen::Translation3f(5, 0, 2)));
   ds.sync(scene);
