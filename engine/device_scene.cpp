@@ -39,6 +39,10 @@ void DeviceScene::sync_geometry(const Scene& scene) {
   upload(tri_ids_, tri_ids_cap_, g.triangle_ids);
   upload(tri_materials_, tri_materials_cap_, g.triangle_materials);
   upload(materials_, materials_cap_, g.materials);
+  upload(tri_colors_, tri_colors_cap_, g.triangle_colors);
+  upload(tri_uvs_, tri_uvs_cap_, g.triangle_uvs);
+  upload(textures_, textures_cap_, g.textures);
+  upload(texels_, texels_cap_, g.texels);
   geometry_version_ = scene.geometry_version();
   for (Slot& s : slots_) s.key = ~uint64_t(0);  // instances refer to mesh roots
   scene_top_version_ = ~uint64_t(0);
@@ -92,6 +96,10 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   kernel.setArg(first + 7, materials_);
   kernel.setArg(first + 8, s.motions);
   kernel.setArg(first + 9, s.shading);
+  kernel.setArg(first + 10, tri_colors_);
+  kernel.setArg(first + 11, tri_uvs_);
+  kernel.setArg(first + 12, textures_);
+  kernel.setArg(first + 13, texels_);
 }
 
 }  // namespace sensorcl

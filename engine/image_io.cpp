@@ -1,8 +1,14 @@
 #include "engine/image_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <ImfChannelList.h>
@@ -12,6 +18,8 @@
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <png.h>
+// jpeglib.h needs FILE and size_t declared first.
+#include <jpeglib.h>
 
 #include "engine/error.hpp"
 
@@ -157,6 +165,132 @@ void write_png(const std::filesystem::path& path, const std::vector<uint8_t>& pi
   const std::string message = image.message;
   png_image_free(&image);
   if (!ok) throw Error("cannot write PNG: " + (message.empty() ? std::string("libpng error") : message), where);
+}
+
+namespace {
+
+std::vector<uint8_t> read_bytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error("image file not found", path.string());
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error("not a regular file", path.string());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(std::string("cannot open image file: ") + std::strerror(errno), path.string());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error("cannot read image file", path.string());
+  return bytes;
+}
+
+Rgb8Image decode_png(const std::vector<uint8_t>& bytes, const std::string& where) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) {
+    const std::string message = image.message;
+    png_image_free(&image);
+    throw Error("cannot read PNG: " + (message.empty() ? std::string("libpng error") : message), where);
+  }
+  // RGBA then drop alpha: 8-bit output keeps colour unpremultiplied, so no
+  // compositing onto a background colour happens.
+  image.format = PNG_FORMAT_RGBA;
+  Rgb8Image out;
+  out.width = image.width;
+  out.height = image.height;
+  const size_t n = size_t(image.width) * image.height;
+  if (n == 0 || n > (size_t(1) << 31)) {
+    png_image_free(&image);
+    throw Error("PNG of " + std::to_string(image.width) + " x " + std::to_string(image.height) + " px is too large or empty", where);
+  }
+  std::vector<uint8_t> rgba(n * 4);
+  if (!png_image_finish_read(&image, nullptr, rgba.data(), 0, nullptr)) {
+    const std::string message = image.message;
+    png_image_free(&image);
+    throw Error("cannot decode PNG: " + (message.empty() ? std::string("libpng error") : message), where);
+  }
+  png_image_free(&image);
+  out.rgb.resize(n * 3);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c) out.rgb[i * 3 + c] = rgba[i * 4 + c];
+  return out;
+}
+
+struct JpegError {
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX];
+};
+
+void jpeg_fail(j_common_ptr info) {
+  auto* err = reinterpret_cast<JpegError*>(info->err);
+  (*info->err->format_message)(info, err->message);
+  std::longjmp(err->jump, 1);
+}
+
+void jpeg_quiet(j_common_ptr, int) {}
+
+// Plain C-style decoding between setjmp and longjmp: no object with a
+// destructor lives in this frame.
+bool decode_jpeg_c(const uint8_t* data, size_t size, uint8_t** pixels, uint32_t* width, uint32_t* height,
+                   JpegError* err) {
+  jpeg_decompress_struct info;
+  info.err = jpeg_std_error(&err->mgr);
+  err->mgr.error_exit = jpeg_fail;
+  err->mgr.emit_message = jpeg_quiet;
+  err->message[0] = 0;
+  *pixels = nullptr;
+  if (setjmp(err->jump)) {
+    jpeg_destroy_decompress(&info);
+    std::free(*pixels);
+    *pixels = nullptr;
+    return false;
+  }
+  jpeg_create_decompress(&info);
+  jpeg_mem_src(&info, data, static_cast<unsigned long>(size));
+  jpeg_read_header(&info, TRUE);
+  info.out_color_space = JCS_RGB;
+  jpeg_start_decompress(&info);
+  if (info.output_components != 3 || info.output_width == 0 || info.output_height == 0) {
+    std::snprintf(err->message, sizeof err->message, "unsupported JPEG colour layout (%d components)",
+                  info.output_components);
+    jpeg_destroy_decompress(&info);
+    return false;
+  }
+  const size_t stride = size_t(info.output_width) * 3;
+  *pixels = static_cast<uint8_t*>(std::malloc(stride * info.output_height));
+  if (!*pixels) {
+    std::snprintf(err->message, sizeof err->message, "out of memory");
+    jpeg_destroy_decompress(&info);
+    return false;
+  }
+  while (info.output_scanline < info.output_height) {
+    JSAMPROW row = *pixels + size_t(info.output_scanline) * stride;
+    jpeg_read_scanlines(&info, &row, 1);
+  }
+  *width = info.output_width;
+  *height = info.output_height;
+  jpeg_finish_decompress(&info);
+  jpeg_destroy_decompress(&info);
+  return true;
+}
+
+Rgb8Image decode_jpeg(const std::vector<uint8_t>& bytes, const std::string& where) {
+  JpegError err;
+  uint8_t* pixels = nullptr;
+  Rgb8Image out;
+  if (!decode_jpeg_c(bytes.data(), bytes.size(), &pixels, &out.width, &out.height, &err))
+    throw Error(std::string("cannot read JPEG: ") + (err.message[0] ? err.message : "libjpeg error"), where);
+  out.rgb.assign(pixels, pixels + size_t(out.width) * out.height * 3);
+  std::free(pixels);
+  return out;
+}
+
+}  // namespace
+
+Rgb8Image read_rgb8(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  const std::vector<uint8_t> bytes = read_bytes(path);
+  static constexpr uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) return decode_png(bytes, where);
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return decode_jpeg(bytes, where);
+  throw Error("not a PNG or JPEG file (unknown signature)", where);
 }
 
 std::vector<uint8_t> range_to_gray8(const Channel& range, float max_range) {

@@ -53,6 +53,19 @@ Channel read_exr(const std::filesystem::path& path);
 void write_png(const std::filesystem::path& path, const std::vector<uint8_t>& pixels, uint32_t width,
                uint32_t height, uint32_t channels);
 
+// An 8-bit RGB image as a file stores it (sRGB-encoded for PNG and JPEG).
+struct Rgb8Image {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgb;  // width * height * 3, rows top to bottom
+};
+
+// Reads a PNG (any bit depth and colour type, via libpng; 16-bit samples are
+// reduced to 8-bit sRGB, gray expanded, alpha dropped) or a baseline or
+// progressive JPEG (libjpeg-turbo; gray expanded), recognised by the file's
+// signature, not its extension. A missing, unreadable, truncated or corrupt
+// file, any other format, and CMYK JPEGs throw sensorcl::Error with the path.
+Rgb8Image read_rgb8(const std::filesystem::path& path);
+
 // An 8-bit preview of a 1-component range image (max_range > 0, finite):
 // a finite range r >= 0 maps to 1 + round(254 * (1 - min(r, max_range) /
 // max_range)) - 255 at the sensor, 1 at max_range and beyond - and anything

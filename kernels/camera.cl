@@ -7,8 +7,8 @@
  * its ray is scl_lens_direction (lens.h) of that point, rotated to the world
  * by the frame-start pose.
  *
- * Radiance (linear, no 1/pi): a hit with albedo a and unit normal n (facing
- * the ray) reads
+ * Radiance (linear, no 1/pi): a hit with albedo a (material x vertex colour
+ * x texture, kernels/surface.h) and unit normal n (facing the ray) reads
  *   L = a * (sum_lights E_i * max(0, n . l_i) * visible_i + ambient)
  * with E_i the light's irradiance (directional) or I / d^2 (point); a miss
  * reads sky.
@@ -19,6 +19,7 @@
 #include "raycast.h"
 #include "camera_types.h"
 #include "camera_rays.h"
+#include "surface.h"
 
 kernel void camera(CameraKernelParams params, global float* color, global float* depth, global float* normal,
                    global float* instance, global float* class_id, SCL_SCENE_PARAMS) {
@@ -38,9 +39,11 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
   const SceneView sc = SCL_SCENE_VIEW();
   scl_trace(&sc, &r, &h, 0);
 
-  float t[SCL_PACKET];
+  float t[SCL_PACKET], bu[SCL_PACKET], bv[SCL_PACKET];
   int tri[SCL_PACKET], slot[SCL_PACKET];
   SCL_STOREN(h.t, t);
+  SCL_STOREN(h.u, bu);
+  SCL_STOREN(h.v, bv);
   SCL_STOREN(h.tri, tri);
   SCL_STOREN(h.slot, slot);
 
@@ -62,8 +65,9 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       float n[3];
       scl_world_normal(&sc, tri[l], slot[l], dx[l], dy[l], dz[l], n);
       nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
-      const DeviceMaterial mat = scl_material(&sc, tri[l]);
-      ar[l] = mat.albedo[0], ag[l] = mat.albedo[1], ab[l] = mat.albedo[2];
+      float a[3];
+      scl_surface_albedo(&sc, tri[l], slot[l], bu[l], bv[l], a);
+      ar[l] = a[0], ag[l] = a[1], ab[l] = a[2];
     } else {
       hx[l] = hy[l] = hz[l] = 0.0f;
       nx[l] = ny[l] = 0.0f, nz[l] = 1.0f;

@@ -74,7 +74,12 @@ typedef struct SceneView {
   global const uint* tri_materials;
   global const DeviceMaterial* materials;
   global const DeviceMotion* motions;
-  global const DeviceInstanceShading* shading; /* per slot, read at shade time only */
+  /* Read at shade time only (kernels/surface.h), never during traversal. */
+  global const DeviceInstanceShading* shading; /* per slot */
+  global const TriangleColors* tri_colors;
+  global const TriangleUvs* tri_uvs;
+  global const DeviceTexture* textures;
+  global const float* texels;
 } SceneView;
 
 #define SCL_SCENE_PARAMS                                                                \
@@ -82,10 +87,13 @@ typedef struct SceneView {
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
       global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
       global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials,  \
-      global const DeviceMotion *scene_motions, global const DeviceInstanceShading *scene_shading
+      global const DeviceMotion *scene_motions, global const DeviceInstanceShading *scene_shading, \
+      global const TriangleColors *scene_tri_colors, global const TriangleUvs *scene_tri_uvs,      \
+      global const DeviceTexture *scene_textures, global const float *scene_texels
 #define SCL_SCENE_VIEW()                                                                       \
   ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
-               scene_tri_materials, scene_materials, scene_motions, scene_shading})
+               scene_tri_materials, scene_materials, scene_motions, scene_shading, scene_tri_colors,     \
+               scene_tri_uvs, scene_textures, scene_texels})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;

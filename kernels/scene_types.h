@@ -41,11 +41,42 @@ typedef struct DeviceInstance {
 /* What shading needs of an instance and nothing traversal reads: a record
  * parallel to the top level's DeviceInstance array (same slot order), so the
  * instance records traversal walks stay 64 bytes. class_id is the Scene
- * instance's semantic class (segmentation). */
+ * instance's semantic class (segmentation); color_base / uv_base are where
+ * its mesh's per-triangle colours / texture coordinates start in the scene's
+ * TriangleColors / TriangleUvs arrays (SCL_NO_HIT: the mesh has none). The
+ * record of the hit triangle `tri` (global BVH order) is then
+ * base + (tri - triangle_base). */
 typedef struct DeviceInstanceShading {
   uint class_id;
-  uint pad[3];
+  uint color_base;
+  uint uv_base;
+  uint pad;
 } DeviceInstanceShading;
+
+/* Per-vertex colours (linear RGB) of one triangle's corners v0, v1, v2, in
+ * BVH order, for meshes that have colours. */
+typedef struct TriangleColors {
+  float c0[3];
+  float c1[3];
+  float c2[3];
+} TriangleColors;
+
+/* Texture coordinates (u, v) of one triangle's corners, in BVH order, for
+ * meshes that have them. v = 0 is the bottom row of the image, as in OBJ. */
+typedef struct TriangleUvs {
+  float uv0[2];
+  float uv1[2];
+  float uv2[2];
+} TriangleUvs;
+
+/* One texture in the scene's texel array: linear RGB, 3 floats per texel,
+ * rows top to bottom; texel (x, y) starts at float 3 (offset + y width + x). */
+typedef struct DeviceTexture {
+  uint offset; /* in texels */
+  uint width;
+  uint height;
+  uint pad;
+} DeviceTexture;
 
 /* A rigid instance moving over a collection window: object-to-world poses
  * (position, unit quaternion xyzw) at its start and end. Rays fired at
@@ -62,6 +93,8 @@ typedef struct DeviceMotion {
 typedef struct DeviceMaterial {
   float albedo[3];
   float lidar_reflectance;
+  uint texture; /* index into the scene's DeviceTexture array; SCL_NO_HIT: none */
+  uint pad[3];
 } DeviceMaterial;
 
 typedef struct Ray {
@@ -94,20 +127,28 @@ SCL_NAMESPACE_END
   X(Triangle, v0) X(Triangle, v1) X(Triangle, v2) X(Triangle, n)                   \
   X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
   X(DeviceInstance, triangle_base) X(DeviceInstance, motion) X(DeviceInstance, instance) \
-  X(DeviceInstanceShading, class_id)                                               \
+  X(DeviceInstanceShading, class_id) X(DeviceInstanceShading, color_base)          \
+  X(DeviceInstanceShading, uv_base)                                                \
+  X(TriangleColors, c0) X(TriangleColors, c1) X(TriangleColors, c2)                \
+  X(TriangleUvs, uv0) X(TriangleUvs, uv1) X(TriangleUvs, uv2)                      \
+  X(DeviceTexture, offset) X(DeviceTexture, width) X(DeviceTexture, height)        \
   X(DeviceMotion, position_start) X(DeviceMotion, rotation_end)                    \
-  X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance)                   \
+  X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance) X(DeviceMaterial, texture) \
   X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
   X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
-#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceInstanceShading) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceInstanceShading) X(TriangleColors) X(TriangleUvs) \
+  X(DeviceTexture) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
 static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
 static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
-static_assert(sizeof(sensorcl::DeviceInstanceShading) == 16 && offsetof(sensorcl::DeviceInstanceShading, class_id) == 0);
+static_assert(sizeof(sensorcl::DeviceInstanceShading) == 16 && offsetof(sensorcl::DeviceInstanceShading, uv_base) == 8);
+static_assert(sizeof(sensorcl::TriangleColors) == 36 && offsetof(sensorcl::TriangleColors, c2) == 24);
+static_assert(sizeof(sensorcl::TriangleUvs) == 24 && offsetof(sensorcl::TriangleUvs, uv2) == 16);
+static_assert(sizeof(sensorcl::DeviceTexture) == 16 && offsetof(sensorcl::DeviceTexture, height) == 8);
 static_assert(sizeof(sensorcl::DeviceMotion) == 64 && offsetof(sensorcl::DeviceMotion, rotation_end) == 48);
-static_assert(sizeof(sensorcl::DeviceMaterial) == 16 && offsetof(sensorcl::DeviceMaterial, lidar_reflectance) == 12);
+static_assert(sizeof(sensorcl::DeviceMaterial) == 32 && offsetof(sensorcl::DeviceMaterial, texture) == 16);
 static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);
 static_assert(sizeof(sensorcl::Hit) == 32 && offsetof(sensorcl::Hit, normal) == 20);
 #endif

@@ -6,6 +6,17 @@
 
 namespace sensorcl {
 
+void Texture::validate(const std::string& where) const {
+  const std::string at = where + (path.empty() ? std::string() : ", texture " + path);
+  if (width == 0 || height == 0) throw Error("texture has no texels", at);
+  if (rgb.size() != size_t(width) * height * 3)
+    throw Error("texture has " + std::to_string(rgb.size()) + " floats for " + std::to_string(width) + " x " +
+                    std::to_string(height) + " RGB texels",
+                at);
+  for (float c : rgb)
+    if (!std::isfinite(c)) throw Error("texture has a non-finite texel", at);
+}
+
 void Mesh::validate(const std::string& where) const {
   if (triangles.empty()) throw Error("mesh has no faces", where);
   if (materials.empty()) throw Error("mesh has no material", where);
@@ -23,6 +34,15 @@ void Mesh::validate(const std::string& where) const {
     throw Error("normals array does not match the vertex count", where);
   if (!colors.empty() && colors.size() != n)
     throw Error("colors array does not match the vertex count", where);
+  if (!texcoords.empty()) {
+    if (texcoords.size() != triangles.size())
+      throw Error("texcoords array does not match the triangle count", where);
+    for (size_t f = 0; f < texcoords.size(); ++f)
+      for (const Eigen::Vector2f& uv : texcoords[f])
+        if (!uv.allFinite()) throw Error("texture coordinate of face " + std::to_string(f) + " is not finite", where);
+  }
+  for (const Material& m : materials)
+    if (m.texture) m.texture->validate(where + ", material '" + m.name + "'");
   if (!face_materials.empty()) {
     if (face_materials.size() != triangles.size())
       throw Error("face material array does not match the triangle count", where);
@@ -48,6 +68,12 @@ void Mesh::append(const Mesh& other) {
   };
   merge(normals, other.normals, Eigen::Vector3f::Zero());
   merge(colors, other.colors, Eigen::Vector3f::Ones());
+  if (!texcoords.empty() || !other.texcoords.empty()) {
+    const std::array<Eigen::Vector2f, 3> zero{Eigen::Vector2f::Zero(), Eigen::Vector2f::Zero(), Eigen::Vector2f::Zero()};
+    texcoords.resize(triangles.size(), zero);
+    if (other.texcoords.empty()) texcoords.insert(texcoords.end(), other.triangles.size(), zero);
+    else texcoords.insert(texcoords.end(), other.texcoords.begin(), other.texcoords.end());
+  }
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   if (had_faces && face_materials.empty()) face_materials.assign(triangles.size(), 0u);
   for (size_t f = 0; f < other.triangles.size(); ++f) {

@@ -22,12 +22,40 @@ namespace sensorcl {
 //  - Per-vertex normals and colours are kept when the file has them for every vertex a
 //    triangle uses. Colours become float RGB: 8-bit values are divided by 255, float values
 //    are kept as given (no sRGB decoding). Alpha is dropped.
+//  - OBJ materials and texture coordinates (read by this loader's own scan of the file:
+//    OpenMesh's OBJ reader gives an importer neither per-face material names nor
+//    per-corner texture coordinates):
+//    * "vt u v" lines and the vt of each face corner ("v/vt", "v/vt/vn") become
+//      Mesh::texcoords, per triangle corner; corners without vt in a file that has some get
+//      (0, 0). A vt index past the file's vt lines, or a malformed one, is an error.
+//    * "mtllib a.mtl ..." files (relative to the OBJ's folder) are read when they exist; a
+//      missing library is harmless (its names stay undefined). Of an MTL, newmtl, Kd (r g b
+//      or one gray value, >= 0) and map_Kd (a PNG or JPEG file relative to the MTL's folder;
+//      options such as -s or -o are an error, not silently ignored) are read, every other
+//      statement ignored. The first definition of a name counts. Kd defaults to the
+//      Material default (0.7 gray), or to 1 for a material with map_Kd and no Kd (MTL
+//      multiplies the map by Kd).
+//    * usemtl NAME sets the material of the faces that follow. Mesh::materials are then a
+//      default Material for faces before any usemtl (only when there are such faces),
+//      followed by one Material per usemtl name in order of first use; face_materials index
+//      them. A name no library defines gets a default Material of that name (not an error:
+//      files referring to absent libraries load as before). Files without usemtl keep
+//      one default material and empty face_materials.
+//    * Textures (map_Kd) are decoded with load_texture; the same file is decoded once per
+//      load. A missing, unreadable or corrupt texture file throws sensorcl::Error naming it.
+//    Malformed MTL statements throw sensorcl::Error with where = the MTL file and "line N"
+//    in what().
 //  - Throws sensorcl::Error (where = the file path) for a missing file, an unsupported
 //    extension, a file the reader rejects or would misread (truncated, malformed, layouts
 //    OpenMesh 9 cannot read), non-finite vertices, out-of-range face indices, a mesh without
 //    faces and any face count that differs from what the file declares.
 // Thread-safe: OpenMesh's reader singletons are shared, so reads are serialised internally.
 Mesh load_mesh(const std::filesystem::path& file);
+
+// A texture from a PNG or JPEG file (engine/image_io.hpp read_rgb8): its 8-bit texels are
+// taken as sRGB-encoded and converted to linear RGB floats (IEC 61966-2-1). Throws
+// sensorcl::Error (where = the file path) for a missing, unreadable or corrupt file.
+Texture load_texture(const std::filesystem::path& file);
 
 // Writes binary little-endian PLY: float x,y,z per vertex, float nx,ny,nz when the mesh has
 // normals, uchar red/green/blue when it has colours (clamped to 0..1, times 255, rounded),

@@ -173,9 +173,9 @@ constexpr float kTreeMargin = 4.0f;    // keeps canopies (<= 3 m radius) inside 
 constexpr float kTreeSpacing = 4.0f;   // minimum trunk distance, so canopies rarely merge
 constexpr float kTrunkSink = 0.15f;    // below the lowest ground point under the trunk
 
-Material ground_material() { return {"ground", {0.35f, 0.3f, 0.2f}, 0.25f}; }
-Material bark_material() { return {"bark", {0.25f, 0.16f, 0.09f}, 0.3f}; }
-Material foliage_material() { return {"foliage", {0.1f, 0.35f, 0.08f}, 0.45f}; }
+Material ground_material() { return {"ground", {0.35f, 0.3f, 0.2f}, 0.25f, nullptr}; }
+Material bark_material() { return {"bark", {0.25f, 0.16f, 0.09f}, 0.3f, nullptr}; }
+Material foliage_material() { return {"foliage", {0.1f, 0.35f, 0.08f}, 0.45f, nullptr}; }
 
 void translate(Mesh& m, const Eigen::Vector3f& offset) {
   for (auto& p : m.positions) p += offset;

@@ -1,5 +1,7 @@
 #include "scene/scene.hpp"
 
+#include <unordered_map>
+
 #include "engine/error.hpp"
 #include "scene/bvh.hpp"
 
@@ -52,6 +54,7 @@ struct Scene::Impl {
   std::vector<Aabb> mesh_bounds;
   std::vector<Instance> instances;
   GeometryPack geometry;
+  std::unordered_map<const Texture*, uint32_t> texture_slots;
   uint64_t geometry_version = 0;
   uint64_t top_version = 0;
   mutable uint64_t built_top_version = ~uint64_t(0);
@@ -68,13 +71,58 @@ struct Scene::Impl {
       geometry.nodes.push_back(n);
     }
     const auto material_base = static_cast<uint32_t>(geometry.materials.size());
-    for (const Material& mat : m.materials)
-      geometry.materials.push_back({{mat.albedo.x(), mat.albedo.y(), mat.albedo.z()}, mat.lidar_reflectance});
+    for (const Material& mat : m.materials) {
+      DeviceMaterial d{};
+      for (int k = 0; k < 3; ++k) d.albedo[k] = mat.albedo[k];
+      d.lidar_reflectance = mat.lidar_reflectance;
+      d.texture = mat.texture ? texture_index(*mat.texture) : SCL_NO_HIT;
+      geometry.materials.push_back(d);
+    }
     for (uint32_t p : bvh.order) {
       geometry.triangles.push_back(device_triangle(m, m.triangles[p]));
       geometry.triangle_ids.push_back(p);
       geometry.triangle_materials.push_back(material_base + m.material_of(p));
     }
+    geometry.color_base_of_mesh.push_back(m.colors.empty() ? SCL_NO_HIT : static_cast<uint32_t>(geometry.triangle_colors.size()));
+    if (!m.colors.empty())
+      for (uint32_t p : bvh.order) {
+        TriangleColors c{};
+        for (int k = 0; k < 3; ++k) {
+          c.c0[k] = m.colors[m.triangles[p][0]][k];
+          c.c1[k] = m.colors[m.triangles[p][1]][k];
+          c.c2[k] = m.colors[m.triangles[p][2]][k];
+        }
+        geometry.triangle_colors.push_back(c);
+      }
+    geometry.uv_base_of_mesh.push_back(m.texcoords.empty() ? SCL_NO_HIT : static_cast<uint32_t>(geometry.triangle_uvs.size()));
+    if (!m.texcoords.empty())
+      for (uint32_t p : bvh.order) {
+        TriangleUvs t{};
+        for (int k = 0; k < 2; ++k) {
+          t.uv0[k] = m.texcoords[p][0][k];
+          t.uv1[k] = m.texcoords[p][1][k];
+          t.uv2[k] = m.texcoords[p][2][k];
+        }
+        geometry.triangle_uvs.push_back(t);
+      }
+  }
+
+  // Each texture's texels go into the scene's texel array once, however many
+  // materials share it (materials hold it by shared_ptr, meshes keep it alive).
+  uint32_t texture_index(const Texture& tex) {
+    if (auto it = texture_slots.find(&tex); it != texture_slots.end()) return it->second;
+    const size_t texels = size_t(tex.width) * tex.height, offset = geometry.texels.size() / 3;
+    if (offset + texels > size_t(UINT32_MAX))
+      throw Error("more than 2^32 texels in one scene", tex.path.empty() ? std::string("texture") : tex.path);
+    DeviceTexture d{};
+    d.offset = static_cast<uint32_t>(offset);
+    d.width = tex.width;
+    d.height = tex.height;
+    const auto index = static_cast<uint32_t>(geometry.textures.size());
+    geometry.textures.push_back(d);
+    geometry.texels.insert(geometry.texels.end(), tex.rgb.begin(), tex.rgb.end());
+    texture_slots.emplace(&tex, index);
+    return index;
   }
 
   TopLevelPack build_top(const std::vector<Eigen::Affine3f>& xfs, const std::vector<Eigen::Affine3f>* ends = nullptr) const {
@@ -119,6 +167,8 @@ struct Scene::Impl {
       pack.instances.push_back(d);
       DeviceInstanceShading sh{};
       sh.class_id = inst.class_id;
+      sh.color_base = geometry.color_base_of_mesh[inst.mesh];
+      sh.uv_base = geometry.uv_base_of_mesh[inst.mesh];
       pack.shading.push_back(sh);
     }
     return pack;

@@ -36,6 +36,15 @@ struct GeometryPack {
   std::vector<DeviceMaterial> materials;      // every mesh's materials, concatenated
   std::vector<uint32_t> root_of_mesh;         // node index of each mesh's root
   std::vector<uint32_t> triangle_base_of_mesh;
+  // Shade-time data (kernels/surface.h): per-triangle colours and texture
+  // coordinates (BVH order) of the meshes that have them, where each mesh's
+  // start (SCL_NO_HIT: none), and every texture once with its texels.
+  std::vector<TriangleColors> triangle_colors;
+  std::vector<TriangleUvs> triangle_uvs;
+  std::vector<uint32_t> color_base_of_mesh;
+  std::vector<uint32_t> uv_base_of_mesh;
+  std::vector<DeviceTexture> textures;
+  std::vector<float> texels;  // linear RGB, 3 per texel
 };
 
 // Device-ready top level: BVH over instance boxes and the instance records.

@@ -27,8 +27,15 @@
  * light's shadow ray (any-hit, origin offset along n by shadow_eps * (1 + t))
  * meets geometry. So a plane of albedo a under a directional light E at
  * incidence angle theta reads exactly a * cos(theta) * E (+ a * ambient), and
- * a shadowed point reads a * ambient. Misses read `sky`. Albedo comes from
- * the triangle's material (vertex colours / textures are not used).
+ * a shadowed point reads a * ambient. Misses read `sky`.
+ *
+ * Albedo (kernels/surface.h): the triangle's Material::albedo, times the
+ * mesh's per-vertex colour (Mesh::colors, linear RGB) interpolated with the
+ * hit's barycentrics when the mesh has colours, times the material's texture
+ * (Material::texture, linear RGB; OBJ/MTL map_Kd, decoded from sRGB at load)
+ * at the interpolated per-corner texture coordinates (Mesh::texcoords;
+ * (0, 0) without them), filtered bilinearly between texel centres with wrap
+ * (repeat) addressing, v = 0 at the image's bottom row.
  *
  * Geometry: the sensor frame is x forward, y left, z up; the rays of output
  * pixel point (px, py) (continuous, centres at +0.5) are
