@@ -5,7 +5,8 @@
  * Sample (su, sv) is at the continuous OUTPUT-image point
  * ((su + 0.5) / s, (sv + 0.5) / s), i.e. s x s positions inside each pixel;
  * its ray is scl_lens_direction (lens.h) of that point, rotated to the world
- * by the frame-start pose.
+ * by the frame-start pose - or, over an exposure (timed), by the pose of the
+ * sample's moment, at which moving instances and shadow rays meet it too.
  *
  * Radiance (linear, no 1/pi): a hit with albedo a (material x vertex colour
  * x texture, kernels/surface.h) and unit normal n (facing the ray) reads
@@ -18,6 +19,7 @@
  * size, from the sample (s/2, s/2) of each pixel (the centre for odd s). */
 #include "raycast.h"
 #include "camera_types.h"
+#include "philox.h"
 #include "camera_rays.h"
 #include "surface.h"
 
@@ -34,10 +36,36 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
   const float inv_s = 1.0f / (float)s;
 
   float dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET], t1[SCL_PACKET];
-  const RayPacket r = scl_camera_rays(m, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
+  float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET], when[SCL_PACKET];
+  const int timed = p->timed != 0;
+  RayPacket r;
+  if (timed) {
+    /* Sub-sample (i, j) = (sv % s, su % s) of a pixel fires in stratum
+     * k = s ((i + j) % s) + j of its s^2: every sub-column and every sub-row
+     * spans the whole exposure. The pixel's strata are rotated by r, drawn
+     * per pixel (Cranley-Patterson): f = frac((k + 1/2) / s^2 + r), so each
+     * sample's time is uniform over the exposure (no bias) and the pixel's
+     * s^2 times stay stratified (low variance). */
+    const SclKey key = scl_philox_key(((ulong)p->seed_hi << 32) | p->seed_lo, p->sensor);
+    const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
+    const float inv_n = 1.0f / (float)(s * s);
+    for (int l = 0; l < SCL_PACKET; ++l) {
+      const uint su = min(tx + (uint)(l % SCL_TILE_W), sw - 1), sv = min(ty + (uint)(l / SCL_TILE_W), sh - 1);
+      const uint i = sv % s, j = su % s, k = s * ((i + j) % s) + j;
+      const uint pixel = (sv / s) * p->width + su / s;
+      const SclU32x4 x = scl_philox4x32_10(scl_philox_counter(frame, pixel, SCL_CAMERA_SHUTTER_DRAW), key);
+      const float f = ((float)k + 0.5f) * inv_n + scl_u32_to_unit_float(x.v[0]);
+      when[l] = f >= 1.0f ? f - 1.0f : f;
+    }
+    r = scl_camera_rays_timed(p->position_start, p->rotation_start, p->position_end, p->rotation_end, &p->lens, tx,
+                              ty, sw, sh, inv_s, p->max_range, when, ox, oy, oz, dx, dy, dz, t1);
+  } else {
+    r = scl_camera_rays(m, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
+    for (int l = 0; l < SCL_PACKET; ++l) ox[l] = m[3], oy[l] = m[7], oz[l] = m[11], when[l] = 0.0f;
+  }
   HitPacket h = scl_no_hit(SCL_LOADN(t1));
   const SceneView sc = SCL_SCENE_VIEW();
-  scl_trace(&sc, &r, &h, 0);
+  scl_trace_at(&sc, &r, &h, 0, timed, SCL_LOADN(when));
 
   float t[SCL_PACKET], bu[SCL_PACKET], bv[SCL_PACKET];
   int tri[SCL_PACKET], slot[SCL_PACKET];
@@ -59,11 +87,11 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
     eb[l] = p->ambient[2];
     if (tri[l] >= 0) {
       any_hit = 1;
-      hx[l] = m[3] + dx[l] * t[l];
-      hy[l] = m[7] + dy[l] * t[l];
-      hz[l] = m[11] + dz[l] * t[l];
+      hx[l] = ox[l] + dx[l] * t[l];
+      hy[l] = oy[l] + dy[l] * t[l];
+      hz[l] = oz[l] + dz[l] * t[l];
       float n[3];
-      scl_world_normal(&sc, tri[l], slot[l], dx[l], dy[l], dz[l], n);
+      scl_world_normal_at(&sc, tri[l], slot[l], dx[l], dy[l], dz[l], timed, when[l], n);
       nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
       float a[3];
       scl_surface_albedo(&sc, tri[l], slot[l], bu[l], bv[l], a);
@@ -117,7 +145,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       sr.dz = SCL_LOADN(lz);
       sr.tmin = (realN)(0.0f);
       HitPacket sh_hit = scl_no_hit(SCL_LOADN(lt));
-      scl_trace(&sc, &sr, &sh_hit, 1);
+      scl_trace_at(&sc, &sr, &sh_hit, 1, timed, SCL_LOADN(when));
       float st[SCL_PACKET];
       int stri[SCL_PACKET];
       SCL_STOREN(sh_hit.t, st);

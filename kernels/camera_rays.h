@@ -33,4 +33,59 @@ SCL_INLINE RayPacket scl_camera_rays(const float* m, const LensParams* lens, uin
   return r;
 }
 
+/* v rotated by the unit quaternion q = (x, y, z, w). */
+SCL_INLINE void scl_quat_rotate(const float* q, const float* v, float* out) {
+  const float tx = 2.0f * (q[1] * v[2] - q[2] * v[1]);
+  const float ty = 2.0f * (q[2] * v[0] - q[0] * v[2]);
+  const float tz = 2.0f * (q[0] * v[1] - q[1] * v[0]);
+  out[0] = v[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
+  out[1] = v[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
+  out[2] = v[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
+}
+
+/* Pose at fraction f of a window: position lerped, rotation normalised-lerped
+ * (the host puts both quaternions in one hemisphere), as lidar_beams.cl. */
+SCL_INLINE void scl_pose_at(const float* p0, const float* q0, const float* p1, const float* q1, float f,
+                            float* pos, float* q) {
+  float n = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    if (k < 3) pos[k] = p0[k] + f * (p1[k] - p0[k]);
+    q[k] = q0[k] + f * (q1[k] - q0[k]);
+    n += q[k] * q[k];
+  }
+  n = rsqrt(n);
+  for (int k = 0; k < 4; ++k) q[k] *= n;
+}
+
+/* As scl_camera_rays, for a sensor moving over an exposure: lane l is fired
+ * at fraction f[l] of it, from the pose interpolated there. Fills the lanes'
+ * origins too (ox, oy, oz). */
+SCL_INLINE RayPacket scl_camera_rays_timed(const float* p0, const float* q0, const float* p1, const float* q1,
+                                           const LensParams* lens, uint tx, uint ty, uint sw, uint sh, float inv_s,
+                                           float max_range, const float* f, float* ox, float* oy, float* oz,
+                                           float* dx, float* dy, float* dz, float* tmax) {
+  for (int l = 0; l < SCL_PACKET; ++l) {
+    const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
+    const float px = ((float)min(su, sw - 1) + 0.5f) * inv_s;
+    const float py = ((float)min(sv, sh - 1) + 0.5f) * inv_s;
+    const LensDir d = scl_lens_direction(lens, px, py);
+    float pos[3], q[4], w[3];
+    const float v[3] = {d.x, d.y, d.z};
+    scl_pose_at(p0, q0, p1, q1, f[l], pos, q);
+    scl_quat_rotate(q, v, w);
+    ox[l] = pos[0], oy[l] = pos[1], oz[l] = pos[2];
+    dx[l] = w[0], dy[l] = w[1], dz[l] = w[2];
+    tmax[l] = (su < sw && sv < sh) ? max_range : -INFINITY;
+  }
+  RayPacket r;
+  r.ox = SCL_LOADN(ox);
+  r.oy = SCL_LOADN(oy);
+  r.oz = SCL_LOADN(oz);
+  r.dx = SCL_LOADN(dx);
+  r.dy = SCL_LOADN(dy);
+  r.dz = SCL_LOADN(dz);
+  r.tmin = (realN)(0.0f);
+  return r;
+}
+
 #endif

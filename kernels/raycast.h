@@ -318,4 +318,37 @@ inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, fl
   out[2] = z * inv;
 }
 
+/* As scl_world_normal for a hit of a ray fired at fraction f of the window
+ * (timed): a moving instance's normal turns with its interpolated rotation. */
+inline void scl_world_normal_at(const SceneView* s, int tri, int slot, float dx, float dy, float dz, int timed,
+                                float f, float* out) {
+  const uint motion = s->instances[slot].motion;
+  if (!timed || motion == SCL_NO_HIT) {
+    scl_world_normal(s, tri, slot, dx, dy, dz, out);
+    return;
+  }
+  global const DeviceMotion* m = s->motions + motion;
+  float q[4], n2 = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    q[k] = m->rotation_start[k] + f * (m->rotation_end[k] - m->rotation_start[k]);
+    n2 += q[k] * q[k];
+  }
+  const float qi = rsqrt(n2);
+  for (int k = 0; k < 4; ++k) q[k] *= qi;
+  global const float* n = s->tris[tri].n;
+  /* n rotated by q (object to world). */
+  const float tx = 2.0f * (q[1] * n[2] - q[2] * n[1]);
+  const float ty = 2.0f * (q[2] * n[0] - q[0] * n[2]);
+  const float tz = 2.0f * (q[0] * n[1] - q[1] * n[0]);
+  const float x = n[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
+  const float y = n[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
+  const float z = n[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
+  const float len = sqrt(x * x + y * y + z * z);
+  const float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
+  const float inv = len > 0.0f ? sgn / len : 0.0f;
+  out[0] = x * inv;
+  out[1] = y * inv;
+  out[2] = z * inv;
+}
+
 #endif

@@ -22,6 +22,12 @@ void write_pose(const Pose& pose, float* m) {
   }
 }
 
+void write_quat_pose(const Pose& pose, float* position, float* rotation) {
+  const Eigen::Quaterniond q = pose.orientation.normalized();
+  for (int i = 0; i < 3; ++i) position[i] = static_cast<float>(pose.position[i]);
+  rotation[0] = float(q.x()), rotation[1] = float(q.y()), rotation[2] = float(q.z()), rotation[3] = float(q.w());
+}
+
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
@@ -100,6 +106,17 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   k.height = params_.height;
   k.supersample = params_.supersample;
   k.shadow_eps = static_cast<float>(params_.shadow_eps);
+  // Over an exposure: the poses of its ends and the keying of sample times.
+  k.timed = ctx.end > ctx.start ? 1u : 0u;
+  if (k.timed) {
+    write_quat_pose(ctx.pose_start, k.position_start, k.rotation_start);
+    Pose end = ctx.pose_end;
+    if (end.orientation.coeffs().dot(ctx.pose_start.orientation.coeffs()) < 0) end.orientation.coeffs() *= -1.0;
+    write_quat_pose(end, k.position_end, k.rotation_end);
+  }
+  k.sensor = ctx.sensor;
+  k.seed_lo = uint32_t(ctx.seed), k.seed_hi = uint32_t(ctx.seed >> 32);
+  k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);
 
   const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;
   const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps) {

@@ -40,11 +40,28 @@
  * Geometry: the sensor frame is x forward, y left, z up; the rays of output
  * pixel point (px, py) (continuous, centres at +0.5) are
  * scl_lens_direction(make_lens(lens, width, height), px, py) (kernels/lens.h),
- * at the frame-start pose (instantaneous global shutter). With supersample s
+ * at the frame-start pose when SensorTiming::window == 0 (instantaneous
+ * global shutter; output then as without motion blur). With supersample s
  * the kernel traces the sample image of (s w) x (s h) rays at the points
  * ((su + 0.5) / s, (sv + 0.5) / s) and the constructor appends
  * BoxDownsample(s) on "color" as the FIRST filter, so "color" comes out
  * w x h (the mean of each pixel's s x s samples).
+ *
+ * Exposure (motion blur): SensorTiming::window > 0 is the exposure time. The
+ * samples of each pixel then spread over [frame start, frame start + window]:
+ * sub-sample (i, j) = (sv mod s, su mod s) fires in stratum
+ * k = s ((i + j) mod s) + j of the pixel's s^2, rotated per pixel by r
+ * (Philox, keyed (seed, sensor, frame, pixel), draw 0xC3 << 24):
+ * fraction f = frac((k + 1/2) / s^2 + r) of the window. Every sample's time is
+ * uniform over the exposure, so "color" is the unbiased box-filtered time
+ * average; each sub-row and sub-column spans the whole exposure. The sample
+ * sees the sensor at the pose interpolated at f between the window's end
+ * poses (position lerp, rotation nlerp), instances attached to moving bodies
+ * at their pose of that moment (the motion top level, samples_window()),
+ * and its shadow rays are cast at the same moment. With s = 1 every pixel
+ * has one random moment (noisy blur): use s >= 2 for smooth blur. Frames
+ * are deterministic for a given seed. depth / normal / instance / class come
+ * from the middle sample at its moment.
  *
  * Output channels (all width x height, row-major, v down):
  *   "color"    3 comps, linear RGB radiance (above)
@@ -60,8 +77,14 @@
  *
  *   CameraParams p;
  *   p.lens = {.model = LensModel::FovLens, .hfov = 1.408};
+ *   p.supersample = 2;
  *   p.lights.push_back(Light::directional({0.3, 0.2, -1}, {3, 3, 3}));
- *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30}, p);
+ *   // 30 Hz with a 5 ms exposure (motion blur)
+ *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30, .window = 0.005}, p);
+ *
+ * Work estimate (rays_per_frame): (s w) (s h) primary rays plus one shadow
+ * ray each per light, an upper bound (misses and unlit lanes cast none);
+ * exposure, colours and textures add none.
  *
  * Bad parameters (sizes, supersample 0 or too large, a lens make_lens
  * rejects, more than 4 lights, non-finite values, max_range <= 0) throw
@@ -112,6 +135,8 @@ public:
   void validate() const override;
   uint64_t rays_per_frame() const override;
   void generate(DeviceFrame& out, const RenderContext& ctx) override;
+  // With an exposure (timing().window > 0) the samples spread over it.
+  bool samples_window() const override { return timing().window > 0; }
 
   const CameraParams& params() const { return params_; }
   // Of the output image (width x height): K, lens coefficients, omega, s.

@@ -26,7 +26,8 @@
  * Randomness: the project's Philox keying (kernels/philox.h) with
  *   (seed, sensor, frame) = the FilterContext's, element = pixel index,
  *   draw = (kind << 24) | (stage << 8) | (component / 4)
- * with kind 0xC1 for GaussianNoise and 0xC2 for PixelDependentNoise. One
+ * with kind 0xC1 for GaussianNoise and 0xC2 for PixelDependentNoise (0xC3
+ * is the Camera's own shutter-time draw, element = pixel). One
  * Philox call gives 4 normals (components 4b .. 4b+3). So one filter of each
  * kind in a chain never share numbers; two of the same kind need distinct
  * `stage` values (0..65535, constructor argument). Same seed, same device
