@@ -74,6 +74,12 @@ typedef struct SceneView {
   global const uint* tri_materials;
   global const DeviceMaterial* materials;
   global const DeviceMotion* motions;
+  /* Read at shade time only (kernels/surface.h), never during traversal. */
+  global const DeviceInstanceShading* shading; /* per slot */
+  global const TriangleColors* tri_colors;
+  global const TriangleUvs* tri_uvs;
+  global const DeviceTexture* textures;
+  global const float* texels;
 } SceneView;
 
 #define SCL_SCENE_PARAMS                                                                \
@@ -81,10 +87,13 @@ typedef struct SceneView {
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
       global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
       global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials,  \
-      global const DeviceMotion *scene_motions
+      global const DeviceMotion *scene_motions, global const DeviceInstanceShading *scene_shading, \
+      global const TriangleColors *scene_tri_colors, global const TriangleUvs *scene_tri_uvs,      \
+      global const DeviceTexture *scene_textures, global const float *scene_texels
 #define SCL_SCENE_VIEW()                                                                       \
   ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
-               scene_tri_materials, scene_materials, scene_motions})
+               scene_tri_materials, scene_materials, scene_motions, scene_shading, scene_tri_colors,     \
+               scene_tri_uvs, scene_textures, scene_texels})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;
@@ -304,6 +313,39 @@ inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, fl
   float len = sqrt(x * x + y * y + z * z);
   float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
   float inv = len > 0.0f ? sgn / len : 0.0f;
+  out[0] = x * inv;
+  out[1] = y * inv;
+  out[2] = z * inv;
+}
+
+/* As scl_world_normal for a hit of a ray fired at fraction f of the window
+ * (timed): a moving instance's normal turns with its interpolated rotation. */
+inline void scl_world_normal_at(const SceneView* s, int tri, int slot, float dx, float dy, float dz, int timed,
+                                float f, float* out) {
+  const uint motion = s->instances[slot].motion;
+  if (!timed || motion == SCL_NO_HIT) {
+    scl_world_normal(s, tri, slot, dx, dy, dz, out);
+    return;
+  }
+  global const DeviceMotion* m = s->motions + motion;
+  float q[4], n2 = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    q[k] = m->rotation_start[k] + f * (m->rotation_end[k] - m->rotation_start[k]);
+    n2 += q[k] * q[k];
+  }
+  const float qi = rsqrt(n2);
+  for (int k = 0; k < 4; ++k) q[k] *= qi;
+  global const float* n = s->tris[tri].n;
+  /* n rotated by q (object to world). */
+  const float tx = 2.0f * (q[1] * n[2] - q[2] * n[1]);
+  const float ty = 2.0f * (q[2] * n[0] - q[0] * n[2]);
+  const float tz = 2.0f * (q[0] * n[1] - q[1] * n[0]);
+  const float x = n[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
+  const float y = n[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
+  const float z = n[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
+  const float len = sqrt(x * x + y * y + z * z);
+  const float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
+  const float inv = len > 0.0f ? sgn / len : 0.0f;
   out[0] = x * inv;
   out[1] = y * inv;
   out[2] = z * inv;

@@ -1,6 +1,6 @@
 #pragma once
 /* Camera - a shaded RGB camera with lens models, supersampling, shadows and
- * depth / normal / instance outputs from the same ray launch (report §3).
+ * depth / normal / instance / class outputs from the same ray launch (report §3).
  *
  * | parameter   | unit        | default        | meaning                                              |
  * |-------------|-------------|----------------|------------------------------------------------------|
@@ -27,33 +27,64 @@
  * light's shadow ray (any-hit, origin offset along n by shadow_eps * (1 + t))
  * meets geometry. So a plane of albedo a under a directional light E at
  * incidence angle theta reads exactly a * cos(theta) * E (+ a * ambient), and
- * a shadowed point reads a * ambient. Misses read `sky`. Albedo comes from
- * the triangle's material (vertex colours / textures are not used).
+ * a shadowed point reads a * ambient. Misses read `sky`.
+ *
+ * Albedo (kernels/surface.h): the triangle's Material::albedo, times the
+ * mesh's per-vertex colour (Mesh::colors, linear RGB) interpolated with the
+ * hit's barycentrics when the mesh has colours, times the material's texture
+ * (Material::texture, linear RGB; OBJ/MTL map_Kd, decoded from sRGB at load)
+ * at the interpolated per-corner texture coordinates (Mesh::texcoords;
+ * (0, 0) without them), filtered bilinearly between texel centres with wrap
+ * (repeat) addressing, v = 0 at the image's bottom row.
  *
  * Geometry: the sensor frame is x forward, y left, z up; the rays of output
  * pixel point (px, py) (continuous, centres at +0.5) are
  * scl_lens_direction(make_lens(lens, width, height), px, py) (kernels/lens.h),
- * at the frame-start pose (instantaneous global shutter). With supersample s
+ * at the frame-start pose when SensorTiming::window == 0 (instantaneous
+ * global shutter; output then as without motion blur). With supersample s
  * the kernel traces the sample image of (s w) x (s h) rays at the points
  * ((su + 0.5) / s, (sv + 0.5) / s) and the constructor appends
  * BoxDownsample(s) on "color" as the FIRST filter, so "color" comes out
  * w x h (the mean of each pixel's s x s samples).
+ *
+ * Exposure (motion blur): SensorTiming::window > 0 is the exposure time. The
+ * samples of each pixel then spread over [frame start, frame start + window]:
+ * sub-sample (i, j) = (sv mod s, su mod s) fires in stratum
+ * k = s ((i + j) mod s) + j of the pixel's s^2, rotated per pixel by r
+ * (Philox, keyed (seed, sensor, frame, pixel), draw 0xC3 << 24):
+ * fraction f = frac((k + 1/2) / s^2 + r) of the window. Every sample's time is
+ * uniform over the exposure, so "color" is the unbiased box-filtered time
+ * average; each sub-row and sub-column spans the whole exposure. The sample
+ * sees the sensor at the pose interpolated at f between the window's end
+ * poses (position lerp, rotation nlerp), instances attached to moving bodies
+ * at their pose of that moment (the motion top level, samples_window()),
+ * and its shadow rays are cast at the same moment. With s = 1 every pixel
+ * has one random moment (noisy blur): use s >= 2 for smooth blur. Frames
+ * are deterministic for a given seed. depth / normal / instance / class come
+ * from the middle sample at its moment.
  *
  * Output channels (all width x height, row-major, v down):
  *   "color"    3 comps, linear RGB radiance (above)
  *   "depth"    1 comp, distance along the ray, m; +inf for a miss
  *   "normal"   3 comps, unit world-frame normal facing the camera; 0 for a miss
  *   "instance" 1 comp, Scene instance index as float; -1 for a miss
- * depth / normal / instance are NOT averaged: they come from one sample per
- * pixel, sub-sample (s/2, s/2), i.e. the point (u + (s/2 + 0.5)/s,
- * v + (s/2 + 0.5)/s): the pixel centre for odd s, 1/(2s) px right and down
- * of it for even s. A "class" channel is not produced (the class id is not
- * on the device; map instance -> Scene::instance(i).class_id on the host).
+ *   "class"    1 comp, that instance's Scene::instance(i).class_id as float
+ *              (exact up to 2^24); -1 for a miss
+ * depth / normal / instance / class are NOT averaged: they come from one
+ * sample per pixel (the same one for all four), sub-sample (s/2, s/2), i.e.
+ * the point (u + (s/2 + 0.5)/s, v + (s/2 + 0.5)/s): the pixel centre for odd
+ * s, 1/(2s) px right and down of it for even s.
  *
  *   CameraParams p;
  *   p.lens = {.model = LensModel::FovLens, .hfov = 1.408};
+ *   p.supersample = 2;
  *   p.lights.push_back(Light::directional({0.3, 0.2, -1}, {3, 3, 3}));
- *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30}, p);
+ *   // 30 Hz with a 5 ms exposure (motion blur)
+ *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30, .window = 0.005}, p);
+ *
+ * Work estimate (rays_per_frame): (s w) (s h) primary rays plus one shadow
+ * ray each per light, an upper bound (misses and unlit lanes cast none);
+ * exposure, colours and textures add none.
  *
  * Bad parameters (sizes, supersample 0 or too large, a lens make_lens
  * rejects, more than 4 lights, non-finite values, max_range <= 0) throw
@@ -104,6 +135,8 @@ public:
   void validate() const override;
   uint64_t rays_per_frame() const override;
   void generate(DeviceFrame& out, const RenderContext& ctx) override;
+  // With an exposure (timing().window > 0) the samples spread over it.
+  bool samples_window() const override { return timing().window > 0; }
 
   const CameraParams& params() const { return params_; }
   // Of the output image (width x height): K, lens coefficients, omega, s.
