@@ -39,6 +39,7 @@ DriveResult Drive::run() {
   for (const auto& s : sensors_) delivered0.push_back(s->output().delivered());
   DriveResult r;
   r.setup_seconds = seconds_since(t_setup);
+  if (timed_start_) timed_start_();
 
   const int steps = steps_for(spec_.sim_seconds, spec_.dt);
   const auto t0 = Clock::now();

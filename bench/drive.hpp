@@ -44,6 +44,9 @@ public:
   void add(std::shared_ptr<Sensor> sensor);
   // Called after every dynamics step (lockstep work a study wants timed).
   void on_step(std::function<void(double t)> hook) { hook_ = std::move(hook); }
+  // Called once after the warm-up's flush, right before the timed segment
+  // starts (a study snapshots its counters there: kernel times, CPU time).
+  void on_timed_start(std::function<void()> hook) { timed_start_ = std::move(hook); }
 
   DriveResult run();
 
@@ -57,6 +60,7 @@ private:
   std::unique_ptr<SensorManager> manager_;
   std::vector<std::shared_ptr<Sensor>> sensors_;
   std::function<void(double)> hook_;
+  std::function<void()> timed_start_;
 };
 
 // A vehicle start 2 m above the highest ground of the reference scene along

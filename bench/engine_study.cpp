@@ -9,10 +9,9 @@
 //    (config a: POCL_DEVICES=pthread, POCL_MAX_PTHREAD_COUNT=2) and on two
 //    PoCL devices with one thread each (config b: POCL_DEVICES="pthread
 //    pthread", POCL_MAX_PTHREAD_COUNT=1). PoCL reads these at start-up, so
-//    every run is a child process: this binary again (/proc/self/exe engine
-//    ...) with the child's spec in the environment variable
-//    SENSORCL_ENGINE_CHILD, which turns `engine` into a hidden worker that
-//    runs one rig and prints one result line. PoCL's pthread driver has one
+//    every run is a child process (bench/child_process.hpp: this binary
+//    again, `engine` with the child's spec in SENSORCL_BENCH_CHILD, a hidden
+//    worker that runs one rig and prints one result line). PoCL's pthread driver has one
 //    thread pool per process, so b's two devices share a single thread; the
 //    headline therefore uses c, POCL_DEVICES="basic basic" (each device's
 //    kernels run on the engine's worker thread of that device: one thread
@@ -26,36 +25,26 @@
 //
 // Timing: each run first simulates kWarmup seconds (kernel builds or PoCL
 // cache loads, geometry upload, worker start-up), flushes, and only then
-// times its `sim` seconds (stepping, updates and the final flush). Runs are
-// repeated alternating the configurations; the best of each is reported.
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+// times its `sim` seconds (stepping, updates and the final flush; 10 by
+// default, --sim-seconds). Runs are repeated alternating the configurations;
+// the best of each is reported: engine.csv has one row per configuration
+// (the best run, and every round's wall time), engine.png its wall time per
+// simulated second, engine.md the table and the findings.
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <sstream>
-#include <thread>
 
+#include "bench/child_process.hpp"
+#include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/depth_camera.hpp"
-
-extern char** environ;
 
 namespace sensorcl::bench {
 namespace {
@@ -69,52 +58,8 @@ std::string fmt(double v, int precision = 3) {
   return s.str();
 }
 
-// The 1-minute load average: how busy the shared machine was.
-std::string load_average() {
-  std::ifstream in("/proc/loadavg");
-  std::string one;
-  in >> one;
-  return one.empty() ? "?" : one;
-}
-
-// Busy CPU seconds of the whole machine so far (all cores, /proc/stat).
-double machine_busy_seconds() {
-  std::ifstream in("/proc/stat");
-  std::string cpu;
-  double user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
-  in >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal;
-  const double hz = static_cast<double>(sysconf(_SC_CLK_TCK));
-  return in && hz > 0 ? (user + nice + system + irq + softirq + steal) / hz : 0.0;
-}
-
-// CPU seconds of this process and its reaped children.
-double own_cpu_seconds() {
-  auto s = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
-  rusage self{}, children{};
-  getrusage(RUSAGE_SELF, &self);
-  getrusage(RUSAGE_CHILDREN, &children);
-  return s(self.ru_utime) + s(self.ru_stime) + s(children.ru_utime) + s(children.ru_stime);
-}
-
-// Threads of this process now (main, device workers, PoCL's pool).
-size_t process_threads() {
-  size_t n = 0;
-  std::error_code ec;
-  for (std::filesystem::directory_iterator it("/proc/self/task", ec), end; !ec && it != end; it.increment(ec)) ++n;
-  return n;
-}
-
-// CPU time of every thread of this process (user + system), seconds.
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  auto s = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
-  return s(u.ru_utime) + s(u.ru_stime);
-}
-
-constexpr const char* kChildEnv = "SENSORCL_ENGINE_CHILD";
+constexpr const char* kStudy = "engine";
 constexpr const char* kBusyEnv = "SENSORCL_ENGINE_BUSY_MS";
-constexpr const char* kResultTag = "engine-child-result";
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDt = 0.01;             // dynamics step, s (100 Hz)
 constexpr double kWarmup = 0.1;          // simulated seconds run before timing
@@ -277,155 +222,62 @@ RigResult run_rig(const RigSpec& spec, const StudyOptions& opt) {
   return r;
 }
 
-// --- Child protocol: spec in the environment, one tab-separated result line ---
+// --- Child protocol (bench/child_process.hpp) ----------------------------------
 
-std::map<std::string, std::string> parse_fields(const std::string& text, char sep) {
-  std::map<std::string, std::string> f;
-  std::istringstream in(text);
-  for (std::string item; std::getline(in, item, sep);) {
-    const auto eq = item.find('=');
-    if (eq != std::string::npos) f[item.substr(0, eq)] = item.substr(eq + 1);
-  }
-  return f;
-}
+using ChildEnv = std::vector<std::pair<std::string, std::string>>;  // set in the child's environment
 
-double to_double(const std::map<std::string, std::string>& f, const std::string& key) {
-  const auto it = f.find(key);
-  if (it == f.end()) throw Error("missing field '" + key + "'", "engine child protocol");
-  try {
-    return std::stod(it->second);
-  } catch (const std::exception&) {
-    throw Error("bad value '" + it->second + "' for '" + key + "'", "engine child protocol");
-  }
-}
-
-template <class T>
-std::string join(const std::vector<T>& v, const char* sep = ",") {
-  std::ostringstream s;
-  s << std::setprecision(9);
-  for (size_t i = 0; i < v.size(); ++i) s << (i ? sep : "") << v[i];
-  return s.str();
-}
-
-template <class T>
-std::vector<T> split_numbers(const std::string& text) {
-  std::vector<T> v;
-  std::istringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) v.push_back(static_cast<T>(std::stod(item)));
-  return v;
-}
-
-std::string encode_spec(const RigSpec& s) {
-  std::ostringstream o;
-  o << std::setprecision(17) << "label=" << s.label << ";devices=" << s.devices << ";sim=" << s.sim
-    << ";busy_ms=" << s.busy_ms;
-  return o.str();
+Fields encode(const RigSpec& s) {
+  return {{"label", s.label}, {"devices", std::to_string(s.devices)}, {"sim", cell(s.sim)}, {"busy_ms", cell(s.busy_ms)}};
 }
 
 int child_main(const std::string& text, const StudyOptions& opt) {
-  const auto f = parse_fields(text, ';');
+  const std::string where = "engine child";
+  const Fields f = decode_spec(text);
   RigSpec spec;
   spec.label = f.count("label") ? f.at("label") : "?";
-  spec.devices = static_cast<size_t>(to_double(f, "devices"));
-  spec.sim = to_double(f, "sim");
-  spec.busy_ms = to_double(f, "busy_ms");
+  spec.devices = static_cast<size_t>(field_number(f, "devices", where));
+  spec.sim = field_number(f, "sim", where);
+  spec.busy_ms = field_number(f, "busy_ms", where);
   RigResult r;
   try {
     r = run_rig(spec, opt);
   } catch (const cl::Error& e) {
-    throw Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")", "engine child");
+    throw Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")", where);
   }
-  std::string plan = r.plan;
-  std::replace(plan.begin(), plan.end(), '\n', '|');  // describe() has ';' but no '|'
-  std::cout << std::setprecision(9) << kResultTag << "\tdevices=" << r.devices << "\tcus=" << join(r.compute_units)
-            << "\tsetup=" << r.setup << "\twall=" << r.wall << "\tcpu=" << r.cpu << "\tthreads=" << r.threads
-            << "\tblocked=" << r.blocked << "\tframes=" << r.frames
-            << "\trays=" << r.rays << "\tframes_per_device=" << join(r.frames_per_device)
-            << "\tscene_updates=" << join(r.scene_updates)
-            << "\tkernel_seconds=" << join(r.kernel_seconds) << "\tdevice_cost=" << join(r.device_cost)
-            << "\tplan_updates=" << join(r.plan_updates)
-            << "\thit_share=" << r.hit_share << "\tdevice=" << r.device_name << "\tplan=" << plan
-            << std::endl;
+  auto n = [](double v) {
+    std::ostringstream s;
+    s << std::setprecision(9) << v;
+    return s.str();
+  };
+  print_child_result({{"devices", std::to_string(r.devices)},
+                      {"cus", join(r.compute_units)},
+                      {"setup", n(r.setup)},
+                      {"wall", n(r.wall)},
+                      {"cpu", n(r.cpu)},
+                      {"threads", std::to_string(r.threads)},
+                      {"blocked", n(r.blocked)},
+                      {"frames", std::to_string(r.frames)},
+                      {"rays", std::to_string(r.rays)},
+                      {"frames_per_device", join(r.frames_per_device)},
+                      {"scene_updates", join(r.scene_updates)},
+                      {"kernel_seconds", join(r.kernel_seconds)},
+                      {"device_cost", join(r.device_cost)},
+                      {"plan_updates", join(r.plan_updates)},
+                      {"hit_share", n(r.hit_share)},
+                      {"device", r.device_name},
+                      {"plan", r.plan}});
   return 0;
 }
 
-struct ChildEnv {
-  std::vector<std::pair<std::string, std::string>> set;  // besides the inherited environment
-};
-
-// Runs this binary as `engine` with the spec and PoCL variables in its
-// environment; returns its result line's fields.
-std::map<std::string, std::string> run_child(const RigSpec& spec, const ChildEnv& extra, const StudyOptions& opt) {
-  const std::string where = "engine: child run " + spec.label;
-  std::vector<std::string> args = {"sensorcl-bench", "engine", "--out", opt.out.string(),
-                                   "--seed", std::to_string(opt.seed), "--device-kind", opt.device_kind};
-  // Inherited environment without PoCL's device configuration (the child's is
-  // explicit, or PoCL's default) and without a stale child spec.
-  const std::string dropped[] = {"POCL_DEVICES", "POCL_MAX_PTHREAD_COUNT", "POCL_CPU_MAX_CU_NUM", kChildEnv};
-  std::vector<std::string> env;
-  for (char** e = environ; e && *e; ++e) {
-    const std::string kv = *e;
-    const std::string key = kv.substr(0, kv.find('='));
-    if (std::find(std::begin(dropped), std::end(dropped), key) == std::end(dropped)) env.push_back(kv);
-  }
-  for (const auto& [k, v] : extra.set) env.push_back(k + "=" + v);
-  env.push_back(std::string(kChildEnv) + "=" + encode_spec(spec));
-  std::vector<char*> argv, envp;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  for (auto& e : env) envp.push_back(e.data());
-  envp.push_back(nullptr);
-
-  int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) throw Error(std::string("pipe: ") + std::strerror(errno), where);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);  // dup2 clears close-on-exec
-  pid_t pid = 0;
-  // /proc/self/exe rather than its target: the children run this very image
-  // even when the build replaces the file meanwhile (the target then reads
-  // "... (deleted)").
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]);
-  if (rc != 0) {
-    close(fds[0]);
-    throw Error(std::string("posix_spawn /proc/self/exe: ") + std::strerror(rc), where);
-  }
-  // Read until the child closes its stdout; a child that hangs is killed.
-  const auto deadline = Clock::now() + std::chrono::duration<double>(120.0 + 30.0 * spec.sim);
-  std::string out;
-  char buf[4096];
-  bool timed_out = false;
-  for (;;) {
-    pollfd p{fds[0], POLLIN, 0};
-    const int ready = poll(&p, 1, 1000);
-    if (ready < 0 && errno != EINTR) break;
-    if (ready <= 0) {
-      if (Clock::now() > deadline) {
-        timed_out = true;
-        kill(pid, SIGKILL);
-        break;
-      }
-      continue;
-    }
-    const ssize_t n = read(fds[0], buf, sizeof(buf));
-    if (n > 0) out.append(buf, static_cast<size_t>(n));
-    else if (n == 0 || errno != EINTR) break;
-  }
-  close(fds[0]);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timed_out) throw Error("no result after " + fmt(120.0 + 30.0 * spec.sim, 0) + " s; killed", where);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw Error(WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
-                                  : "killed by signal " + std::to_string(WTERMSIG(status)),
-                where);
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);)
-    if (line.rfind(kResultTag, 0) == 0) return parse_fields(line, '\t');
-  throw Error("no result line in the child's output", where);
+// Runs one rig in a child with `env` set (PoCL's variables).
+Fields run_child(const RigSpec& spec, const ChildEnv& env, const StudyOptions& opt) {
+  ChildRun run;
+  run.study = kStudy;
+  run.label = spec.label;
+  run.spec = encode(spec);
+  run.env = env;
+  run.timeout_seconds = 120.0 + 30.0 * spec.sim;
+  return sensorcl::bench::run_child(run, opt);
 }
 
 // --- The parent ---------------------------------------------------------------
@@ -441,31 +293,33 @@ struct Run {
   std::vector<double> kernel_seconds;
   std::vector<double> device_cost, plan_updates;
   std::string plan, device;
+  double busy_ms = 0;
 };
 
-Run to_run(const std::string& config, double sim, const std::map<std::string, std::string>& f, const RigSpec& spec) {
+Run to_run(const std::string& config, double sim, const Fields& f, const RigSpec& spec) {
+  const std::string where = "engine child result";
   Run r;
   r.config = config;
   r.sim = sim;
-  r.devices = static_cast<size_t>(to_double(f, "devices"));
-  const auto cus = split_numbers<unsigned>(f.at("cus"));
+  r.busy_ms = spec.busy_ms;
+  r.devices = static_cast<size_t>(field_number(f, "devices", where));
+  const auto cus = split_numbers<unsigned>(field_text(f, "cus", where));
   r.threads = cus.empty() ? 0 : cus[0];
-  r.wall = to_double(f, "wall");
-  r.blocked = to_double(f, "blocked");
-  r.cpu = to_double(f, "cpu");
-  r.hit_share = to_double(f, "hit_share");
-  r.process_threads = static_cast<size_t>(to_double(f, "threads"));
-  r.frames = static_cast<uint64_t>(to_double(f, "frames"));
-  r.rays = static_cast<uint64_t>(to_double(f, "rays"));
-  r.frames_per_device = split_numbers<uint64_t>(f.at("frames_per_device"));
-  r.scene_updates = split_numbers<uint64_t>(f.at("scene_updates"));
-  r.kernel_seconds = split_numbers<double>(f.at("kernel_seconds"));
-  r.device_cost = split_numbers<double>(f.at("device_cost"));
-  r.plan_updates = split_numbers<double>(f.at("plan_updates"));
-  r.plan = f.at("plan");
-  std::replace(r.plan.begin(), r.plan.end(), '|', '\n');
+  r.wall = field_number(f, "wall", where);
+  r.blocked = field_number(f, "blocked", where);
+  r.cpu = field_number(f, "cpu", where);
+  r.hit_share = field_number(f, "hit_share", where);
+  r.process_threads = static_cast<size_t>(field_number(f, "threads", where));
+  r.frames = static_cast<uint64_t>(field_number(f, "frames", where));
+  r.rays = static_cast<uint64_t>(field_number(f, "rays", where));
+  r.frames_per_device = split_numbers<uint64_t>(field_text(f, "frames_per_device", where));
+  r.scene_updates = split_numbers<uint64_t>(field_text(f, "scene_updates", where));
+  r.kernel_seconds = split_numbers<double>(field_text(f, "kernel_seconds", where));
+  r.device_cost = split_numbers<double>(field_text(f, "device_cost", where));
+  r.plan_updates = split_numbers<double>(field_text(f, "plan_updates", where));
+  r.plan = field_text(f, "plan", where);
   r.device = f.count("device") ? f.at("device") : "";
-  if (r.devices != spec.devices) throw Error("child opened " + std::to_string(r.devices) + " devices", "engine");
+  if (r.devices != spec.devices) throw Error("child opened " + std::to_string(r.devices) + " devices", kStudy);
   return r;
 }
 
@@ -473,7 +327,7 @@ void check_threads(const Run& r, unsigned want) {
   if (r.threads != want)
     throw Error("config " + r.config + ": PoCL reports " + std::to_string(r.threads) + " compute units per device, " +
                     std::to_string(want) + " wanted (POCL_MAX_PTHREAD_COUNT not honoured?)",
-                "engine");
+                kStudy);
 }
 
 // Dynamics alone: the same vehicle stepped with the busy-wait, no sensors.
@@ -493,29 +347,29 @@ const Run& best_of(const std::vector<Run>& runs, const std::string& config) {
   const Run* best = nullptr;
   for (const auto& r : runs)
     if (r.config == config && (!best || r.wall < best->wall)) best = &r;
-  if (!best) throw Error("no run of " + config, "engine");
+  if (!best) throw Error("no run of " + config, kStudy);
   return *best;
 }
 
 int run_parent(const StudyOptions& opt) {
   if (opt.device_kind != "any" && opt.device_kind != "cpu")
-    throw Error("this study measures PoCL CPU devices; use --device-kind cpu or any", "engine");
-  const double sim = opt.quick ? 0.5 : 2.0;
+    throw Error("this study measures PoCL CPU devices; use --device-kind cpu or any", kStudy);
+  const double sim = opt.sim(10.0, 0.3);
   const int reps = opt.quick ? 1 : 3;
   double busy_ms = kDefaultBusyMs;
   if (const char* b = std::getenv(kBusyEnv)) {
     char* end = nullptr;
     busy_ms = std::strtod(b, &end);
     if (end == b || *end || !(busy_ms > 0) || busy_ms > 1000)
-      throw Error(std::string("bad ") + kBusyEnv + " '" + b + "' (milliseconds, in (0, 1000])", "engine");
+      throw Error(std::string("bad ") + kBusyEnv + " '" + b + "' (milliseconds, in (0, 1000])", kStudy);
   }
 
   const RigSpec spec_a{"a", 1, sim, 0.0}, spec_b{"b", 2, sim, 0.0};
-  const ChildEnv env_a{{{"POCL_DEVICES", "pthread"}, {"POCL_MAX_PTHREAD_COUNT", "2"}}};
-  const ChildEnv env_b{{{"POCL_DEVICES", "pthread pthread"}, {"POCL_MAX_PTHREAD_COUNT", "1"}}};
+  const ChildEnv env_a{{"POCL_DEVICES", "pthread"}, {"POCL_MAX_PTHREAD_COUNT", "2"}};
+  const ChildEnv env_b{{"POCL_DEVICES", "pthread pthread"}, {"POCL_MAX_PTHREAD_COUNT", "1"}};
   const RigSpec spec_render{"render", 1, sim, 0.0}, spec_both{"both", 1, sim, busy_ms};
   const ChildEnv env_default{};
-  const ChildEnv env_one{{{"POCL_DEVICES", "pthread"}, {"POCL_MAX_PTHREAD_COUNT", "1"}}};
+  const ChildEnv env_one{{"POCL_DEVICES", "pthread"}, {"POCL_MAX_PTHREAD_COUNT", "1"}};
 
   const std::string load_before = load_average();
   const double machine0 = machine_busy_seconds(), own0 = own_cpu_seconds();
@@ -527,6 +381,7 @@ int run_parent(const StudyOptions& opt) {
               << r.wall << " s wall (" << r.wall / r.sim << " s per simulated s, "
               << r.rays / r.wall * 1e-6 << " Mrays/s; main thread in update/flush " << r.blocked << " s)\n";
   };
+  Progress progress(kStudy, size_t(reps) * 9);
   // Part 1: a and b as the issue asks, plus two controls (see the Markdown):
   // c, two PoCL "basic" devices, each running its kernels on the engine's
   // worker thread of that device, and d, two pthread devices over PoCL's one
@@ -538,17 +393,21 @@ int run_parent(const StudyOptions& opt) {
     ChildEnv env;
     unsigned threads;  // compute units per device PoCL must report
   };
-  const Config part1[] = {
+  const RigSpec spec_c{"c", 2, sim, 0.0}, spec_d{"d", 2, sim, 0.0};
+  const ChildEnv env_c{{"POCL_DEVICES", "basic basic"}};
+  const ChildEnv env_d{{"POCL_DEVICES", "pthread pthread"}, {"POCL_MAX_PTHREAD_COUNT", "2"}};
+  const std::vector<Config> part1 = {
       {"a-1x2", spec_a, env_a, 2},
       {"b-2x1", spec_b, env_b, 1},
-      {"c-2x1-basic", {"c", 2, sim, 0.0}, {{{"POCL_DEVICES", "basic basic"}}}, 1},
-      {"d-2x2-shared-pool",
-       {"d", 2, sim, 0.0},
-       {{{"POCL_DEVICES", "pthread pthread"}, {"POCL_MAX_PTHREAD_COUNT", "2"}}},
-       2},
+      {"c-2x1-basic", spec_c, env_c, 1},
+      {"d-2x2-shared-pool", spec_d, env_d, 2},
+  };
+  auto step = [&](const std::string& name, int i) {
+    progress.step(name + (reps > 1 ? " (round " + std::to_string(i + 1) + ")" : ""));
   };
   for (int i = 0; i < reps; ++i)
     for (const Config& c : part1) {
+      step(c.name, i);
       runs.push_back(to_run(c.name, sim, run_child(c.spec, c.env, opt), c.spec));
       check_threads(runs.back(), c.threads);
       note(runs.back());
@@ -558,26 +417,25 @@ int run_parent(const StudyOptions& opt) {
   // dynamics alone in this process.
   std::vector<double> t_dyn;
   for (int i = 0; i < reps; ++i) {
+    step("async-render", i);
     runs.push_back(to_run("async-render", sim, run_child(spec_render, env_default, opt), spec_render));
     note(runs.back());
+    step("async-both", i);
     runs.push_back(to_run("async-both", sim, run_child(spec_both, env_default, opt), spec_both));
     note(runs.back());
+    step("async-render-1thread", i);
     runs.push_back(to_run("async-render-1thread", sim, run_child(spec_render, env_one, opt), spec_render));
     check_threads(runs.back(), 1);
     note(runs.back());
+    step("async-both-1thread", i);
     runs.push_back(to_run("async-both-1thread", sim, run_child(spec_both, env_one, opt), spec_both));
     note(runs.back());
+    step("async-dynamics", i);
     t_dyn.push_back(dynamics_only(sim, busy_ms));
+    std::cout << "async-dynamics: " << steps_for(sim) << " steps with " << busy_ms << " ms busy-wait each in "
+              << t_dyn.back() << " s wall\n";
   }
   const double dyn = *std::min_element(t_dyn.begin(), t_dyn.end());
-  for (double t : t_dyn) {
-    Run r;
-    r.config = "async-dynamics";
-    r.devices = 0;
-    r.sim = sim;
-    r.wall = t;
-    runs.push_back(r);
-  }
 
   const std::string load_after = load_average();
   const double study_wall = seconds_since(study_start);
@@ -619,54 +477,69 @@ int run_parent(const StudyOptions& opt) {
                         times1_line})
     std::cout << l << "\n";
 
-  std::ofstream csv(opt.out / "engine.csv");
-  csv << "config,devices,threads_per_device,sim_seconds,wall_seconds,wall_per_sim_second,frames,rays_per_second\n";
-  for (const auto& r : runs)
-    csv << r.config << ',' << r.devices << ',' << r.threads << ',' << r.sim << ',' << std::setprecision(6)
-        << r.wall << ',' << r.wall / r.sim << ',' << r.frames << ',' << (r.rays ? r.rays / r.wall : 0.0) << "\n";
-
-  std::ofstream md(opt.out / "engine.md");
-  md << "# engine\n\n"
-     << "Rig: " << kCameras << " depth cameras " << kWidth << "x" << kHeight
-     << " (hfov 90 deg) on a vehicle driving at " << kSpeed << " m/s through the reference scene (seed " << opt.seed
-     << "), 8 at 30 Hz and 8 at 10 Hz, frame lag " << kLag << " s, dynamics at " << 1.0 / kDt << " Hz; "
-     << sim << " simulated seconds timed per run, best of " << reps << (opt.quick ? " (quick run)" : "")
-     << ". Device: " << a.device << "; " << std::max(1u, std::thread::hardware_concurrency())
-     << " hardware threads; " << fmt(100.0 * a.hit_share, 0)
-     << "% of the pixels of the cameras' last frames hit the scene; 1-minute load average " << load_before
-     << " before the study, " << load_after
-     << " after; " << noise_line << " - other work slows the runs it overlaps.\n\n"
-     << "Warm-up: every run (a child process) first simulates " << kWarmup
-     << " s that are not timed - kernel build or PoCL cache load, geometry upload, worker start-up - then "
-        "flushes and times stepping, updates and the final flush. No separate warm-up child.\n\n"
-     << "| run | devices x threads | wall s | s per simulated s | frames | Mrays/s | CPU cores busy | main thread in "
-        "update/flush s | process threads | frames per device | scene uploads per device | kernel s per device | "
-        "busiest device busy |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // One row per configuration: its best run, and every round's wall time.
   auto busiest = [](const Run& r) {
     return r.kernel_seconds.empty() ? 0.0 : *std::max_element(r.kernel_seconds.begin(), r.kernel_seconds.end());
   };
-  for (const auto& r : runs) {
-    const bool rig = r.devices > 0;
-    md << "| " << r.config << " | " << (rig ? std::to_string(r.devices) + "x" + std::to_string(r.threads) : "-")
-       << " | " << fmt(r.wall) << " | " << fmt(r.wall / r.sim) << " | " << r.frames << " | "
-       << (rig ? fmt(r.rays / r.wall * 1e-6, 2) : "-") << " | " << (rig ? fmt(r.cpu / r.wall, 2) : "-") << " | "
-       << (rig ? fmt(r.blocked) : "-") << " | " << (rig ? std::to_string(r.process_threads) : "-") << " | "
-       << join(r.frames_per_device, " / ") << " | "
-       << join(r.scene_updates, " / ") << " | ";
-    for (size_t d = 0; d < r.kernel_seconds.size(); ++d) md << (d ? " / " : "") << fmt(r.kernel_seconds[d], 2);
-    md << " | " << (rig ? fmt(100.0 * busiest(r) / r.wall, 0) + "%" : "-") << " |\n";
+  auto slash = [](const auto& v, int precision) {
+    std::string out;
+    for (size_t i = 0; i < v.size(); ++i) out += (i ? " / " : "") + fmt(double(v[i]), precision);
+    return out;
+  };
+  StudyReport report(kStudy, {"config", "config_index", "part", "threads_per_device", "busy_ms", "rounds",
+                              "wall_all_rounds", "frames", "frames_per_device", "scene_uploads_per_device",
+                              "kernel_s_per_device", "busiest_device_busy", "cpu_cores_busy", "update_flush_s",
+                              "process_threads", "dynamics_only_s"});
+  const char* order[] = {"a-1x2", "b-2x1", "c-2x1-basic", "d-2x2-shared-pool",
+                         "async-render", "async-both", "async-render-1thread", "async-both-1thread"};
+  for (size_t i = 0; i < std::size(order); ++i) {
+    const Run& r = best_of(runs, order[i]);
+    std::vector<double> walls;
+    for (const Run& x : runs)
+      if (x.config == r.config) walls.push_back(x.wall);
+    const bool async = r.config.rfind("async", 0) == 0;
+    report.add({r.config, cell(uint64_t(i + 1)), async ? "asynchrony" : "overhead", cell(uint64_t(r.threads)),
+                cell(r.busy_ms), cell(uint64_t(walls.size())), slash(walls, 3), cell(r.frames),
+                slash(r.frames_per_device, 0), slash(r.scene_updates, 0), slash(r.kernel_seconds, 3),
+                cell(busiest(r) / r.wall), cell(r.cpu / r.wall), cell(r.blocked), cell(uint64_t(r.process_threads)),
+                async ? cell(dyn) : ""},
+               Measurement{r.sim, r.wall, double(r.rays), r.devices});
   }
-  md << "\nCPU cores busy: CPU time of all the child's threads over its wall time. Process threads: the child's "
-        "threads at the end of the timed segment - the main thread, one worker per used device, and PoCL's pool. "
-        "Kernel s: device time of the camera kernels (profiling events). Busiest device busy: its kernel time over "
-        "the wall time; the rest it waited for the host (uploads, launches, read-backs, or a thread not "
-        "scheduled) or, with a shared pool, for the other device.\n";
+  report.write_csv(opt.out);
+  report.plot(opt.out, PlotSpec{.x = "config_index",
+                                .y = "wall_per_sim_second",
+                                .series = "config",
+                                .title = "engine: 16-camera rig, wall seconds per simulated second (best of " +
+                                         std::to_string(reps) + ")",
+                                .x_label = "configuration",
+                                .y_label = "wall s per simulated s"});
+
+  std::ostringstream intro, md;
+  intro << "Rig: " << kCameras << " depth cameras " << kWidth << "x" << kHeight
+        << " (hfov 90 deg) on a vehicle driving at " << kSpeed << " m/s through the reference scene (seed " << opt.seed
+        << "), 8 at 30 Hz and 8 at 10 Hz, frame lag " << kLag << " s, dynamics at " << 1.0 / kDt << " Hz; " << sim
+        << " simulated seconds timed per run, best of " << reps << (opt.quick ? " (quick run)" : "")
+        << ". Device: " << a.device << "; " << hardware_threads() << " hardware threads; "
+        << fmt(100.0 * a.hit_share, 0)
+        << "% of the pixels of the cameras' last frames hit the scene; 1-minute load average " << load_before
+        << " before the study, " << load_after << " after; " << noise_line
+        << " - other work slows the runs it overlaps.\n\n"
+        << "Warm-up: every run (a child process) first simulates " << kWarmup
+        << " s that are not timed - kernel build or PoCL cache load, geometry upload, worker start-up - then "
+           "flushes and times stepping, updates and the final flush. No separate warm-up child.\n\n"
+        << "One row per configuration: its best round (wall_all_rounds: every round). cpu_cores_busy: CPU time of "
+           "all the child's threads over its wall time. process_threads: the child's threads at the end of the "
+           "timed segment - the main thread, one worker per used device, and PoCL's pool. kernel_s_per_device: "
+           "device time of the camera kernels (profiling events). busiest_device_busy: its kernel time over the "
+           "wall time; the rest it waited for the host (uploads, launches, read-backs, or a thread not scheduled) "
+           "or, with a shared pool, for the other device. update_flush_s: the main thread inside update() and "
+           "flush(). dynamics_only_s (asynchrony rows): T_dyn, the stepping with the busy-wait alone.";
   double cost_sum = 0, cost_max = 0;
   for (double v : b.device_cost) cost_sum += v, cost_max = std::max(cost_max, v);
   const double fair = b.device_cost.empty() ? 0 : cost_sum / b.device_cost.size();
   std::string costs;
   for (size_t i = 0; i < b.device_cost.size(); ++i) costs += (i ? " / " : "") + fmt(b.device_cost[i] * 1e-6, 2);
-  md << "\n## 1. Scheduling overhead: two 1-thread devices against one 2-thread device\n\n    " << ratio_line
+  md << "## 1. Scheduling overhead: two 1-thread devices against one 2-thread device\n\n    " << ratio_line
      << "\n    " << ratio_c_line << "\n    " << ratio_d_line
      << "\n\nratio = best wall(a) / best wall(c); >= 0.9 is the target (two 1-thread devices must not lose to one "
         "2-thread device by more than 10%). Each configuration runs in its own process:\n\n"
@@ -721,13 +594,14 @@ int run_parent(const StudyOptions& opt) {
         "[0, 1]: 1 means the dynamics ran entirely while the devices rendered, 0 means dynamics and rendering "
         "took turns. In the best T_both run the main thread still waited " << fmt(both.blocked) << " s in "
         "update()/flush() (the rendering is slower than real time, so it always ends up waiting for frames).\n\n"
+     << "T_dyn of every round: " << slash(t_dyn, 3) << " s.\n\n"
      << "Overlap is possible only because frames become available " << kLag
      << " s after their start: update() submits a frame when its window closes and blocks only when a frame is "
         "due and unfinished, so the dynamics runs ahead of the devices by up to the lag. With lag 0 every frame "
         "is due the moment it is submitted, update() waits for it, and nothing overlaps (this follows from "
         "SensorManager::update(); it is not measured here).\n\n"
      << "On this machine the busy-wait is not free for the renderer: PoCL's device runs " << render.threads
-     << " threads on " << std::max(1u, std::thread::hardware_concurrency())
+     << " threads on " << hardware_threads()
      << " hardware threads, and the spinning dynamics thread takes one of them for D ms per step. While it "
         "spins the kernels run on what is left, so part of T_dyn reappears as slower rendering even when the "
         "engine overlaps perfectly. The share measured here is therefore a lower bound of the engine's "
@@ -736,7 +610,7 @@ int run_parent(const StudyOptions& opt) {
         "leaves the second core to the dynamics, comes closer to the engine's own overlap (the device's worker "
         "thread still shares that core with the spinning one):\n\n    "
      << hidden1_line << "\n    " << times1_line << "\n";
-  if (!csv || !md) throw Error("cannot write engine.csv / engine.md under " + opt.out.string(), "engine");
+  report.write_markdown(opt.out, intro.str(), md.str());
   return 0;
 }
 
@@ -744,7 +618,7 @@ int run_parent(const StudyOptions& opt) {
 
 int run_engine(const StudyOptions& opt) {
   try {
-    if (const char* spec = std::getenv(kChildEnv)) return child_main(spec, opt);
+    if (const char* spec = child_spec(kStudy)) return child_main(spec, opt);
     return run_parent(opt);
   } catch (const Error&) {
     throw;

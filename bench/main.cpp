@@ -15,6 +15,8 @@ const bench::Study kStudies[] = {
     {"engine", "the sensor manager on a 16-camera rig: 2x1 vs 1x2 PoCL devices, dynamics overlap", bench::run_engine},
     {"lockstep", "10 IMUs (1 kHz) + 1 GPS (10 Hz) on a 1 kHz dynamics loop: wall time per simulated second", bench::run_lockstep},
     {"lidar", "a 3800x48 lidar at 1, 9 and 25 samples per beam; samples per beam vs beams per scan; cost of the reduction", bench::run_lidar},
+    {"devices", "a heavy rig (4 shaded cameras at 30 Hz, 4 lidars at 10 Hz) on 1..N devices: speed-up and plans", bench::run_devices},
+    {"rig", "real-time factor of the reference rig: HDL-32E 10 Hz, 1280x720 camera 30 Hz, GPS 10 Hz, IMU 100 Hz", bench::run_rig},
 };
 }
 
