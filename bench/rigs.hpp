@@ -2,6 +2,7 @@
 // Pieces the vehicle-rig studies (`devices`, `rig`) share: the reference
 // scene's lighting for shaded cameras, sensor timings, and per-kernel device
 // times summed from Device::stats().
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
