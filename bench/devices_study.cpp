@@ -369,7 +369,7 @@ int run_parent(const StudyOptions& opt) {
   std::ostringstream intro;
   intro << "Rig: " << kCameras << " shaded cameras " << size.cam_width << "x" << size.cam_height << " at " << kCamRate
         << " Hz (FOV lens 80.7 deg, a sun with shadow rays: 2 rays per pixel) and " << kLidars
-        << " HDL-32E lidars (2250x32 beams, " << size.samples() << " samples per beam, 0.1 s rolling scan) at "
+        << " HDL-32E lidars (2250x32 beams, " << size.samples() << " sample(s) per beam, 0.1 s rolling scan) at "
         << kLidarRate
         << " Hz on a vehicle driving at 10 m/s through the reference scene (seed " << opt.seed
         << "), frames available " << kRigLag << " s after their window; " << fmt(r0.rays / r0.sim * 1e-6, 1)
