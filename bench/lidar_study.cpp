@@ -12,11 +12,10 @@
 // RenderContext the manager would pass. Read-back and host-side frame
 // delivery are the manager's, not the frame's rendering, and are left out.
 // Configurations are interleaved round by round; the best round of each is
-// kept.
+// kept. Writes lidar.csv/.png/.md through StudyReport.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -24,6 +23,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bench/lidar_config.hpp"
+#include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "engine/device_scene.hpp"
 #include "engine/device_set.hpp"
@@ -39,7 +40,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr const char* kSamplesKernel = "lidar samples";
 constexpr const char* kReduceKernel = "lidar reduce";
 
@@ -59,22 +59,7 @@ struct Result {
   double reduce_share() const { return reduce_s / (samples_s + reduce_s); }
 };
 
-LidarParams lidar_params(const Config& c) {
-  LidarParams p;
-  p.columns = c.columns;
-  p.channels = c.channels;
-  p.hfov = 2 * M_PI;
-  p.vfov_min = -30.67 * kDeg;
-  p.vfov_max = 10.67 * kDeg;
-  p.elevations.clear();
-  p.min_range = 1.0;
-  p.max_range = 100.0;
-  p.sample_radius = c.radius;
-  p.h_divergence = p.v_divergence = 3e-3;
-  p.return_mode = ReturnMode::Strongest;
-  p.noise = {};
-  return p;
-}
+LidarParams lidar_params(const Config& c) { return study_lidar(c.columns, c.channels, c.radius); }
 
 KernelStat stat_of(const std::map<std::string, KernelStat>& s, const char* name) {
   auto it = s.find(name);
@@ -153,42 +138,51 @@ int run_lidar(const StudyOptions& opt) {
   const double trace_ratio = s9.min_samples_s / b9.min_samples_s;
   const double reduce_ratio = s9.min_reduce_s / b9.min_reduce_s;
 
-  std::ofstream csv(opt.out / "lidar.csv");
-  csv << "config,columns,channels,samples_per_beam,rays_per_frame,frames,wall_s,rays_per_s,samples_kernel_s,"
-         "reduce_kernel_s\n";
-  for (const auto& r : results)
-    csv << r.config.name << ',' << r.config.columns << ',' << r.config.channels << ',' << r.lidar->samples_per_beam()
-        << ',' << r.rays << ',' << r.frames << ',' << r.wall << ',' << r.rays_per_s() << ',' << r.samples_s << ','
-        << r.reduce_s << '\n';
-
-  std::ofstream md(opt.out / "lidar.md");
-  md << "# lidar\n\nReference scene (" << info.terrain_triangles + info.tree_triangles << " triangles, "
-     << info.instance_count << " instances), lidar 2 m above the ground at the centre; device: " << dev.info().name
-     << "; packet width " << dev.packet_width() << (opt.quick ? "; quick run" : "") << ".\n\n"
-     << "Timed: `Lidar::generate` (both kernels, output buffers) + queue finish, " << frames << " frame(s) per round, "
-     << rounds << " rounds interleaved, best round each; window 0, 5 Hz frame times."
-     << "\n\n| config | beams | samples/beam | rays/frame | ms/frame | Mrays/s | samples kernel ms | reduce kernel ms "
-        "| reduce share |\n|---|---|---|---|---|---|---|---|---|\n";
+  StudyReport report("lidar", {"config", "grown", "columns", "channels", "samples_per_beam", "rays_per_frame",
+                               "frames", "ms_per_frame", "mrays_per_s", "samples_kernel_ms", "reduce_kernel_ms",
+                               "reduce_share"});
   std::cout << std::fixed << std::setprecision(2);
   for (const auto& r : results) {
     const double ms = r.wall / r.frames * 1e3;
+    // Not a simulation: the frames' rendering alone (sim_seconds empty).
+    report.add({r.config.name, r.config.channels == 48 ? "samples" : "beams", cell(uint64_t(r.config.columns)),
+                cell(uint64_t(r.config.channels)), cell(uint64_t(r.lidar->samples_per_beam())), cell(r.rays),
+                cell(uint64_t(r.frames)), cell(ms), cell(r.rays_per_s() * 1e-6), cell(r.samples_s / r.frames * 1e3),
+                cell(r.reduce_s / r.frames * 1e3), cell(r.reduce_share())},
+               Measurement{.sim_seconds = 0, .wall_seconds = r.wall, .rays = double(r.rays) * r.frames,
+                           .devices = 1});
     std::cout << "lidar " << r.config.name << ' ' << r.config.columns << 'x' << r.config.channels << " x "
               << r.lidar->samples_per_beam() << ": " << ms << " ms/frame, " << r.rays_per_s() * 1e-6
               << " Mrays/s, samples kernel " << r.samples_s / r.frames * 1e3 << " ms, reduce kernel "
               << r.reduce_s / r.frames * 1e3 << " ms (share " << fmt(100 * r.reduce_share(), 1) << " %)\n";
-    md << "| " << r.config.name << " | " << r.config.columns << "×" << r.config.channels << " | "
-       << r.lidar->samples_per_beam() << " | " << r.rays << " | " << fmt(ms, 2) << " | "
-       << fmt(r.rays_per_s() * 1e-6, 2) << " | " << fmt(r.samples_s / r.frames * 1e3, 2) << " | "
-       << fmt(r.reduce_s / r.frames * 1e3, 2) << " | " << fmt(100 * r.reduce_share(), 1) << " % |\n";
   }
   const std::string ratio_line = "ratio lidar-samples9-vs-beams9 " + fmt(ratio, 3);
   std::cout << ratio_line << "\n"
             << "samples9/beams9 kernel time: samples kernel " << fmt(trace_ratio, 3) << ", reduce kernel "
             << fmt(reduce_ratio, 3) << "\n";
-  md << "\n    " << ratio_line << "          (target <= 1.1)\n\n"
-     << "Per kernel, samples9 / beams9 (best frame each): samples kernel " << fmt(trace_ratio, 3)
-     << ", reduce kernel " << fmt(reduce_ratio, 3) << ".\n";
+  std::string shares = "Reduction share of the two kernels' time (reduce / (samples + reduce)):";
+  for (const auto& r : results) shares += " " + r.config.name + " " + fmt(100 * r.reduce_share(), 1) + " %;";
+  shares.back() = '.';
 
+  std::ostringstream intro;
+  intro << "Reference scene (" << info.terrain_triangles + info.tree_triangles << " triangles, "
+        << info.instance_count << " instances), lidar 2 m above the ground at the centre; device: " << dev.info().name
+        << "; packet width " << dev.packet_width() << (opt.quick ? "; quick run" : "") << ".\n\n"
+        << "Timed: `Lidar::generate` (both kernels, output buffers) + queue finish, " << frames
+        << " frame(s) per round, " << rounds << " rounds interleaved, best round each; window 0, 5 Hz frame times. "
+        << "Not a simulation: `sim_seconds` is empty, `wall_seconds` is the best round's " << frames
+        << " frame(s), `rays_per_second` their rays over it. `grown`: the 3800x48 rows grow samples per beam, "
+           "beams9 grows beams per scan to the same rays as samples9.";
+  const std::string findings = "    " + ratio_line + "          (target <= 1.1)\n\n" +
+                               "Per kernel, samples9 / beams9 (best frame each): samples kernel " +
+                               fmt(trace_ratio, 3) + ", reduce kernel " + fmt(reduce_ratio, 3) + ".\n\n" + shares +
+                               "\n\nThe same comparison inside a 10 s drive (manager, read-back, dynamics): "
+                               "`lidar-rays`.";
+  report.write_csv(opt.out);
+  report.plot(opt.out, PlotSpec{.x = "rays_per_frame", .y = "ms_per_frame", .series = "grown", .log_x = true,
+                                .log_y = true, .title = "lidar: frame time (Lidar::generate), 3800x48 base",
+                                .x_label = "rays per frame", .y_label = "ms per frame"});
+  report.write_markdown(opt.out, intro.str(), findings);
   return 0;
 }
 

@@ -17,16 +17,18 @@
 // (a GPS also records a sample at every step). Best of `reps` runs after a
 // warm-up: the machine is shared, the minimum is the least disturbed run.
 // Frames are read the way a user reading the newest one would: each access
-// point keeps one frame (set_history(1)).
+// point keeps one frame (set_history(1)). Writes lockstep.csv/.png/.md
+// through StudyReport.
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
+#include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "engine/device_set.hpp"
 #include "engine/sensor_manager.hpp"
@@ -153,31 +155,36 @@ int run_lockstep(const StudyOptions& opt) {
   const double gps_step_us = (gps.wall - mgr.wall) / (gps.simulated / kDt) * 1e6;
   const double manager_step_us = (mgr.wall - bare.wall) / (mgr.simulated / kDt) * 1e6;
 
-  std::ofstream csv(opt.out / "lockstep.csv");
-  csv << "rig,imus,gps,simulated_s,wall_s,wall_per_simulated_s,above_bare_per_simulated_s,imu_frames,gps_frames\n";
-  for (const auto& r : best)
-    csv << '"' << r.rig << "\"," << r.imus << ',' << r.gps << ',' << r.simulated << ',' << r.wall << ','
-        << per_sim(r) << ',' << per_sim(r) - per_sim(bare) << ',' << r.imu_frames << ',' << r.gps_frames << "\n";
-
-  std::ofstream md(opt.out / "lockstep.md");
-  md << "# lockstep\n\nA car on a 25 m circle, world at 1 kHz, update() after every step; " << seconds
-     << " simulated seconds, best of " << reps << (opt.quick ? "; quick run" : "")
-     << ". Wall seconds per simulated second.\n\n| rig | IMUs (1 kHz) | GPS (10 Hz) | wall s / sim s | above bare |\n"
-        "|---|---|---|---|---|\n";
+  StudyReport report("lockstep", {"rig", "rig_index", "imus", "gps", "imu_frames", "gps_frames",
+                                  "above_bare_per_sim_second"});
   std::cout << std::setprecision(4);
-  for (const auto& r : best) {
-    md << "| " << r.rig << " | " << r.imus << " | " << r.gps << " | " << per_sim(r) << " | "
-       << per_sim(r) - per_sim(bare) << " |\n";
+  for (size_t i = 0; i < best.size(); ++i) {
+    const Result& r = best[i];
+    report.add({r.rig, cell(uint64_t(i + 1)), cell(uint64_t(r.imus)), cell(uint64_t(r.gps)), cell(r.imu_frames),
+                cell(r.gps_frames), cell(per_sim(r) - per_sim(bare))},
+               Measurement{.sim_seconds = r.simulated, .wall_seconds = r.wall, .rays = 0, .devices = devices.size()});
     std::cout << r.rig << ": " << per_sim(r) << " wall s per simulated s (" << per_sim(r) - per_sim(bare)
               << " above bare)\n";
   }
-  md << "\nPer IMU frame (on_step + make_frame + manager delivery): " << imu_sample_us
-     << " us. Per GPS frame: " << gps_sample_us << " us (" << gps_step_us
-     << " us per dynamics step, recording included). Manager with no sensors: " << manager_step_us
-     << " us per step.\n\n    lockstep-overhead " << overhead << "   (10 IMUs at 1 kHz + 1 GPS; target < 0.01)\n";
+  std::ostringstream intro, findings;
+  intro << "A car on a 25 m circle, world at 1 kHz, update() after every step; " << seconds
+        << " simulated seconds, best of " << reps << (opt.quick ? "; quick run" : "")
+        << ". Wall seconds per simulated second; `above_bare_per_sim_second` is the rig's cost above `bare` "
+           "stepping. No rays: the device is opened for the manager, lockstep sensors never use it.";
+  findings << std::setprecision(4) << "Per IMU frame (on_step + make_frame + manager delivery): " << imu_sample_us
+           << " us. Per GPS frame: " << gps_sample_us << " us (" << gps_step_us
+           << " us per dynamics step, recording included). Manager with no sensors: " << manager_step_us
+           << " us per step.\n\n    lockstep-overhead " << overhead
+           << "   (10 IMUs at 1 kHz + 1 GPS; target < 0.01)";
   std::cout << "imu frame " << imu_sample_us << " us, gps frame " << gps_sample_us << " us (" << gps_step_us
             << " us per step), empty manager " << manager_step_us << " us per step\n"
             << "lockstep-overhead " << overhead << "\n";
+  report.write_csv(opt.out);
+  report.plot(opt.out, PlotSpec{.x = "rig_index", .y = "wall_per_sim_second", .series = "", .log_x = false, .log_y = true,
+                                .title = "lockstep: 1 kHz dynamics loop, wall s per simulated s",
+                                .x_label = "rig: 1 bare, 2 manager, 3 gps, 4 imu x10, 5 rig (imu x10 + gps)",
+                                .y_label = "wall s per simulated s"});
+  report.write_markdown(opt.out, intro.str(), findings.str());
   return 0;
 }
 

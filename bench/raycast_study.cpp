@@ -5,17 +5,18 @@
 // both 2 m above the ground at the scene centre. Embree runs on all cores
 // through rtcIntersect1 and through rtcIntersect16 on the same 16-ray tiles.
 // Also: BVH build time of the scene and top-level rebuild for 1000 moving
-// instances.
+// instances. Writes raycast.csv/.png/.md through StudyReport.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
+#include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "engine/raycaster.hpp"
 #include "scene/procedural.hpp"
@@ -73,7 +74,8 @@ std::vector<Ray> lidar_rays(const Eigen::Vector3f& origin, int columns, int chan
 }
 
 struct Measure {
-  std::string set, engine;
+  std::string set, engine, family;  // family: sensorcl, embree, embree-instanced
+  int packet_width = 1;
   size_t rays = 0;
   double seconds = 0;
   double mrays() const { return rays / seconds * 1e-6; }
@@ -254,33 +256,39 @@ int run_raycast(const StudyOptions& opt) {
                   const_cast<Ray*>(rays.data()));
     cl::Buffer hb(d.context(), CL_MEM_WRITE_ONLY, rays.size() * sizeof(Hit));
     const auto n = static_cast<uint32_t>(rays.size());
-    std::vector<std::pair<std::string, std::function<void()>>> engines = {
-        {"sensorcl", [&] { caster.cast(ds, rb, n, hb).wait(); }},
+    struct Engine {
+      std::string name, family;
+      int packet_width;
+      std::function<void()> run;
+    };
+    std::vector<Engine> engines = {
+        {"sensorcl", "sensorcl", caster.packet_width(), [&] { caster.cast(ds, rb, n, hb).wait(); }},
         // The same kernel at narrower packets: why the CPU path traces 16 rays together.
-        {"sensorcl-packet8", [&] { packet8.cast(ds, rb, n, hb).wait(); }},
-        {"sensorcl-packet1", [&] { packet1.cast(ds, rb, n, hb).wait(); }},
+        {"sensorcl-packet8", "sensorcl", packet8.packet_width(), [&] { packet8.cast(ds, rb, n, hb).wait(); }},
+        {"sensorcl-packet1", "sensorcl", packet1.packet_width(), [&] { packet1.cast(ds, rb, n, hb).wait(); }},
     };
     std::vector<float> t1(rays.size()), t16(rays.size()), t1i(rays.size());
 #ifdef SENSORCL_HAVE_EMBREE
-    engines.push_back({"embree1", [&] { embree_single(flat, rays, t1); }});
-    engines.push_back({"embree16", [&] { embree_packet16(flat, rays, t16); }});
-    engines.push_back({"embree1-instanced", [&] { embree_single(instanced, rays, t1i); }});
-    engines.push_back({"embree16-instanced", [&] { embree_packet16(instanced, rays, t16); }});
+    engines.push_back({"embree1", "embree", 1, [&] { embree_single(flat, rays, t1); }});
+    engines.push_back({"embree16", "embree", 16, [&] { embree_packet16(flat, rays, t16); }});
+    engines.push_back({"embree1-instanced", "embree-instanced", 1, [&] { embree_single(instanced, rays, t1i); }});
+    engines.push_back({"embree16-instanced", "embree-instanced", 16, [&] { embree_packet16(instanced, rays, t16); }});
 #endif
     std::vector<double> best(engines.size(), 1e30);
-    for (auto& e : engines) e.second();  // warm-up
+    for (auto& e : engines) e.run();  // warm-up
     for (int round = 0; round < reps; ++round)
       for (size_t i = 0; i < engines.size(); ++i) {
         const auto t0 = Clock::now();
-        engines[i].second();
+        engines[i].run();
         best[i] = std::min(best[i], seconds_since(t0));
       }
     std::vector<Hit> hits(rays.size());
     caster.cast(ds, rb, n, hb).wait();
     d.queue().enqueueReadBuffer(hb, CL_TRUE, 0, hits.size() * sizeof(Hit), hits.data());
-    for (size_t i = 0; i < engines.size(); ++i) results.push_back({name, engines[i].first, rays.size(), best[i]});
+    for (size_t i = 0; i < engines.size(); ++i)
+      results.push_back({name, engines[i].name, engines[i].family, engines[i].packet_width, rays.size(), best[i]});
     for (size_t i = 3; i < engines.size(); ++i)
-      ratio_lines.push_back("ratio " + name + " " + engines[i].first + " " + std::to_string(best[i] / best[0]));
+      ratio_lines.push_back("ratio " + name + " " + engines[i].name + " " + std::to_string(best[i] / best[0]));
     size_t hit_count = 0;
     for (const Hit& h : hits) hit_count += h.triangle != SCL_NO_HIT;
     notes.push_back(name + ": " + std::to_string(rays.size()) + " rays, " +
@@ -293,33 +301,43 @@ int run_raycast(const StudyOptions& opt) {
   }
   const double tlas_ms = top_level_rebuild_ms(scene, 1000);
 
-  std::ofstream csv(opt.out / "raycast.csv");
-  csv << "ray_set,engine,rays,seconds,mrays_per_s,device\n";
-  for (const auto& m : results)
-    csv << m.set << ',' << m.engine << ',' << m.rays << ',' << m.seconds << ',' << m.mrays() << ",\""
-        << (m.engine.rfind("sensorcl", 0) == 0 ? dev.info().name : std::string("embree (all cores)")) << "\"\n";
-  std::ofstream md(opt.out / "raycast.md");
-  md << "# raycast\n\nReference scene: " << info.terrain_triangles + info.tree_triangles << " triangles, "
-     << info.instance_count << " instances; device: " << dev.info().name << "; packet width "
-     << caster.packet_width() << (opt.quick ? "; quick run" : "") << ".\n\n| rays | engine | Mrays/s |\n|---|---|---|\n";
+  // Not a simulation: sim_seconds stays empty; wall_seconds is the best
+  // round's one pass over the ray set. Embree runs on the CPU's cores, not on
+  // an OpenCL device: its rows count that CPU as the one device.
+  StudyReport report("raycast", {"ray_set", "engine", "series", "packet_width", "rays", "mrays_per_s", "runs_on"});
   std::cout << std::fixed << std::setprecision(2);
   for (const auto& m : results) {
+    const bool ours = m.family == "sensorcl";
+    report.add({m.set, m.engine, m.set + "-" + m.family, cell(uint64_t(m.packet_width)), cell(uint64_t(m.rays)),
+                cell(m.mrays()), ours ? "opencl-device" : "embree-all-cores"},
+               Measurement{.sim_seconds = 0, .wall_seconds = m.seconds, .rays = double(m.rays), .devices = 1});
     std::cout << m.set << ' ' << m.engine << ' ' << m.mrays() << " Mrays/s\n";
-    md << "| " << m.set << " | " << m.engine << " | " << m.mrays() << " |\n";
   }
+  std::ostringstream intro, findings;
+  intro << "Reference scene: " << info.terrain_triangles + info.tree_triangles << " triangles, "
+        << info.instance_count << " instances; device: " << dev.info().name << "; packet width "
+        << caster.packet_width() << (opt.quick ? "; quick run" : "") << ". Camera " << cw << "x" << chh
+        << " (4x4 tiles), lidar " << lc << "x" << lch << " (16 columns per packet); best of " << reps
+        << " interleaved rounds. Not a simulation: `sim_seconds` is empty, `wall_seconds` is one pass over the "
+           "ray set. Embree rows (`runs_on` embree-all-cores) use every core; their `devices` cell counts that "
+           "CPU as one.";
   for (const auto& l : ratio_lines) {
     std::cout << l << "\n";
-    md << "\n    " << l;
+    findings << "    " << l << "\n";
   }
   std::cout << "scene build (meshes + BVHs) " << build_s * 1e3 << " ms\n"
             << "top-level rebuild, 1000 moving instances " << tlas_ms << " ms\n";
-  md << "\n\nScene build (meshes + BVHs): " << build_s * 1e3 << " ms. Top-level rebuild for 1000 moving instances: "
-     << tlas_ms << " ms.\n";
+  findings << std::fixed << std::setprecision(2) << "\nScene build (meshes + BVHs): " << build_s * 1e3
+           << " ms. Top-level rebuild for 1000 moving instances: " << tlas_ms << " ms.\n";
   for (const auto& n : notes) {
     std::cout << n << "\n";
-    md << "\n- " << n;
+    findings << "\n- " << n;
   }
-  md << "\n";
+  report.write_csv(opt.out);
+  report.plot(opt.out, PlotSpec{.x = "packet_width", .y = "mrays_per_s", .series = "series", .log_x = true,
+                                .title = "raycast: Mrays/s against rays traced together (packet width)",
+                                .x_label = "packet width (rays traced together)", .y_label = "Mrays/s"});
+  report.write_markdown(opt.out, intro.str(), findings.str());
   return 0;
 }
 

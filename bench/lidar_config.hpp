@@ -1,0 +1,34 @@
+#pragma once
+// The lidar every lidar study renders: HDL-32E-like elevations
+// -30.67..+10.67 deg but `channels` uniform channels, 360 deg, 1-100 m,
+// 3 mrad divergence, rectangular beam of (2r - 1)^2 samples, strongest
+// return, no noise. Only columns, channels and the sample radius vary.
+#include <cmath>
+#include <cstdint>
+
+#include "sensors/lidar.hpp"
+
+namespace sensorcl::bench {
+
+inline LidarParams study_lidar(uint32_t columns, uint32_t channels, uint32_t sample_radius) {
+  constexpr double kDeg = M_PI / 180.0;
+  LidarParams p;
+  p.columns = columns;
+  p.channels = channels;
+  p.hfov = 2 * M_PI;
+  p.vfov_min = -30.67 * kDeg;
+  p.vfov_max = 10.67 * kDeg;
+  p.elevations.clear();
+  p.min_range = 1.0;
+  p.max_range = 100.0;
+  p.sample_radius = sample_radius;
+  p.h_divergence = p.v_divergence = 3e-3;
+  p.return_mode = ReturnMode::Strongest;
+  p.noise = {};
+  return p;
+}
+
+// The report's lidar rate for Figures 4.6 and 4.7 (within the HDL-32E's range).
+constexpr double kStudyLidarRate = 5.0;
+
+}  // namespace sensorcl::bench
