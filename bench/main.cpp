@@ -15,6 +15,8 @@ const bench::Study kStudies[] = {
     {"engine", "the sensor manager on a 16-camera rig: 2x1 vs 1x2 PoCL devices, dynamics overlap", bench::run_engine},
     {"lockstep", "10 IMUs (1 kHz) + 1 GPS (10 Hz) on a 1 kHz dynamics loop: wall time per simulated second", bench::run_lockstep},
     {"lidar", "a 3800x48 lidar at 1, 9 and 25 samples per beam; samples per beam vs beams per scan; cost of the reduction", bench::run_lidar},
+    {"lidar-rays", "one 5 Hz lidar, 10^3 to 10^7 rays per frame as beams per scan and as samples per beam (Fig. 4.6)", bench::run_lidar_rays},
+    {"lidar-count", "1 to 256 lidars of 3800x48 at 5 Hz on the vehicle (Fig. 4.7); wall time per lidar, 256 vs 8", bench::run_lidar_count},
 };
 }
 

@@ -42,5 +42,7 @@ int run_raycast(const StudyOptions&);
 int run_engine(const StudyOptions&);
 int run_lockstep(const StudyOptions&);
 int run_lidar(const StudyOptions&);
+int run_lidar_rays(const StudyOptions&);
+int run_lidar_count(const StudyOptions&);
 
 }  // namespace sensorcl::bench
