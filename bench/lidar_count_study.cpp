@@ -5,10 +5,12 @@
 // turned by 360/256 deg from the last, so no two trace the same rays.
 //
 // The target: wall time per lidar at 256 within 10 % of that at 8
-// (no per-sensor cost growing with the count). The 8-lidar rig runs twice,
-// in the sweep and again right after the largest count, and the ratio takes
-// the mean of the two, so a slow drift of the shared machine cancels:
+// (no per-sensor cost growing with the count). The 8-lidar rig runs right
+// before and right after the largest count, and the ratio takes the mean of
+// the two, so a drift of the shared machine's load cancels:
 //   ratio lidar-count-256-vs-8 = (T_256 / 256) / (mean T_8 / 8)
+// The same ratio of process CPU seconds (all threads, PoCL's included) is
+// printed beside it: other processes' load moves wall time much more than it.
 // With --max-count below 256 (or --quick) the line names the largest count
 // that ran, against 8 above 8 lidars, else against 1.
 //
@@ -17,6 +19,9 @@
 // resident set of each configuration (VmHWM, reset before it where the
 // kernel allows, else the process's peak so far, which the ascending sweep
 // makes the same thing).
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -29,10 +34,29 @@
 #include "bench/study.hpp"
 #include "scene/procedural.hpp"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 namespace sensorcl::bench {
 namespace {
 
 constexpr uint32_t kColumns = 3800, kChannels = 48;
+
+// User + system CPU seconds of the whole process (every thread).
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// Hands memory freed by the last configuration back to the system, so the
+// next one's peak resident set is its own.
+void release_free_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
 
 // Resets the peak resident set (Linux: "5" to clear_refs); false if refused.
 bool reset_peak_rss() {
@@ -73,28 +97,46 @@ int run_lidar_count(const StudyOptions& opt) {
   const double warmup = 0.25;  // renders frame 0 (window [0, 0.2])
   const int max_full = opt.quick ? 8 : 256;
 
-  std::vector<int> counts;
-  for (int n = 1; n <= max_full && opt.count_allowed(uint64_t(n)); n *= 2) counts.push_back(n);
-  const int largest = counts.back();
-  const bool repeat_ref = largest > 8;  // 8 again after the largest
+  std::vector<int> sweep;
+  for (int n = 1; n <= max_full && opt.count_allowed(uint64_t(n)); n *= 2) sweep.push_back(n);
+  const int largest = sweep.back();
+  const bool repeat_ref = largest > 8;  // 8 right before and right after the largest
   const int ref = repeat_ref ? 8 : 1;
-  if (repeat_ref) counts.push_back(8);
+  struct Run {
+    int lidars;
+    bool repeat;
+  };
+  std::vector<Run> runs;
+  for (int n : sweep)
+    if (!(repeat_ref && n == 8)) runs.push_back({n, false});
+  if (repeat_ref) {
+    runs.insert(runs.end() - 1, Run{8, false});
+    runs.push_back({8, true});
+  }
 
   StudyReport report("lidar-count", {"pass", "lidars", "columns", "channels", "rays_per_lidar_frame", "frames",
-                                     "wall_per_lidar_seconds", "ms_per_lidar_frame", "peak_rss_mib",
-                                     "setup_seconds"});
-  Progress progress("lidar-count", counts.size());
+                                     "wall_per_lidar_seconds", "ms_per_lidar_frame", "cpu_seconds",
+                                     "cpu_per_lidar_seconds", "peak_rss_mib", "setup_seconds"});
+  Progress progress("lidar-count", runs.size());
   bool rss_reset = true;
-  double ref_sum = 0, largest_per_lidar = 0;
+  double ref_sum = 0, ref_cpu_sum = 0, largest_per_lidar = 0, largest_cpu_per_lidar = 0;
   int ref_runs = 0;
+  struct Row {
+    Run run;
+    std::vector<std::string> cells;
+    Measurement m;
+  };
+  std::vector<Row> rows;
   std::cout << std::fixed << std::setprecision(3);
-  for (size_t k = 0; k < counts.size(); ++k) {
-    const int n = counts[k];
-    const bool repeat = k + 1 == counts.size() && repeat_ref;
+  for (const Run& run : runs) {
+    const int n = run.lidars;
+    const bool repeat = run.repeat;
     progress.step(std::to_string(n) + " lidar" + (n > 1 ? "s" : "") + (repeat ? " (repeat)" : ""));
+    release_free_memory();
     rss_reset &= reset_peak_rss();
     uint64_t rays_per_frame = 0;
     DriveResult r;
+    double cpu0 = -1, cpu = 0;
     {
       const DriveSpec spec{.sim_seconds = sim, .warmup_seconds = warmup,
                            .start = reference_start(info, warmup + sim), .seed = opt.seed};
@@ -107,32 +149,48 @@ int run_lidar_count(const StudyOptions& opt) {
         rays_per_frame = lidar->rays_per_frame();
         drive.add(std::move(lidar));
       }
+      // CPU seconds of the timed segment: from its first step (the hook runs
+      // after each world step) to the end of run().
+      drive.on_step([&](double t) {
+        if (cpu0 < 0 && t > warmup + 0.5 * spec.dt) cpu0 = process_cpu_seconds();
+      });
       r = drive.run();
+      cpu = process_cpu_seconds() - cpu0;
     }
     const Measurement& m = r.measurement;
     const double per_lidar = m.wall_seconds / n;
     const double ms_frame = r.frames ? m.wall_seconds / double(r.frames) * 1e3 : 0.0;
     const double rss = peak_rss_mib();
-    report.add({repeat ? "repeat" : "sweep", cell(uint64_t(n)), cell(uint64_t(kColumns)), cell(uint64_t(kChannels)),
-                cell(rays_per_frame), cell(r.frames), cell(per_lidar), cell(ms_frame), cell(rss),
-                cell(r.setup_seconds)},
-               m);
+    rows.push_back({run,
+                    {repeat ? "repeat" : "sweep", cell(uint64_t(n)), cell(uint64_t(kColumns)),
+                     cell(uint64_t(kChannels)), cell(rays_per_frame), cell(r.frames), cell(per_lidar), cell(ms_frame),
+                     cell(cpu), cell(cpu / n), cell(rss), cell(r.setup_seconds)},
+                    m});
     std::cout << "lidar-count " << n << (repeat ? " (repeat)" : "") << ": " << m.wall_seconds << " wall s for "
               << m.sim_seconds << " sim s, " << per_lidar << " s per lidar, " << fmt(ms_frame, 2)
-              << " ms per lidar frame, " << fmt(m.rays_per_second() * 1e-6, 2) << " Mrays/s, peak RSS "
+              << " ms per lidar frame, " << fmt(m.rays_per_second() * 1e-6, 2) << " Mrays/s, " << cpu / n
+              << " CPU s per lidar, peak RSS "
               << fmt(rss, 0) << " MiB\n";
-    if (n == ref) ref_sum += per_lidar, ++ref_runs;
-    if (n == largest && !repeat) largest_per_lidar = per_lidar;
+    if (n == ref) ref_sum += per_lidar, ref_cpu_sum += cpu / n, ++ref_runs;
+    if (n == largest && !repeat) largest_per_lidar = per_lidar, largest_cpu_per_lidar = cpu / n;
   }
+  // The table in sweep order (the plot's lines), the repeat last.
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+    return a.run.repeat != b.run.repeat ? b.run.repeat : a.run.lidars < b.run.lidars;
+  });
+  for (auto& row : rows) report.add(std::move(row.cells), row.m);
 
   const double ratio = largest_per_lidar / (ref_sum / ref_runs);
-  const std::string ratio_line =
-      "ratio lidar-count-" + std::to_string(largest) + "-vs-" + std::to_string(ref) + " " + fmt(ratio, 3);
-  std::cout << ratio_line << "\n";
+  const double cpu_ratio = largest_cpu_per_lidar / (ref_cpu_sum / ref_runs);
+  const std::string name = "ratio lidar-count-" + std::to_string(largest) + "-vs-" + std::to_string(ref);
+  const std::string ratio_line = name + " " + fmt(ratio, 3);
+  const std::string cpu_line = name + "-cpu " + fmt(cpu_ratio, 3);
+  std::cout << ratio_line << "\n" << cpu_line << "\n";
   std::string findings = "Wall time per lidar at " + std::to_string(largest) + " lidars against " +
                          std::to_string(ref) + " (" + std::to_string(ref_runs) +
                          " run(s) of the reference count, mean; the issue's target is the 256-vs-8 line within "
-                         "1 +- 0.1):\n\n    " + ratio_line + "\n";
+                         "1 +- 0.1), in wall time and in the process's CPU seconds:\n\n    " + ratio_line +
+                         "\n    " + cpu_line + "\n";
   if (!rss_reset)
     findings += "\npeak_rss_mib is the process's peak so far (this kernel refused to reset it per configuration).\n";
 
@@ -142,8 +200,13 @@ int run_lidar_count(const StudyOptions& opt) {
         << "reference scene (" << info.terrain_triangles + info.tree_triangles << " triangles), one manager, one "
         << "device; " << sim << " simulated s per configuration after a " << warmup << " s warm-up"
         << (opt.quick ? "; quick run (up to 8 lidars)" : "")
-        << (opt.max_count ? "; --max-count " + std::to_string(opt.max_count) : std::string()) << ". Row `repeat`: "
-        << "the 8-lidar rig again after the largest count.";
+        << (opt.max_count ? "; --max-count " + std::to_string(opt.max_count) : std::string())
+        << (repeat_ref ? ". The 8-lidar rig runs right before the largest count and again (row `repeat`) right "
+                         "after it"
+                       : "")
+        << ". `cpu_seconds`: user + system CPU of the whole process over the timed segment. `peak_rss_mib`: the "
+           "process's peak resident set during the configuration (freed memory handed back and the peak reset "
+           "before it).";
   report.write_csv(opt.out);
   report.plot(opt.out, PlotSpec{.x = "lidars", .y = "wall_seconds", .series = "pass", .log_x = true, .log_y = true,
                                 .title = "lidar-count: 3800x48 lidars at 5 Hz (report Fig. 4.7), " + cell(sim) +
