@@ -19,10 +19,7 @@
 // resident set of each configuration (VmHWM, reset before it where the
 // kernel allows, else the process's peak so far, which the ascending sweep
 // makes the same thing).
-#include <sys/resource.h>
-
 #include <algorithm>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -30,49 +27,15 @@
 
 #include "bench/drive.hpp"
 #include "bench/lidar_config.hpp"
+#include "bench/process_stats.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "scene/procedural.hpp"
-
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 namespace sensorcl::bench {
 namespace {
 
 constexpr uint32_t kColumns = 3800, kChannels = 48;
-
-// User + system CPU seconds of the whole process (every thread).
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-// Hands memory freed by the last configuration back to the system, so the
-// next one's peak resident set is its own.
-void release_free_memory() {
-#ifdef __GLIBC__
-  malloc_trim(0);
-#endif
-}
-
-// Resets the peak resident set (Linux: "5" to clear_refs); false if refused.
-bool reset_peak_rss() {
-  std::ofstream f("/proc/self/clear_refs");
-  f << "5";
-  f.flush();
-  return bool(f);
-}
-
-// Peak resident set in MiB (VmHWM), 0 where /proc is missing.
-double peak_rss_mib() {
-  std::ifstream f("/proc/self/status");
-  for (std::string line; std::getline(f, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
-  return 0.0;
-}
 
 std::string fmt(double v, int digits) {
   std::ostringstream o;
@@ -132,7 +95,6 @@ int run_lidar_count(const StudyOptions& opt) {
     const int n = run.lidars;
     const bool repeat = run.repeat;
     progress.step(std::to_string(n) + " lidar" + (n > 1 ? "s" : "") + (repeat ? " (repeat)" : ""));
-    release_free_memory();
     rss_reset &= reset_peak_rss();
     uint64_t rays_per_frame = 0;
     DriveResult r;

@@ -29,6 +29,7 @@
 
 #include "bench/drive.hpp"
 #include "bench/lidar_config.hpp"
+#include "bench/process_stats.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "scene/procedural.hpp"
@@ -93,6 +94,8 @@ int run_lidar_rays(const StudyOptions& opt) {
     uint64_t rays = 0, beams = 0;
     uint32_t samples = 0;
     DriveResult drive;
+    double cpu_seconds = 0;  // process CPU over the timed segment
+    double peak_rss = 0;     // MiB
   };
   std::vector<Row> rows(configs.size());
   Progress progress("lidar-rays", configs.size() - 1);
@@ -107,6 +110,8 @@ int run_lidar_rays(const StudyOptions& opt) {
     row.rays = probe.rays_per_frame();
     if (i == shared_point) {  // a copy of the measured samples-3800x48 radius-1 row
       row.drive = rows[0].drive;
+      row.cpu_seconds = rows[0].cpu_seconds;
+      row.peak_rss = rows[0].peak_rss;
     } else {
       progress.step(c.series + " " + std::to_string(c.columns) + "x" + std::to_string(c.channels) + " x" +
                     std::to_string(row.samples));
@@ -116,7 +121,15 @@ int run_lidar_rays(const StudyOptions& opt) {
       drive.add(std::make_shared<Lidar>("lidar", Mount{drive.vehicle(), Pose{}},
                                         SensorTiming{.rate = kStudyLidarRate, .window = 1.0 / kStudyLidarRate},
                                         params));
+      // CPU seconds from the first timed step (the hook runs after each world step) to the end of run().
+      double cpu0 = -1;
+      drive.on_step([&](double t) {
+        if (cpu0 < 0 && t > warmup + 0.5 * spec.dt) cpu0 = process_cpu_seconds();
+      });
+      reset_peak_rss();
       row.drive = drive.run();
+      row.cpu_seconds = process_cpu_seconds() - cpu0;
+      row.peak_rss = peak_rss_mib();
     }
     row.beams = uint64_t(c.columns) * c.channels;
   }
@@ -130,7 +143,8 @@ int run_lidar_rays(const StudyOptions& opt) {
     return ra != rb ? ra < rb : rows[a].rays < rows[b].rays;
   });
   StudyReport report("lidar-rays", {"series", "columns", "channels", "sample_radius", "samples_per_beam", "beams",
-                                    "rays_per_frame", "frames", "ms_per_frame", "setup_seconds"});
+                                    "rays_per_frame", "frames", "ms_per_frame", "cpu_seconds", "peak_rss_mib",
+                                    "setup_seconds"});
   std::cout << std::fixed << std::setprecision(3);
   for (size_t i : order) {
     const Row& r = rows[i];
@@ -138,7 +152,7 @@ int run_lidar_rays(const StudyOptions& opt) {
     const double ms = r.drive.frames ? m.wall_seconds / double(r.drive.frames) * 1e3 : 0.0;
     report.add({r.config.series, cell(uint64_t(r.config.columns)), cell(uint64_t(r.config.channels)),
                 cell(uint64_t(r.config.radius)), cell(uint64_t(r.samples)), cell(r.beams), cell(r.rays),
-                cell(r.drive.frames), cell(ms), cell(r.drive.setup_seconds)},
+                cell(r.drive.frames), cell(ms), cell(r.cpu_seconds), cell(r.peak_rss), cell(r.drive.setup_seconds)},
                m);
     std::cout << "lidar-rays " << r.config.series << ' ' << r.config.columns << 'x' << r.config.channels << " x "
               << r.samples << ": " << r.rays << " rays/frame, " << m.wall_per_sim_second()
@@ -147,14 +161,17 @@ int run_lidar_rays(const StudyOptions& opt) {
   }
 
   std::string findings = "Equal rays per frame, the two ways back to back (wall time for the same simulated "
-                         "seconds, samples / beams):\n\n";
+                         "seconds, samples / beams; -cpu: the process's CPU seconds):\n\n";
   for (const Row& r : rows) {
     if (r.config.twin < 0) continue;
     const Row& b = rows[size_t(r.config.twin)];
     const double ratio = r.drive.measurement.wall_seconds / b.drive.measurement.wall_seconds;
-    const std::string line = "ratio lidar-rays-samples" + std::to_string(r.samples) + "-vs-beams" +
-                             std::to_string(r.samples) + " " + fmt(ratio, 3);
-    std::cout << line << "\n";
+    const std::string name =
+        "ratio lidar-rays-samples" + std::to_string(r.samples) + "-vs-beams" + std::to_string(r.samples);
+    const std::string line = name + " " + fmt(ratio, 3);
+    const std::string cpu_line = name + "-cpu " + fmt(r.cpu_seconds / b.cpu_seconds, 3);
+    std::cout << line << "\n" << cpu_line << "\n";
+    findings += "    " + cpu_line + "\n";
     findings += "    " + line + "    (" + std::to_string(r.config.columns) + "x" + std::to_string(r.config.channels) +
                 " x " + std::to_string(r.samples) + " against " + std::to_string(b.config.columns) + "x" +
                 std::to_string(b.config.channels) + " x 1, " + std::to_string(r.rays) + " rays)\n";
@@ -189,7 +206,9 @@ int run_lidar_rays(const StudyOptions& opt) {
         << ". Rolling scan, window 0.2 s; 48-channel elevations -30.67..+10.67 deg scaled to the channel count; "
            "strongest return, no noise. Series `beams`: 1 sample per beam, columns x channels grown at 3800:48; "
            "`samples-*`: fixed beams, sample radius grown ((2r-1)^2 samples per beam, at most 121). The "
-           "`beams` 3800x48 row is the `samples-3800x48` radius-1 measurement (the same lidar), listed in both.";
+           "`beams` 3800x48 row is the `samples-3800x48` radius-1 measurement (the same lidar), listed in both. "
+           "`cpu_seconds`: user + system CPU of the whole process over the timed segment; `peak_rss_mib`: peak "
+           "resident set during the configuration.";
   report.write_csv(opt.out);
   report.plot(opt.out, PlotSpec{.x = "rays_per_frame", .y = "wall_per_sim_second", .series = "series",
                                 .log_x = true, .log_y = true,
