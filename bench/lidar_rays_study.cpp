@@ -178,17 +178,19 @@ int run_lidar_rays(const StudyOptions& opt) {
   }
   // Log-log slope between the two largest configurations of each line (1:
   // cost linear in rays; well below 1: fixed costs dominate).
-  findings += "\nLog-log slope of wall time against rays between each line's two largest points (1 = linear in "
-              "rays), and wall s per simulated s at its smallest:\n\n";
+  findings += "\nLog-log slope of wall time (and of CPU seconds) against rays between each line's two largest "
+              "points (1 = linear in rays), and wall s per simulated s at its smallest:\n\n";
   for (const std::string series : {"beams", "samples-3800x48", "samples-317x4"}) {
     std::vector<const Row*> line;
     for (size_t i : order)
       if (rows[i].config.series == series) line.push_back(&rows[i]);
     if (line.size() < 2) continue;
     const Row &a = *line[line.size() - 2], &b = *line.back();
-    const double slope = std::log(b.drive.measurement.wall_seconds / a.drive.measurement.wall_seconds) /
-                         std::log(double(b.rays) / double(a.rays));
-    const std::string text = series + ": slope " + fmt(slope, 2) + " (" + std::to_string(a.rays) + " to " +
+    const double log_rays = std::log(double(b.rays) / double(a.rays));
+    const double slope = std::log(b.drive.measurement.wall_seconds / a.drive.measurement.wall_seconds) / log_rays;
+    const double cpu_slope = std::log(b.cpu_seconds / a.cpu_seconds) / log_rays;
+    const std::string text = series + ": slope " + fmt(slope, 2) + " (CPU seconds " + fmt(cpu_slope, 2) + ", " +
+                             std::to_string(a.rays) + " to " +
                              std::to_string(b.rays) + " rays); smallest (" + std::to_string(line[0]->rays) +
                              " rays) " + fmt(line[0]->drive.measurement.wall_per_sim_second(), 3) +
                              " wall s per sim s";
