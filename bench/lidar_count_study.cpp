@@ -30,6 +30,7 @@
 #include "bench/process_stats.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
+#include "engine/error.hpp"
 #include "scene/procedural.hpp"
 
 namespace sensorcl::bench {
@@ -58,6 +59,9 @@ int run_lidar_count(const StudyOptions& opt) {
   DeviceSet devices = open_one_device(opt);
   const double sim = opt.sim(10.0, 0.4);
   const double warmup = 0.25;  // renders frame 0 (window [0, 0.2])
+  if (sim < 1.0 / kStudyLidarRate - 1e-9)
+    throw Error("--sim-seconds " + cell(sim) + " is shorter than one 5 Hz lidar frame (0.2 s): nothing to time",
+                "");
   const int max_full = opt.quick ? 8 : 256;
 
   std::vector<int> sweep;
@@ -117,7 +121,7 @@ int run_lidar_count(const StudyOptions& opt) {
         if (cpu0 < 0 && t > warmup + 0.5 * spec.dt) cpu0 = process_cpu_seconds();
       });
       r = drive.run();
-      cpu = process_cpu_seconds() - cpu0;
+      cpu = cpu0 < 0 ? 0.0 : process_cpu_seconds() - cpu0;  // 0: no step was timed
     }
     const Measurement& m = r.measurement;
     const double per_lidar = m.wall_seconds / n;

@@ -32,6 +32,7 @@
 #include "bench/process_stats.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
+#include "engine/error.hpp"
 #include "scene/procedural.hpp"
 
 namespace sensorcl::bench {
@@ -62,6 +63,9 @@ int run_lidar_rays(const StudyOptions& opt) {
   DeviceSet devices = open_one_device(opt);
   const double sim = opt.sim(10.0, 0.4);
   const double warmup = 0.25;  // renders frame 0 (window [0, 0.2])
+  if (sim < 1.0 / kStudyLidarRate - 1e-9)
+    throw Error("--sim-seconds " + cell(sim) + " is shorter than one 5 Hz lidar frame (0.2 s): nothing to time",
+                "");
 
   // Run order: each equal-rays pair back to back, then the rest.
   std::vector<Config> configs;
@@ -128,7 +132,7 @@ int run_lidar_rays(const StudyOptions& opt) {
       });
       reset_peak_rss();
       row.drive = drive.run();
-      row.cpu_seconds = process_cpu_seconds() - cpu0;
+      row.cpu_seconds = cpu0 < 0 ? 0.0 : process_cpu_seconds() - cpu0;  // 0: no step was timed
       row.peak_rss = peak_rss_mib();
     }
     row.beams = uint64_t(c.columns) * c.channels;
