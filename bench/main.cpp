@@ -17,6 +17,8 @@ const bench::Study kStudies[] = {
     {"lidar", "a 3800x48 lidar at 1, 9 and 25 samples per beam; samples per beam vs beams per scan; cost of the reduction", bench::run_lidar},
     {"devices", "a heavy rig (4 shaded cameras at 30 Hz, 4 lidars at 10 Hz) on 1..N devices: speed-up and plans", bench::run_devices},
     {"rig", "real-time factor of the reference rig: HDL-32E 10 Hz, 1280x720 camera 30 Hz, GPS 10 Hz, IMU 100 Hz", bench::run_rig},
+    {"lidar-rays", "one 5 Hz lidar, 10^3 to 10^7 rays per frame as beams per scan and as samples per beam (Fig. 4.6)", bench::run_lidar_rays},
+    {"lidar-count", "1 to 256 lidars of 3800x48 at 5 Hz on the vehicle (Fig. 4.7); wall time per lidar, 256 vs 8", bench::run_lidar_count},
 };
 }
 

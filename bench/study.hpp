@@ -44,5 +44,7 @@ int run_lockstep(const StudyOptions&);
 int run_lidar(const StudyOptions&);
 int run_devices(const StudyOptions&);
 int run_rig(const StudyOptions&);
+int run_lidar_rays(const StudyOptions&);
+int run_lidar_count(const StudyOptions&);
 
 }  // namespace sensorcl::bench
