@@ -7,29 +7,7 @@
  * lidar reflectance x cos(incidence) [x range falloff]. */
 #include "raycast.h"
 #include "lidar_types.h"
-
-/* v rotated by the unit quaternion q = (x, y, z, w). */
-inline void rotate(const float* q, const float* v, float* out) {
-  const float tx = 2.0f * (q[1] * v[2] - q[2] * v[1]);
-  const float ty = 2.0f * (q[2] * v[0] - q[0] * v[2]);
-  const float tz = 2.0f * (q[0] * v[1] - q[1] * v[0]);
-  out[0] = v[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
-  out[1] = v[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
-  out[2] = v[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
-}
-
-/* Pose of the column fired at fraction f of the window: position lerped,
- * rotation normalised-lerped (the host puts both quaternions in one hemisphere). */
-inline void column_pose(const LidarDeviceParams* p, float f, float* pos, float* q) {
-  float n = 0.0f;
-  for (int k = 0; k < 4; ++k) {
-    if (k < 3) pos[k] = p->position_start[k] + f * (p->position_end[k] - p->position_start[k]);
-    q[k] = p->rotation_start[k] + f * (p->rotation_end[k] - p->rotation_start[k]);
-    n += q[k] * q[k];
-  }
-  n = rsqrt(n);
-  for (int k = 0; k < 4; ++k) q[k] *= n;
-}
+#include "pose.h"
 
 kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns, global const CosSin* channels,
                           global const LidarSample* table, global float* sample_range, global float* sample_power,
@@ -48,7 +26,7 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
     const uint cc = ch < p->channels ? c : p->columns - 1, chh = min(ch, p->channels - 1);
     float pos[3], q[4];
     when[l] = (float)cc / (float)p->columns;
-    column_pose(p, when[l], pos, q);
+    scl_pose_at(p->position_start, p->rotation_start, p->position_end, p->rotation_end, when[l], pos, q);
     /* Beam axis (column, channel) turned by the sample's offsets, by the
      * angle-sum formulas on precomputed cosines and sines. */
     const LidarSample t = table[s];
@@ -57,7 +35,7 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
     const float ce = e.c * t.cos_d_elevation - e.s * t.sin_d_elevation, se = e.s * t.cos_d_elevation + e.c * t.sin_d_elevation;
     const float d[3] = {ce * ca, ce * sa, se};
     float w[3];
-    rotate(q, d, w);
+    scl_quat_rotate(q, d, w);
     ox[l] = pos[0];
     oy[l] = pos[1];
     oz[l] = pos[2];
