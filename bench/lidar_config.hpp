@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdint>
 
+#include "bench/report.hpp"
+#include "bench/study.hpp"
+#include "engine/error.hpp"
 #include "sensors/lidar.hpp"
 
 namespace sensorcl::bench {
@@ -30,5 +33,14 @@ inline LidarParams study_lidar(uint32_t columns, uint32_t channels, uint32_t sam
 
 // The report's lidar rate for Figures 4.6 and 4.7 (within the HDL-32E's range).
 constexpr double kStudyLidarRate = 5.0;
+
+// Simulated seconds a lidar study times (10 by default, 0.4 under --quick);
+// fewer than one frame would time nothing: Error.
+inline double study_lidar_seconds(const StudyOptions& opt) {
+  const double sim = opt.sim(10.0, 0.4);
+  if (sim < 1.0 / kStudyLidarRate - 1e-9)
+    throw Error("--sim-seconds " + cell(sim) + " is shorter than one 5 Hz lidar frame (0.2 s): nothing to time", "");
+  return sim;
+}
 
 }  // namespace sensorcl::bench

@@ -57,11 +57,8 @@ int run_lidar_count(const StudyOptions& opt) {
   Scene scene;
   const ReferenceSceneInfo info = build_reference_scene(scene, opt.seed);
   DeviceSet devices = open_one_device(opt);
-  const double sim = opt.sim(10.0, 0.4);
+  const double sim = study_lidar_seconds(opt);
   const double warmup = 0.25;  // renders frame 0 (window [0, 0.2])
-  if (sim < 1.0 / kStudyLidarRate - 1e-9)
-    throw Error("--sim-seconds " + cell(sim) + " is shorter than one 5 Hz lidar frame (0.2 s): nothing to time",
-                "");
   const int max_full = opt.quick ? 8 : 256;
 
   std::vector<int> sweep;
