@@ -15,6 +15,10 @@ const bench::Study kStudies[] = {
     {"engine", "the sensor manager on a 16-camera rig: 2x1 vs 1x2 PoCL devices, dynamics overlap", bench::run_engine},
     {"lockstep", "10 IMUs (1 kHz) + 1 GPS (10 Hz) on a 1 kHz dynamics loop: wall time per simulated second", bench::run_lockstep},
     {"lidar", "a 3800x48 lidar at 1, 9 and 25 samples per beam; samples per beam vs beams per scan; cost of the reduction", bench::run_lidar},
+    {"camera-noise", "one 30 Hz camera, 160x90 .. 5120x2880, with and without pixel-dependent noise, ColorChecker scene (Fig. 3.7)", bench::run_camera_noise},
+    {"camera-size", "one 30 Hz camera, 160x90 .. 5120x2880, on the vehicle in the reference scene (Fig. 3.8)", bench::run_camera_size},
+    {"camera-supersample", "one 30 Hz 640x360 camera, supersampling 1 .. 8 (1 .. 64 samples per pixel) (Fig. 3.9)", bench::run_camera_supersample},
+    {"camera-count", "1 .. 256 cameras of 1280x720 at 30 Hz on the vehicle in the reference scene (Fig. 3.10)", bench::run_camera_count},
 };
 }
 

@@ -42,5 +42,9 @@ int run_raycast(const StudyOptions&);
 int run_engine(const StudyOptions&);
 int run_lockstep(const StudyOptions&);
 int run_lidar(const StudyOptions&);
+int run_camera_noise(const StudyOptions&);
+int run_camera_size(const StudyOptions&);
+int run_camera_supersample(const StudyOptions&);
+int run_camera_count(const StudyOptions&);
 
 }  // namespace sensorcl::bench

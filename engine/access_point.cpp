@@ -8,6 +8,15 @@ void AccessPoint::set_history(size_t n) {
   while (history_ && queue_.size() > history_) queue_.pop_front();
 }
 
+void AccessPoint::set_retain(bool retain) {
+  std::lock_guard lock(mutex_);
+  retain_ = retain;
+  if (!retain_) {
+    queue_.clear();
+    newest_.reset();
+  }
+}
+
 void AccessPoint::on_frame(std::function<void(const Frame&)> callback) {
   std::lock_guard lock(mutex_);
   callback_ = std::move(callback);
@@ -42,9 +51,11 @@ void AccessPoint::deliver(Frame frame) {
   auto shared = std::make_shared<const Frame>(std::move(frame));
   {
     std::lock_guard lock(mutex_);
-    newest_ = shared;
-    queue_.push_back(shared);
-    while (history_ && queue_.size() > history_) queue_.pop_front();
+    if (retain_) {
+      newest_ = shared;
+      queue_.push_back(shared);
+      while (history_ && queue_.size() > history_) queue_.pop_front();
+    }
     ++delivered_;
     cb = callback_;
   }

@@ -1,6 +1,7 @@
 #pragma once
 // Where users read a sensor's frames: the newest one, or every frame in order
-// (pop() or a callback). Nothing is dropped unless a bounded history is set.
+// (pop() or a callback). Nothing is dropped unless a bounded history is set
+// or retention is switched off (set_retain(false): callback only).
 // Frames arrive only from SensorManager::update(), at their availability time.
 #include <deque>
 #include <functional>
@@ -21,6 +22,12 @@ public:
   const std::string& name() const { return name_; }
   // 0: keep every frame until popped; N: keep only the newest N.
   void set_history(size_t n);
+  // false: frames are counted (delivered()) and passed to the callback but not
+  // kept, so newest() and pop() return nothing and pending() is 0; what was
+  // kept is dropped. For consumers that read every frame in the callback or
+  // none at all (benchmarks): 256 HD cameras would otherwise hold 29 MB each
+  // even at history 1. true (the default) keeps frames as set_history says.
+  void set_retain(bool retain);
   // Called on the thread that calls SensorManager::update(), in frame order.
   void on_frame(std::function<void(const Frame&)> callback);
 
@@ -36,6 +43,7 @@ private:
   using FramePtr = std::shared_ptr<const Frame>;
   std::string name_;
   size_t history_;
+  bool retain_ = true;
   mutable std::mutex mutex_;
   std::deque<FramePtr> queue_;
   FramePtr newest_;

@@ -421,4 +421,85 @@ ReferenceSceneInfo build_reference_scene(Scene& scene, uint64_t seed) {
   return info;
 }
 
+// ---- ColorChecker scene ---------------------------------------------------------
+
+namespace {
+
+// Quad centre +- u +- v with normal `n` = normalised u x v (counter-clockwise
+// seen from that side), both triangles with material `material`.
+void add_quad(Mesh& m, const Eigen::Vector3f& centre, const Eigen::Vector3f& u, const Eigen::Vector3f& v,
+              uint32_t material) {
+  const Eigen::Vector3f n = u.cross(v).normalized();
+  const uint32_t a = add_vertex(m, centre - u - v, n), b = add_vertex(m, centre + u - v, n);
+  const uint32_t c = add_vertex(m, centre + u + v, n), d = add_vertex(m, centre - u + v, n);
+  add_triangle(m, a, b, c);
+  add_triangle(m, a, c, d);
+  m.face_materials.push_back(material);
+  m.face_materials.push_back(material);
+}
+
+Eigen::Vector3f linear_rgb(const std::array<uint8_t, 3>& srgb) {
+  return {srgb_to_linear(srgb[0] / 255.0f), srgb_to_linear(srgb[1] / 255.0f), srgb_to_linear(srgb[2] / 255.0f)};
+}
+
+}  // namespace
+
+const std::array<ColorCheckerPatch, 24>& colorchecker_patches() {
+  // BabelColor's sRGB values of the ColorChecker Classic (see the header).
+  static const std::array<ColorCheckerPatch, 24> patches{{
+      {"dark skin", {115, 82, 68}},      {"light skin", {194, 150, 130}},  {"blue sky", {98, 122, 157}},
+      {"foliage", {87, 108, 67}},        {"blue flower", {133, 128, 177}}, {"bluish green", {103, 189, 170}},
+      {"orange", {214, 126, 44}},        {"purplish blue", {80, 91, 166}}, {"moderate red", {193, 90, 99}},
+      {"purple", {94, 60, 108}},         {"yellow green", {157, 188, 64}}, {"orange yellow", {224, 163, 46}},
+      {"blue", {56, 61, 150}},           {"green", {70, 148, 73}},         {"red", {175, 54, 60}},
+      {"yellow", {231, 199, 31}},        {"magenta", {187, 86, 149}},      {"cyan", {8, 133, 161}},
+      {"white 9.5", {243, 243, 242}},    {"neutral 8", {200, 200, 200}},   {"neutral 6.5", {160, 160, 160}},
+      {"neutral 5", {122, 122, 121}},    {"neutral 3.5", {85, 85, 85}},    {"black 2", {52, 52, 52}},
+  }};
+  return patches;
+}
+
+float srgb_to_linear(float v) {
+  return v <= 0.04045f ? v / 12.92f : static_cast<float>(std::pow((double(v) + 0.055) / 1.055, 2.4));
+}
+
+ColorCheckerSceneInfo build_colorchecker_scene(Scene& scene, float distance, float patch_size) {
+  constexpr const char* where = "build_colorchecker_scene";
+  require(positive_finite(distance), "distance must be positive and finite", where);
+  require(positive_finite(patch_size), "patch_size must be positive and finite", where);
+  ColorCheckerSceneInfo info;
+  info.distance = distance;
+  info.patch_size = patch_size;
+  const float p = patch_size, g = patch_size / 4;
+  info.chart_width = 6 * p + 7 * g;
+  info.chart_height = 4 * p + 5 * g;
+  info.ground_z = -info.chart_height;
+
+  Mesh m;
+  m.materials.clear();  // materials 0..23 are the patches
+  const auto& patches = colorchecker_patches();
+  for (const auto& patch : patches) m.materials.push_back({patch.name, linear_rgb(patch.srgb), 0.5f});
+  const uint32_t frame_material = 24, ground_material = 25;
+  m.materials.push_back({"chart frame", linear_rgb({30, 30, 30}), 0.05f});
+  m.materials.push_back({"ground", {0.18f, 0.18f, 0.18f}, 0.18f});
+
+  // Facing -x: u points right as seen from the origin (-y), v up (+z).
+  const Eigen::Vector3f right(0, -1, 0), up(0, 0, 1);
+  for (int i = 0; i < 24; ++i) {
+    const int row = i / 6, col = i % 6;
+    const Eigen::Vector3f centre(distance - kColorCheckerRelief,
+                                 0.5f * info.chart_width - g - 0.5f * p - col * (p + g),
+                                 0.5f * info.chart_height - g - 0.5f * p - row * (p + g));
+    add_quad(m, centre, 0.5f * p * right, 0.5f * p * up, static_cast<uint32_t>(i));
+    info.patch_centres[i] = centre;
+    info.albedo[i] = m.materials[i].albedo;
+  }
+  add_quad(m, {distance, 0, 0}, 0.5f * info.chart_width * right, 0.5f * info.chart_height * up, frame_material);
+  add_quad(m, {0, 0, info.ground_z}, {20, 0, 0}, {0, 20, 0}, ground_material);
+
+  info.mesh = scene.add_mesh(std::move(m), "colorchecker");
+  info.instance = scene.add_instance(info.mesh, Eigen::Affine3f::Identity(), 1, 3);
+  return info;
+}
+
 }  // namespace sensorcl

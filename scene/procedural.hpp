@@ -15,6 +15,7 @@
 //    (the reference scene's trees are the exception, see below).
 //  * Bad arguments (non-positive or non-finite sizes, too few segments) throw
 //    sensorcl::Error naming the builder.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -105,5 +106,57 @@ struct ReferenceSceneInfo {
 // slightly into the ground (user_id 100 + i, class_id 2). Deterministic in
 // `seed`.
 ReferenceSceneInfo build_reference_scene(Scene& scene, uint64_t seed = 1);
+
+// --- ColorChecker scene (report Figure 3.7) -----------------------------------
+
+// One patch of the X-Rite (formerly GretagMacbeth) ColorChecker Classic: its
+// name and its published 8-bit sRGB value (IEC 61966-2-1, D65).
+struct ColorCheckerPatch {
+  const char* name;
+  std::array<uint8_t, 3> srgb;
+};
+
+// The chart's 24 patches in chart order: row-major from the top-left patch
+// ("dark skin") of the 6 x 4 chart, the bottom row the grey scale from
+// "white 9.5" to "black 2". Values: BabelColor's ColorChecker sRGB table
+// (D. Pascale, "RGB coordinates of the Macbeth ColorChecker", BabelColor
+// 2006, and its "ColorChecker RGB and spectra" data; the same as the
+// Wikipedia "ColorChecker" table).
+const std::array<ColorCheckerPatch, 24>& colorchecker_patches();
+
+// sRGB decoding (IEC 61966-2-1) of an encoded value in [0, 1]:
+// v / 12.92 up to 0.04045, ((v + 0.055) / 1.055)^2.4 above.
+float srgb_to_linear(float encoded);
+
+// What build_colorchecker_scene added.
+struct ColorCheckerSceneInfo {
+  MeshId mesh = 0;                       // the whole scene, one mesh
+  InstanceId instance = 0;               // its one instance (identity), user_id 1, class_id 3
+  float distance = 0;                    // chart plane x, m (patch faces at distance - kColorCheckerRelief)
+  float patch_size = 0;                  // side of a square patch, m
+  float chart_width = 0, chart_height = 0;  // black frame, m
+  float ground_z = 0;                    // the grey ground plane's height, m
+  std::array<Eigen::Vector3f, 24> patch_centres;  // world, on the patch faces, chart order
+  std::array<Eigen::Vector3f, 24> albedo;         // linear albedo of each patch, chart order
+};
+
+inline constexpr float kColorCheckerRelief = 0.005f;  // patches stand this far out of the frame, m
+
+// The report's "color calibration object scene": an upright ColorChecker
+// Classic (no stand) `distance` metres ahead of the origin along +x, facing
+// -x, centred on the x axis (so a camera at the origin looking along +x sees
+// it centred), above a grey ground plane. Sensor frame convention (x
+// forward, y left, z up): patch "dark skin" is at the top left as seen from
+// the origin. Patches are squares of `patch_size` metres, `patch_size` / 4
+// apart and from the frame's edge, each a quad whose material has the linear
+// albedo srgb_to_linear(value / 255) of its published sRGB value; they stand
+// kColorCheckerRelief proud of the frame (so a light from the side casts
+// thin shadows on it). The frame is near-black (sRGB 30), the ground plane
+// (40 m x 40 m, 0.5 * chart_height below the chart's bottom edge) middle grey
+// (linear 0.18). One mesh of 24 * 2 + 2 + 2 triangles with per-face
+// materials (patches 0..23 in chart order, then "chart frame", "ground").
+// Throws sensorcl::Error unless distance and patch_size are positive and
+// finite.
+ColorCheckerSceneInfo build_colorchecker_scene(Scene& scene, float distance = 1.5f, float patch_size = 0.25f);
 
 }  // namespace sensorcl

@@ -224,6 +224,40 @@ TEST_CASE("engine: filters run in order, taps see the earlier stage, history can
   CHECK(cam->output().pending() == 6);  // unbounded: nothing lost
 }
 
+TEST_CASE("engine: an access point that does not retain frames still counts them and calls back") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto cam = small_camera("cam", body, {.rate = 10});
+  std::vector<uint64_t> seen;
+  float range = 0;
+  cam->output().on_frame([&](const Frame& f) {
+    seen.push_back(f.sequence);
+    range = centre_range(f);
+  });
+  cam->output().set_history(1);
+  cam->output().set_retain(false);
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(cam);
+  run(world, manager, 0.5, 0.01);
+  CHECK(seen == std::vector<uint64_t>{0, 1, 2, 3, 4, 5});
+  CHECK(range == doctest::Approx(centre_expected(20.0)));
+  CHECK(cam->output().pending() == 0);
+  CHECK_FALSE(cam->output().newest().has_value());
+  CHECK_FALSE(cam->output().pop().has_value());
+  // Retention back on: the next frame is kept again (history 1).
+  cam->output().set_retain(true);
+  for (int i = 0; i < 15; ++i) {  // to t = 0.65 s: frame 6 (t = 0.6 s) only
+    world.step(0.01);
+    manager.update();
+  }
+  manager.flush();
+  CHECK(cam->output().delivered() == 7);
+  REQUIRE(cam->output().newest().has_value());
+  CHECK(cam->output().newest()->sequence == 6);
+  CHECK(cam->output().pending() == 1);
+}
+
 TEST_CASE("engine: a failing frame throws sensorcl::Error, earlier frames are delivered, nothing hangs") {
   Scene scene = wall_scene();
   World world;

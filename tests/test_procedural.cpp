@@ -5,8 +5,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "engine/error.hpp"
 #include "scene/procedural.hpp"
@@ -335,4 +337,55 @@ TEST_CASE("procedural: reference scene is deterministic in the seed") {
   const Mesh &t1 = scene.mesh(info.terrain_mesh), &t2 = again.mesh(info_again.terrain_mesh);
   REQUIRE(t1.positions.size() == t2.positions.size());
   CHECK(std::memcmp(t1.positions.data(), t2.positions.data(), t1.positions.size() * sizeof(Eigen::Vector3f)) == 0);
+}
+
+TEST_CASE("procedural: ColorChecker scene has the 24 published patches, linearised") {
+  CHECK(srgb_to_linear(0.0f) == 0.0f);
+  CHECK(srgb_to_linear(1.0f) == doctest::Approx(1.0f).epsilon(1e-6));
+  CHECK(srgb_to_linear(0.04045f) == doctest::Approx(0.04045f / 12.92f));
+  CHECK(srgb_to_linear(0.5f) == doctest::Approx(0.214041f).epsilon(1e-5));  // ((0.5+0.055)/1.055)^2.4
+  // Continuous at the threshold (both branches agree to 1e-6).
+  CHECK(std::abs(srgb_to_linear(0.04046f) - srgb_to_linear(0.04045f)) < 1e-5f);
+
+  const auto& patches = colorchecker_patches();
+  CHECK(std::string(patches[0].name) == "dark skin");
+  CHECK(patches[0].srgb == std::array<uint8_t, 3>{115, 82, 68});
+  CHECK(std::string(patches[18].name) == "white 9.5");
+  CHECK(std::string(patches[23].name) == "black 2");
+  for (int i = 18; i < 23; ++i) CHECK(patches[i].srgb[1] > patches[i + 1].srgb[1]);  // grey scale descends
+
+  Scene scene;
+  const ColorCheckerSceneInfo info = build_colorchecker_scene(scene, 2.0f, 0.2f);
+  CHECK(scene.instance_count() == 1);
+  const Mesh& m = scene.mesh(info.mesh);
+  CHECK(m.triangle_count() == 24 * 2 + 2 + 2);
+  REQUIRE(m.materials.size() == 26);
+  for (int i = 0; i < 24; ++i) {
+    CHECK(m.materials[i].name == patches[i].name);
+    for (int c = 0; c < 3; ++c) {
+      CHECK(info.albedo[i][c] == doctest::Approx(srgb_to_linear(patches[i].srgb[c] / 255.0f)));
+      CHECK(m.materials[i].albedo[c] == info.albedo[i][c]);
+    }
+    CHECK(m.material_of(2 * i) == uint32_t(i));
+    CHECK(m.material_of(2 * i + 1) == uint32_t(i));
+    // The patch's triangles are centred on its centre and face the origin (-x).
+    const Eigen::Vector3d c = (centroid(m, 2 * i) + centroid(m, 2 * i + 1)) / 2;
+    CHECK((c - info.patch_centres[i].cast<double>()).norm() < 0.03);
+    CHECK(face_cross(m, 2 * i).normalized().x() == doctest::Approx(-1.0));
+  }
+  // Linear albedo of white 9.5 (sRGB 243) and black 2 (sRGB 52).
+  CHECK(info.albedo[18][0] == doctest::Approx(0.8963).epsilon(1e-3));
+  CHECK(info.albedo[23][0] == doctest::Approx(0.0343).epsilon(1e-2));
+  // Chart order: dark skin top left as seen from the origin (y left, z up), black 2 bottom right.
+  CHECK(info.patch_centres[0].y() > info.patch_centres[5].y());
+  CHECK(info.patch_centres[0].z() > info.patch_centres[18].z());
+  CHECK(info.patch_centres[23].y() < 0);
+  CHECK(info.patch_centres[23].z() < 0);
+  CHECK(info.patch_centres[0].x() == doctest::Approx(2.0f - kColorCheckerRelief));
+  CHECK(info.chart_width == doctest::Approx(6 * 0.2 + 7 * 0.05));
+  CHECK(info.chart_height == doctest::Approx(4 * 0.2 + 5 * 0.05));
+  CHECK(face_cross(m, 50).normalized().z() == doctest::Approx(1.0));  // ground faces up
+  CHECK(info.ground_z < info.patch_centres[23].z());
+  CHECK_THROWS_AS(build_colorchecker_scene(scene, 0.0f), Error);
+  CHECK_THROWS_AS(build_colorchecker_scene(scene, 1.0f, -1.0f), Error);
 }

@@ -1,0 +1,457 @@
+// The camera studies of report §3.3 (Figures 3.7-3.10): one shaded Camera
+// (sensors/camera.hpp) at 30 Hz, 16:9, pinhole with a 90 deg horizontal FOV,
+// one directional light with shadow rays (so 2 rays per sample), ambient
+// and sky, rendered through the SensorManager by the timed drive of
+// bench/drive.hpp (dynamics at 100 Hz, a warm-up of frame 0, then
+// --sim-seconds of stepping, updates and the final flush).
+//
+//   camera-noise       (Fig. 3.7) image sizes 160x90 .. 5120x2880 on the
+//                      ColorChecker scene (scene/procedural.hpp), each with
+//                      and without PixelDependentNoise(0.0325, 0.00627)
+//                      (report eq. 3.5); the camera stands still 1.5 m in
+//                      front of the chart.
+//   camera-size        (Fig. 3.8) the same sizes on the reference scene, the
+//                      camera on the vehicle driving through it.
+//   camera-supersample (Fig. 3.9) 640x360, supersampling s = 1 .. 8 (s^2
+//                      samples per pixel), reference scene, on the vehicle.
+//   camera-count       (Fig. 3.10) 1, 2, 4 .. 256 cameras of 1280x720 on the
+//                      vehicle (yawed 360/N deg apart), reference scene.
+//
+// The sizes go up to 5120x2880 because the report matched the supersampling
+// study's total samples (640x360 at s = 8) with the image-size study.
+// --max-pixels caps the image (for camera-supersample the sample image,
+// s w x s h), --max-count the camera count, --sim-seconds the simulated
+// time; --quick runs 160x90 and 320x180, s = 1 and 2, and 1, 2, 4 cameras of
+// 320x180 (the CSV's width/height say so), 0.2 simulated seconds.
+//
+// Besides wall time, every row carries the device time of the named
+// launches of its timed segment (Device::stats(): "camera", "pixel-dependent
+// noise", "box downsample"), so a share is visible without the noise of a
+// shared machine. Configurations whose ratio matters (noise on/off) are
+// interleaved round by round, alternating their order; each row is the best
+// (least wall time) of its rounds.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench/drive.hpp"
+#include "bench/report.hpp"
+#include "bench/study.hpp"
+#include "engine/error.hpp"
+#include "scene/procedural.hpp"
+#include "sensors/camera.hpp"
+#include "sensors/camera_filters.hpp"
+
+namespace sensorcl::bench {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRate = 30.0;           // Hz, every camera
+constexpr double kWarmup = 0.02;         // simulated s before timing: frame 0 (builds, uploads)
+constexpr double kSigma1 = 0.0325, kSigma2 = 0.00627;  // report eq. 3.5
+constexpr const char* kCameraKernel = "camera";
+constexpr const char* kNoiseKernel = "pixel-dependent noise";
+constexpr const char* kDownsampleKernel = "box downsample";
+
+struct Size {
+  uint32_t w, h;
+  uint64_t pixels() const { return uint64_t(w) * h; }
+  std::string label() const { return std::to_string(w) + "x" + std::to_string(h); }
+};
+
+// 16:9 from 160x90 up to the supersampling study's 5120x2880 samples.
+const std::vector<Size>& all_sizes() {
+  static const std::vector<Size> sizes{{160, 90},    {320, 180},   {640, 360},   {1280, 720},
+                                       {1920, 1080}, {2560, 1440}, {3840, 2160}, {5120, 2880}};
+  return sizes;
+}
+
+std::vector<Size> study_sizes(const StudyOptions& opt, const char* study) {
+  std::vector<Size> out;
+  for (const Size& s : all_sizes()) {
+    if (opt.quick && s.w > 320) break;
+    if (opt.pixels_allowed(s.pixels())) out.push_back(s);
+  }
+  if (out.empty()) throw Error("no image size within --max-pixels (the smallest is 160x90 = 14400)", study);
+  return out;
+}
+
+std::string fmt(double v, int digits) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+// The shaded camera of every study: a sun from behind, left and above, a
+// bluish ambient, the default sky.
+CameraParams shaded(Size size, uint32_t supersample = 1) {
+  CameraParams p;
+  p.width = size.w;
+  p.height = size.h;
+  p.supersample = supersample;
+  p.lens.model = LensModel::Pinhole;
+  p.lens.hfov = kPi / 2;
+  p.lights.push_back(Light::directional({0.5, -0.4, -1.0}, {2.5, 2.45, 2.3}));
+  p.ambient = {0.2, 0.22, 0.26};
+  return p;
+}
+
+Pose yawed(double yaw, double pitch_down) {
+  Pose p;
+  p.orientation = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(pitch_down, Eigen::Vector3d::UnitY());
+  return p;
+}
+
+// Peak resident memory: reset before a configuration (Linux clear_refs "5"),
+// read after (VmHWM). Bytes; 0 where /proc is not there.
+void reset_peak_rss() {
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+uint64_t peak_rss_bytes() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::stoull(line.substr(6))) * 1024;
+  return 0;
+}
+
+double kernel_seconds(const std::map<std::string, KernelStat>& s, const char* name) {
+  const auto it = s.find(name);
+  return it == s.end() ? 0.0 : it->second.seconds;
+}
+
+// One timed drive: the DriveResult and the device time of each named launch
+// during its timed segment (stats are taken at the first timed step, when
+// the warm-up has been flushed and nothing is in flight, and after run()).
+struct Timed {
+  DriveResult drive;
+  std::map<std::string, double> kernels;
+  double kernel(const char* name) const {
+    const auto it = kernels.find(name);
+    return it == kernels.end() ? 0.0 : it->second;
+  }
+  double all_kernels() const {
+    double t = 0;
+    for (const auto& [name, s] : kernels) t += s;
+    return t;
+  }
+  uint64_t peak_rss = 0;
+};
+
+Timed timed_run(Drive& drive, Device& dev, const DriveSpec& spec) {
+  std::map<std::string, KernelStat> before;
+  bool taken = false;
+  drive.on_step([&](double t) {
+    if (!taken && t > spec.warmup_seconds + 0.5 * spec.dt) {
+      before = dev.stats();
+      taken = true;
+    }
+  });
+  Timed out;
+  reset_peak_rss();
+  out.drive = drive.run();
+  out.peak_rss = peak_rss_bytes();
+  const auto after = dev.stats();
+  for (const auto& [name, s] : after) out.kernels[name] = s.seconds - kernel_seconds(before, name.c_str());
+  return out;
+}
+
+DriveSpec drive_spec(const StudyOptions& opt, double speed, const Pose& start) {
+  DriveSpec spec;
+  spec.sim_seconds = opt.sim(10.0, 0.2);
+  spec.warmup_seconds = kWarmup;
+  spec.speed = speed;
+  spec.start = start;
+  spec.seed = opt.seed;
+  return spec;
+}
+
+// The reference scene and the vehicle's start for a drive of `spec`.
+struct Reference {
+  Scene scene;
+  ReferenceSceneInfo info;
+  explicit Reference(uint64_t seed) { info = build_reference_scene(scene, seed); }
+  size_t triangles() const { return info.terrain_triangles + info.tree_triangles; }
+};
+
+// Log-log slope of y against x between two rows (1 = linear).
+double slope(double x0, double y0, double x1, double y1) { return std::log(y1 / y0) / std::log(x1 / x0); }
+
+void print_ratio(std::string& md, const std::string& line, const std::string& note) {
+  std::cout << line << "\n";
+  md += "    " + line + (note.empty() ? "" : "    (" + note + ")") + "\n";
+}
+
+std::string setup_line(const StudyOptions& opt, Device& dev, double sim) {
+  return "Device: " + dev.info().name + ", packet width " + std::to_string(dev.packet_width()) + "; " +
+         fmt(sim, 3) + " simulated s per configuration after a warm-up frame" +
+         (opt.quick ? "; **quick run**" : "") + (opt.sim_seconds > 0 ? " (--sim-seconds)" : "") + ".";
+}
+
+}  // namespace
+
+// ---- camera-noise (Figure 3.7) ------------------------------------------------
+
+int run_camera_noise(const StudyOptions& opt) {
+  const std::vector<Size> sizes = study_sizes(opt, "camera-noise");
+  Scene scene;
+  const ColorCheckerSceneInfo chart = build_colorchecker_scene(scene, 1.5f, 0.25f);
+  DeviceSet devices = open_one_device(opt);
+  Device& dev = devices[0];
+  const DriveSpec spec = drive_spec(opt, 0.0, Pose{});
+  const int rounds = opt.quick ? 2 : 3;
+
+  struct Row {
+    Timed best;
+    bool have = false;
+  };
+  std::vector<std::array<Row, 2>> rows(sizes.size());
+  Progress progress("camera-noise", sizes.size() * 2 * rounds);
+  for (int round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < sizes.size(); ++i)
+      for (int k = 0; k < 2; ++k) {
+        const bool noise = (k + round + int(i)) % 2 == 1;  // alternate which goes first
+        progress.step(sizes[i].label() + (noise ? " noise" : " clean") + " round " + std::to_string(round + 1));
+        Drive drive(scene, devices, spec);
+        auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), Pose{}}, SensorTiming{.rate = kRate},
+                                            shaded(sizes[i]));
+        if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
+        drive.add(cam);
+        Timed t = timed_run(drive, dev, spec);
+        Row& r = rows[i][noise];
+        if (!r.have || t.drive.measurement.wall_seconds < r.best.drive.measurement.wall_seconds) r.best = t, r.have = true;
+      }
+
+  StudyReport report("camera-noise", {"width", "height", "pixels", "noise", "frames", "camera_kernel_seconds",
+                                      "noise_kernel_seconds", "noise_share", "wall_overhead"});
+  std::string ratios;
+  for (size_t i = 0; i < sizes.size(); ++i)
+    for (int noise = 0; noise < 2; ++noise) {
+      const Timed& t = rows[i][noise].best;
+      const double cam_s = t.kernel(kCameraKernel), noise_s = t.kernel(kNoiseKernel);
+      const double share = noise ? noise_s / (cam_s + noise_s) : 0.0;
+      const double overhead =
+          t.drive.measurement.wall_seconds / rows[i][0].best.drive.measurement.wall_seconds - 1.0;
+      report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()),
+                  noise ? "on" : "off", cell(t.drive.frames), cell(cam_s), cell(noise_s), cell(share),
+                  noise ? cell(overhead) : ""},
+                 t.drive.measurement);
+      if (noise) {
+        print_ratio(ratios, "ratio camera-noise-share-" + sizes[i].label() + " " + fmt(share, 4),
+                    sizes[i].pixels() >= 1280 * 720 ? "noise kernel / (camera + noise kernels); target <= 0.03" : "");
+        print_ratio(ratios, "ratio camera-noise-wall-overhead-" + sizes[i].label() + " " + fmt(overhead, 4),
+                    "best wall with noise / without - 1");
+      }
+    }
+  report.write_csv(opt.out);
+  report.plot(opt.out, {"pixels", "wall_per_sim_second", "noise", true, true,
+                        "camera-noise: one 30 Hz camera on the ColorChecker scene, with and without noise (Fig. 3.7)",
+                        "pixels per image", "wall seconds per simulated second"});
+  const std::string intro =
+      "One 30 Hz 16:9 shaded camera (pinhole, 90 deg, one directional light with shadow rays, ambient, sky) "
+      "1.5 m in front of a ColorChecker Classic (24 patches, " + fmt(chart.chart_width, 2) + " m x " +
+      fmt(chart.chart_height, 2) + " m, BabelColor sRGB values linearised) above a grey ground, with and without "
+      "PixelDependentNoise(0.0325, 0.00627) (eq. 3.5). " + setup_line(opt, dev, spec.sim_seconds) + " " +
+      std::to_string(rounds) + " rounds, noise on/off interleaved with alternating order, best round each.\n\n"
+      "noise_share = device time of the noise kernel / (camera kernel + noise kernel) in the timed segment: "
+      "the filter's share of the frame's device work, free of the machine's noise. wall_overhead = best wall "
+      "with noise / best wall without - 1 (noisy on a shared machine).";
+  report.write_markdown(opt.out, intro, "Ratios:\n\n" + ratios);
+  return 0;
+}
+
+// ---- camera-size (Figure 3.8) -------------------------------------------------
+
+int run_camera_size(const StudyOptions& opt) {
+  const std::vector<Size> sizes = study_sizes(opt, "camera-size");
+  const Reference ref(opt.seed);
+  DeviceSet devices = open_one_device(opt);
+  Device& dev = devices[0];
+  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
+  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  const int rounds = opt.quick ? 1 : 2;
+
+  std::vector<Timed> best(sizes.size());
+  std::vector<bool> have(sizes.size(), false);
+  Progress progress("camera-size", sizes.size() * rounds);
+  for (int round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      progress.step(sizes[i].label() + " round " + std::to_string(round + 1));
+      Drive drive(ref.scene, devices, spec);
+      drive.add(std::make_shared<Camera>("camera", Mount{drive.vehicle(), yawed(0, 5 * kPi / 180)},
+                                         SensorTiming{.rate = kRate}, shaded(sizes[i])));
+      Timed t = timed_run(drive, dev, spec);
+      if (!have[i] || t.drive.measurement.wall_seconds < best[i].drive.measurement.wall_seconds)
+        best[i] = t, have[i] = true;
+    }
+
+  StudyReport report("camera-size", {"width", "height", "pixels", "frames", "camera_kernel_seconds", "kernel_share"});
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    const Timed& t = best[i];
+    report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()), cell(t.drive.frames),
+                cell(t.kernel(kCameraKernel)), cell(t.kernel(kCameraKernel) / t.drive.measurement.wall_seconds)},
+               t.drive.measurement);
+  }
+  std::string findings = "Log-log slope of wall per simulated second against pixels (1 = linear in rays):\n\n";
+  for (size_t i = 1; i < sizes.size(); ++i)
+    findings += "- " + sizes[i - 1].label() + " -> " + sizes[i].label() + ": " +
+                fmt(slope(double(sizes[i - 1].pixels()), best[i - 1].drive.measurement.wall_per_sim_second(),
+                          double(sizes[i].pixels()), best[i].drive.measurement.wall_per_sim_second()),
+                    2) +
+                "\n";
+  report.write_csv(opt.out);
+  report.plot(opt.out, {"pixels", "wall_per_sim_second", "", true, true,
+                        "camera-size: one 30 Hz camera on the reference scene (Fig. 3.8)", "pixels per image",
+                        "wall seconds per simulated second"});
+  report.write_markdown(
+      opt.out,
+      "One 30 Hz 16:9 shaded camera (pinhole, 90 deg, pitched 5 deg down, one directional light with shadow "
+      "rays) on a vehicle driving at 10 m/s through the reference scene (" + std::to_string(ref.triangles()) +
+          " triangles, " + std::to_string(ref.info.instance_count) + " instances). " +
+          setup_line(opt, dev, spec.sim_seconds) + " Best of " + std::to_string(rounds) +
+          " rounds. kernel_share = device time of the camera kernel / wall time: the rest is frame read-back, "
+          "delivery and the manager.",
+      findings);
+  return 0;
+}
+
+// ---- camera-supersample (Figure 3.9) ------------------------------------------
+
+int run_camera_supersample(const StudyOptions& opt) {
+  const Size size{640, 360};
+  std::vector<uint32_t> factors;
+  for (uint32_t s = 1; s <= (opt.quick ? 2u : 8u); ++s)
+    if (opt.pixels_allowed(size.pixels() * s * s)) factors.push_back(s);
+  if (factors.empty()) throw Error("no supersampling factor within --max-pixels (640x360 = 230400)", "camera-supersample");
+  const Reference ref(opt.seed);
+  DeviceSet devices = open_one_device(opt);
+  Device& dev = devices[0];
+  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
+  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  const int rounds = opt.quick ? 1 : 2;
+
+  std::vector<Timed> best(factors.size());
+  std::vector<bool> have(factors.size(), false);
+  Progress progress("camera-supersample", factors.size() * rounds);
+  for (int round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < factors.size(); ++i) {
+      progress.step("s=" + std::to_string(factors[i]) + " round " + std::to_string(round + 1));
+      Drive drive(ref.scene, devices, spec);
+      drive.add(std::make_shared<Camera>("camera", Mount{drive.vehicle(), yawed(0, 5 * kPi / 180)},
+                                         SensorTiming{.rate = kRate}, shaded(size, factors[i])));
+      Timed t = timed_run(drive, dev, spec);
+      if (!have[i] || t.drive.measurement.wall_seconds < best[i].drive.measurement.wall_seconds)
+        best[i] = t, have[i] = true;
+    }
+
+  StudyReport report("camera-supersample", {"width", "height", "supersample", "samples_per_pixel", "sample_pixels",
+                                            "frames", "camera_kernel_seconds", "downsample_kernel_seconds",
+                                            "downsample_share"});
+  for (size_t i = 0; i < factors.size(); ++i) {
+    const Timed& t = best[i];
+    const uint64_t s = factors[i];
+    const double cam_s = t.kernel(kCameraKernel), down_s = t.kernel(kDownsampleKernel);
+    report.add({cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(s), cell(s * s), cell(size.pixels() * s * s),
+                cell(t.drive.frames), cell(cam_s), cell(down_s), cell(down_s / (cam_s + down_s))},
+               t.drive.measurement);
+  }
+  std::string findings = "Log-log slope of wall per simulated second against samples per pixel (1 = linear):\n\n";
+  for (size_t i = 1; i < factors.size(); ++i)
+    findings += "- " + std::to_string(factors[i - 1] * factors[i - 1]) + " -> " +
+                std::to_string(factors[i] * factors[i]) + " spp: " +
+                fmt(slope(double(factors[i - 1] * factors[i - 1]), best[i - 1].drive.measurement.wall_per_sim_second(),
+                          double(factors[i] * factors[i]), best[i].drive.measurement.wall_per_sim_second()),
+                    2) +
+                "\n";
+  report.write_csv(opt.out);
+  report.plot(opt.out, {"samples_per_pixel", "wall_per_sim_second", "", true, true,
+                        "camera-supersample: 640x360 at 30 Hz on the reference scene (Fig. 3.9)",
+                        "samples per pixel", "wall seconds per simulated second"});
+  report.write_markdown(
+      opt.out,
+      "One 30 Hz 640x360 shaded camera (as camera-size) on the vehicle in the reference scene, supersampling "
+      "s = 1..8: the kernel traces (640 s) x (360 s) samples, BoxDownsample(s) averages them. " +
+          setup_line(opt, dev, spec.sim_seconds) + " Best of " + std::to_string(rounds) +
+          " rounds. downsample_share = box downsample kernel / (camera + box downsample kernels).",
+      findings);
+  return 0;
+}
+
+// ---- camera-count (Figure 3.10) -----------------------------------------------
+
+int run_camera_count(const StudyOptions& opt) {
+  // 1280x720 (320x180 under --quick), or the largest size within --max-pixels.
+  Size size{0, 0};
+  for (const Size& s : all_sizes())
+    if (s.w <= (opt.quick ? 320u : 1280u) && opt.pixels_allowed(s.pixels())) size = s;
+  if (size.w == 0) throw Error("no image size within --max-pixels (the smallest is 160x90 = 14400)", "camera-count");
+  std::vector<uint32_t> counts;
+  for (uint32_t n = 1; n <= (opt.quick ? 4u : 256u); n *= 2)
+    if (opt.count_allowed(n)) counts.push_back(n);
+  const Reference ref(opt.seed);
+  DeviceSet devices = open_one_device(opt);
+  Device& dev = devices[0];
+  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
+  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+
+  StudyReport report("camera-count", {"cameras", "width", "height", "frames", "wall_per_camera_sim_second",
+                                      "rays_per_second_per_camera", "camera_kernel_seconds", "kernel_share",
+                                      "peak_rss_mb"});
+  std::vector<double> per_camera;
+  Progress progress("camera-count", counts.size());
+  for (uint32_t n : counts) {
+    progress.step(std::to_string(n) + " x " + size.label());
+    Drive drive(ref.scene, devices, spec);
+    for (uint32_t i = 0; i < n; ++i) {
+      auto cam = std::make_shared<Camera>("camera" + std::to_string(i),
+                                          Mount{drive.vehicle(), yawed(2 * kPi * i / n, 5 * kPi / 180)},
+                                          SensorTiming{.rate = kRate}, shaded(size));
+      drive.add(cam);
+      cam->output().set_retain(false);  // 256 x 29 MB frames would not fit; nothing reads them
+    }
+    const Timed t = timed_run(drive, dev, spec);
+    const Measurement& m = t.drive.measurement;
+    per_camera.push_back(m.wall_per_sim_second() / n);
+    report.add({cell(uint64_t(n)), cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(t.drive.frames),
+                cell(m.wall_per_sim_second() / n), cell(m.rays_per_second() / n), cell(t.kernel(kCameraKernel)),
+                cell(t.kernel(kCameraKernel) / m.wall_seconds), cell(double(t.peak_rss) / 1e6)},
+               m);
+  }
+  std::string ratios;
+  const auto at8 = std::find(counts.begin(), counts.end(), 8u);
+  if (at8 != counts.end() && counts.back() > 8) {
+    const double r = per_camera.back() / per_camera[size_t(at8 - counts.begin())];
+    print_ratio(ratios, "ratio camera-count-per-camera-" + std::to_string(counts.back()) + "-vs-8 " + fmt(r, 3),
+                "wall per camera at " + std::to_string(counts.back()) + " / at 8; target <= 1.1");
+  }
+  std::string findings = "Log-log slope of wall per simulated second against cameras (1 = linear):\n\n";
+  for (size_t i = 1; i < counts.size(); ++i)
+    findings += "- " + std::to_string(counts[i - 1]) + " -> " + std::to_string(counts[i]) + ": " +
+                fmt(slope(counts[i - 1], per_camera[i - 1] * counts[i - 1], counts[i], per_camera[i] * counts[i]), 2) +
+                "\n";
+  if (!ratios.empty()) findings = "Ratios:\n\n" + ratios + "\n" + findings;
+  report.write_csv(opt.out);
+  report.plot(opt.out, {"cameras", "wall_per_sim_second", "", true, true,
+                        "camera-count: " + size.label() + " cameras at 30 Hz on the reference scene (Fig. 3.10)",
+                        "cameras", "wall seconds per simulated second"});
+  report.write_markdown(
+      opt.out,
+      "N 30 Hz " + size.label() + " shaded cameras (as camera-size, yawed 360/N deg apart) on the vehicle in the "
+      "reference scene, one device. " + setup_line(opt, dev, spec.sim_seconds) +
+          " One run per count. The access points retain no frame (AccessPoint::set_retain(false)): frames are "
+          "rendered, read back and delivered, then dropped. peak_rss_mb = the process's peak resident memory "
+          "during the configuration.",
+      findings);
+  return 0;
+}
+
+}  // namespace sensorcl::bench
