@@ -47,6 +47,7 @@
 #include "bench/report.hpp"
 #include "bench/study.hpp"
 #include "engine/error.hpp"
+#include "engine/image_io.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/camera.hpp"
 #include "sensors/camera_filters.hpp"
@@ -197,6 +198,28 @@ std::string setup_line(const StudyOptions& opt, Device& dev, double sim) {
          (opt.quick ? "; **quick run**" : "") + (opt.sim_seconds > 0 ? " (--sim-seconds)" : "") + ".";
 }
 
+// Renders one frame of `camera` (on a fresh drive of `scene`) and writes its
+// colour, sRGB-encoded, to `path`: what the study's camera sees.
+void save_view(const Scene& scene, DeviceSet& devices, DriveSpec spec, const Pose& mount, const CameraParams& params,
+               bool noise, const std::filesystem::path& path) {
+  spec.sim_seconds = 1.0 / kRate;
+  Drive drive(scene, devices, spec);
+  auto cam = std::make_shared<Camera>("view", Mount{drive.vehicle(), mount}, SensorTiming{.rate = kRate}, params);
+  if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
+  drive.add(cam);
+  drive.run();
+  const auto frame = cam->output().newest();
+  const Channel* c = frame ? frame->find("color") : nullptr;
+  if (!c) throw Error("no frame to save", path.string());
+  std::vector<uint8_t> rgb(c->values.size());
+  for (size_t i = 0; i < rgb.size(); ++i) {
+    const double v = std::clamp(double(c->values[i]), 0.0, 1.0);
+    const double e = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+    rgb[i] = uint8_t(std::lround(255 * e));
+  }
+  write_png(path, rgb, c->width, c->height, 3);
+}
+
 }  // namespace
 
 // ---- camera-noise (Figure 3.7) ------------------------------------------------
@@ -265,7 +288,9 @@ int run_camera_noise(const StudyOptions& opt) {
       "noise_share = device time of the noise kernel / (camera kernel + noise kernel) in the timed segment: "
       "the filter's share of the frame's device work, free of the machine's noise. wall_overhead = best wall "
       "with noise / best wall without - 1 (noisy on a shared machine).";
-  report.write_markdown(opt.out, intro, "Ratios:\n\n" + ratios);
+  save_view(scene, devices, spec, Pose{}, shaded({640, 360}), true, opt.out / "camera-noise-view.png");
+  report.write_markdown(opt.out, intro,
+                        "Ratios:\n\n" + ratios + "\nThe scene, 640x360 with noise: `camera-noise-view.png`.");
   return 0;
 }
 
@@ -308,6 +333,9 @@ int run_camera_size(const StudyOptions& opt) {
                           double(sizes[i].pixels()), best[i].drive.measurement.wall_per_sim_second()),
                     2) +
                 "\n";
+  save_view(ref.scene, devices, spec, yawed(0, 5 * kPi / 180), shaded({640, 360}), false,
+            opt.out / "camera-size-view.png");
+  findings += "\nThe view, 640x360: `camera-size-view.png`.\n";
   report.write_csv(opt.out);
   report.plot(opt.out, {"pixels", "wall_per_sim_second", "", true, true,
                         "camera-size: one 30 Hz camera on the reference scene (Fig. 3.8)", "pixels per image",
