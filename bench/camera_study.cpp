@@ -30,6 +30,8 @@
 // shared machine. Configurations whose ratio matters (noise on/off) are
 // interleaved round by round, alternating their order; each row is the best
 // (least wall time) of its rounds.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -125,6 +127,14 @@ uint64_t peak_rss_bytes() {
   return 0;
 }
 
+// CPU seconds of every thread of this process so far (user + system).
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto s = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
 double kernel_seconds(const std::map<std::string, KernelStat>& s, const char* name) {
   const auto it = s.find(name);
   return it == s.end() ? 0.0 : it->second.seconds;
@@ -146,20 +156,24 @@ struct Timed {
     return t;
   }
   uint64_t peak_rss = 0;
+  double cpu_seconds = 0;  // of this process during the timed segment
 };
 
 Timed timed_run(Drive& drive, Device& dev, const DriveSpec& spec) {
   std::map<std::string, KernelStat> before;
   bool taken = false;
+  double cpu0 = 0;
   drive.on_step([&](double t) {
     if (!taken && t > spec.warmup_seconds + 0.5 * spec.dt) {
       before = dev.stats();
+      cpu0 = process_cpu_seconds();
       taken = true;
     }
   });
   Timed out;
   reset_peak_rss();
   out.drive = drive.run();
+  out.cpu_seconds = process_cpu_seconds() - cpu0;
   out.peak_rss = peak_rss_bytes();
   const auto after = dev.stats();
   for (const auto& [name, s] : after) out.kernels[name] = s.seconds - kernel_seconds(before, name.c_str());
@@ -432,12 +446,18 @@ int run_camera_count(const StudyOptions& opt) {
   spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
 
   StudyReport report("camera-count", {"cameras", "width", "height", "frames", "wall_per_camera_sim_second",
-                                      "rays_per_second_per_camera", "camera_kernel_seconds", "kernel_share",
-                                      "peak_rss_mb"});
-  std::vector<double> per_camera;
-  Progress progress("camera-count", counts.size());
-  for (uint32_t n : counts) {
-    progress.step(std::to_string(n) + " x " + size.label());
+                                      "rays_per_second_per_camera", "cpu_seconds", "cpu_per_camera_sim_second",
+                                      "camera_kernel_seconds", "kernel_share", "peak_rss_mb"});
+  // Counts in ascending order; 8 is run again right after the largest count
+  // (when that is above 8) and the better of its two runs kept, so the
+  // linearity ratio compares runs minutes, not the whole sweep, apart.
+  std::vector<uint32_t> order = counts;
+  const bool bracket = std::find(counts.begin(), counts.end(), 8u) != counts.end() && counts.back() > 8;
+  if (bracket) order.push_back(8);
+  std::map<uint32_t, Timed> best;
+  Progress progress("camera-count", order.size());
+  for (uint32_t n : order) {
+    progress.step(std::to_string(n) + " x " + size.label() + (best.count(n) ? " (again)" : ""));
     Drive drive(ref.scene, devices, spec);
     for (uint32_t i = 0; i < n; ++i) {
       auto cam = std::make_shared<Camera>("camera" + std::to_string(i),
@@ -446,20 +466,32 @@ int run_camera_count(const StudyOptions& opt) {
       drive.add(cam);
       cam->output().set_retain(false);  // 256 x 29 MB frames would not fit; nothing reads them
     }
-    const Timed t = timed_run(drive, dev, spec);
+    Timed t = timed_run(drive, dev, spec);
+    auto it = best.find(n);
+    if (it == best.end()) best.emplace(n, std::move(t));
+    else if (t.drive.measurement.wall_seconds < it->second.drive.measurement.wall_seconds) it->second = std::move(t);
+  }
+  std::vector<double> per_camera, cpu_per_camera;
+  for (uint32_t n : counts) {
+    const Timed& t = best.at(n);
     const Measurement& m = t.drive.measurement;
     per_camera.push_back(m.wall_per_sim_second() / n);
+    cpu_per_camera.push_back(t.cpu_seconds / m.sim_seconds / n);
     report.add({cell(uint64_t(n)), cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(t.drive.frames),
-                cell(m.wall_per_sim_second() / n), cell(m.rays_per_second() / n), cell(t.kernel(kCameraKernel)),
+                cell(per_camera.back()), cell(m.rays_per_second() / n), cell(t.cpu_seconds),
+                cell(cpu_per_camera.back()), cell(t.kernel(kCameraKernel)),
                 cell(t.kernel(kCameraKernel) / m.wall_seconds), cell(double(t.peak_rss) / 1e6)},
                m);
   }
   std::string ratios;
-  const auto at8 = std::find(counts.begin(), counts.end(), 8u);
-  if (at8 != counts.end() && counts.back() > 8) {
-    const double r = per_camera.back() / per_camera[size_t(at8 - counts.begin())];
-    print_ratio(ratios, "ratio camera-count-per-camera-" + std::to_string(counts.back()) + "-vs-8 " + fmt(r, 3),
-                "wall per camera at " + std::to_string(counts.back()) + " / at 8; target <= 1.1");
+  if (bracket) {
+    const size_t i8 = size_t(std::find(counts.begin(), counts.end(), 8u) - counts.begin());
+    const std::string n = std::to_string(counts.back());
+    print_ratio(ratios, "ratio camera-count-per-camera-" + n + "-vs-8 " + fmt(per_camera.back() / per_camera[i8], 3),
+                "wall per camera at " + n + " / at 8; target <= 1.1");
+    print_ratio(ratios,
+                "ratio camera-count-cpu-per-camera-" + n + "-vs-8 " + fmt(cpu_per_camera.back() / cpu_per_camera[i8], 3),
+                "process CPU time per camera, less sensitive to the machine's other load");
   }
   std::string findings = "Log-log slope of wall per simulated second against cameras (1 = linear):\n\n";
   for (size_t i = 1; i < counts.size(); ++i)
@@ -475,7 +507,8 @@ int run_camera_count(const StudyOptions& opt) {
       opt.out,
       "N 30 Hz " + size.label() + " shaded cameras (as camera-size, yawed 360/N deg apart) on the vehicle in the "
       "reference scene, one device. " + setup_line(opt, dev, spec.sim_seconds) +
-          " One run per count. The access points retain no frame (AccessPoint::set_retain(false)): frames are "
+          " One run per count (8 twice, see above; best kept). cpu_seconds = CPU time of all threads of the "
+          "process in the timed segment. The access points retain no frame (AccessPoint::set_retain(false)): frames are "
           "rendered, read back and delivered, then dropped. peak_rss_mb = the process's peak resident memory "
           "during the configuration.",
       findings);
