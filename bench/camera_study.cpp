@@ -445,53 +445,61 @@ int run_camera_count(const StudyOptions& opt) {
   DriveSpec spec = drive_spec(opt, 10.0, Pose{});
   spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
 
-  StudyReport report("camera-count", {"cameras", "width", "height", "frames", "wall_per_camera_sim_second",
+  StudyReport report("camera-count", {"cameras", "run", "width", "height", "frames", "wall_per_camera_sim_second",
                                       "rays_per_second_per_camera", "cpu_seconds", "cpu_per_camera_sim_second",
                                       "camera_kernel_seconds", "kernel_share", "peak_rss_mb"});
-  // Counts in ascending order; 8 is run again right after the largest count
-  // (when that is above 8) and the better of its two runs kept, so the
-  // linearity ratio compares runs minutes, not the whole sweep, apart.
-  std::vector<uint32_t> order = counts;
-  const bool bracket = std::find(counts.begin(), counts.end(), 8u) != counts.end() && counts.back() > 8;
-  if (bracket) order.push_back(8);
-  std::map<uint32_t, Timed> best;
-  Progress progress("camera-count", order.size());
-  for (uint32_t n : order) {
-    progress.step(std::to_string(n) + " x " + size.label() + (best.count(n) ? " (again)" : ""));
-    Drive drive(ref.scene, devices, spec);
-    for (uint32_t i = 0; i < n; ++i) {
+  // The sweep, ascending; then, when it reaches past 8, 8 cameras again for
+  // largest / 8 times the simulated seconds ("equal-work": as many frames as
+  // the largest count's run, so it lasts as long and meets the same load on
+  // a shared machine). The linearity ratio compares the largest count with
+  // that run; a best-of-rounds of a short run against one long run would
+  // favour the short one.
+  struct Config {
+    uint32_t cameras;
+    double sim;
+    const char* run;
+  };
+  std::vector<Config> configs;
+  for (uint32_t n : counts) configs.push_back({n, spec.sim_seconds, "sweep"});
+  const bool equal_work = std::find(counts.begin(), counts.end(), 8u) != counts.end() && counts.back() > 8;
+  if (equal_work) configs.push_back({8, spec.sim_seconds * counts.back() / 8, "equal-work"});
+  std::vector<double> per_camera, cpu_per_camera;
+  Progress progress("camera-count", configs.size());
+  for (const Config& c : configs) {
+    progress.step(std::to_string(c.cameras) + " x " + size.label() + " " + c.run);
+    DriveSpec run_spec = spec;
+    run_spec.sim_seconds = c.sim;
+    Drive drive(ref.scene, devices, run_spec);
+    for (uint32_t i = 0; i < c.cameras; ++i) {
       auto cam = std::make_shared<Camera>("camera" + std::to_string(i),
-                                          Mount{drive.vehicle(), yawed(2 * kPi * i / n, 5 * kPi / 180)},
+                                          Mount{drive.vehicle(), yawed(2 * kPi * i / c.cameras, 5 * kPi / 180)},
                                           SensorTiming{.rate = kRate}, shaded(size));
       drive.add(cam);
       cam->output().set_retain(false);  // 256 x 29 MB frames would not fit; nothing reads them
     }
-    Timed t = timed_run(drive, dev, spec);
-    auto it = best.find(n);
-    if (it == best.end()) best.emplace(n, std::move(t));
-    else if (t.drive.measurement.wall_seconds < it->second.drive.measurement.wall_seconds) it->second = std::move(t);
-  }
-  std::vector<double> per_camera, cpu_per_camera;
-  for (uint32_t n : counts) {
-    const Timed& t = best.at(n);
+    const Timed t = timed_run(drive, dev, run_spec);
     const Measurement& m = t.drive.measurement;
-    per_camera.push_back(m.wall_per_sim_second() / n);
-    cpu_per_camera.push_back(t.cpu_seconds / m.sim_seconds / n);
-    report.add({cell(uint64_t(n)), cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(t.drive.frames),
-                cell(per_camera.back()), cell(m.rays_per_second() / n), cell(t.cpu_seconds),
+    per_camera.push_back(m.wall_per_sim_second() / c.cameras);
+    cpu_per_camera.push_back(t.cpu_seconds / m.sim_seconds / c.cameras);
+    report.add({cell(uint64_t(c.cameras)), c.run, cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(t.drive.frames),
+                cell(per_camera.back()), cell(m.rays_per_second() / c.cameras), cell(t.cpu_seconds),
                 cell(cpu_per_camera.back()), cell(t.kernel(kCameraKernel)),
                 cell(t.kernel(kCameraKernel) / m.wall_seconds), cell(double(t.peak_rss) / 1e6)},
                m);
   }
   std::string ratios;
-  if (bracket) {
+  if (equal_work) {
+    const size_t last = counts.size() - 1, eq = configs.size() - 1;
     const size_t i8 = size_t(std::find(counts.begin(), counts.end(), 8u) - counts.begin());
     const std::string n = std::to_string(counts.back());
-    print_ratio(ratios, "ratio camera-count-per-camera-" + n + "-vs-8 " + fmt(per_camera.back() / per_camera[i8], 3),
-                "wall per camera at " + n + " / at 8; target <= 1.1");
+    print_ratio(ratios, "ratio camera-count-per-camera-" + n + "-vs-8 " + fmt(per_camera[last] / per_camera[eq], 3),
+                "wall per camera at " + n + " / at 8 (equal-work run); target <= 1.1");
     print_ratio(ratios,
-                "ratio camera-count-cpu-per-camera-" + n + "-vs-8 " + fmt(cpu_per_camera.back() / cpu_per_camera[i8], 3),
-                "process CPU time per camera, less sensitive to the machine's other load");
+                "ratio camera-count-cpu-per-camera-" + n + "-vs-8 " + fmt(cpu_per_camera[last] / cpu_per_camera[eq], 3),
+                "process CPU time per camera, the same runs");
+    print_ratio(ratios,
+                "ratio camera-count-per-camera-" + n + "-vs-8-sweep " + fmt(per_camera[last] / per_camera[i8], 3),
+                "against the sweep's short 8-camera run");
   }
   std::string findings = "Log-log slope of wall per simulated second against cameras (1 = linear):\n\n";
   for (size_t i = 1; i < counts.size(); ++i)
@@ -500,14 +508,15 @@ int run_camera_count(const StudyOptions& opt) {
                 "\n";
   if (!ratios.empty()) findings = "Ratios:\n\n" + ratios + "\n" + findings;
   report.write_csv(opt.out);
-  report.plot(opt.out, {"cameras", "wall_per_sim_second", "", true, true,
+  report.plot(opt.out, {"cameras", "wall_per_sim_second", "run", true, true,
                         "camera-count: " + size.label() + " cameras at 30 Hz on the reference scene (Fig. 3.10)",
                         "cameras", "wall seconds per simulated second"});
   report.write_markdown(
       opt.out,
       "N 30 Hz " + size.label() + " shaded cameras (as camera-size, yawed 360/N deg apart) on the vehicle in the "
       "reference scene, one device. " + setup_line(opt, dev, spec.sim_seconds) +
-          " One run per count (8 twice, see above; best kept). cpu_seconds = CPU time of all threads of the "
+          " One run per count; run = equal-work: 8 cameras for as many frames as the largest count (the "
+          "linearity ratio's reference). cpu_seconds = CPU time of all threads of the "
           "process in the timed segment. The access points retain no frame (AccessPoint::set_retain(false)): frames are "
           "rendered, read back and delivered, then dropped. peak_rss_mb = the process's peak resident memory "
           "during the configuration.",
