@@ -27,9 +27,10 @@
 // Besides wall time, every row carries the device time of the named
 // launches of its timed segment (Device::stats(): "camera", "pixel-dependent
 // noise", "box downsample"), so a share is visible without the noise of a
-// shared machine. Configurations whose ratio matters (noise on/off) are
-// interleaved round by round, alternating their order; each row is the best
-// (least wall time) of its rounds.
+// shared machine; cores_busy (process CPU seconds / wall seconds) says how
+// many of the cores the run really had. Configurations whose ratio matters
+// (noise on/off) are interleaved round by round, alternating their order;
+// each row is the best (least wall time) of its rounds.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -157,6 +158,11 @@ struct Timed {
   }
   uint64_t peak_rss = 0;
   double cpu_seconds = 0;  // of this process during the timed segment
+  // CPU seconds per wall second: how many cores the process really had (the
+  // machine is shared; wall times move with it, CPU time much less).
+  double cores_busy() const {
+    return drive.measurement.wall_seconds > 0 ? cpu_seconds / drive.measurement.wall_seconds : 0.0;
+  }
 };
 
 Timed timed_run(Drive& drive, Device& dev, const DriveSpec& spec) {
@@ -269,7 +275,7 @@ int run_camera_noise(const StudyOptions& opt) {
       }
 
   StudyReport report("camera-noise", {"width", "height", "pixels", "noise", "frames", "camera_kernel_seconds",
-                                      "noise_kernel_seconds", "noise_share", "wall_overhead"});
+                                      "noise_kernel_seconds", "noise_share", "wall_overhead", "cores_busy"});
   std::string ratios;
   for (size_t i = 0; i < sizes.size(); ++i)
     for (int noise = 0; noise < 2; ++noise) {
@@ -280,7 +286,7 @@ int run_camera_noise(const StudyOptions& opt) {
           t.drive.measurement.wall_seconds / rows[i][0].best.drive.measurement.wall_seconds - 1.0;
       report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()),
                   noise ? "on" : "off", cell(t.drive.frames), cell(cam_s), cell(noise_s), cell(share),
-                  noise ? cell(overhead) : ""},
+                  noise ? cell(overhead) : "", cell(t.cores_busy())},
                  t.drive.measurement);
       if (noise) {
         print_ratio(ratios, "ratio camera-noise-share-" + sizes[i].label() + " " + fmt(share, 4),
@@ -333,11 +339,13 @@ int run_camera_size(const StudyOptions& opt) {
         best[i] = t, have[i] = true;
     }
 
-  StudyReport report("camera-size", {"width", "height", "pixels", "frames", "camera_kernel_seconds", "kernel_share"});
+  StudyReport report("camera-size",
+                     {"width", "height", "pixels", "frames", "camera_kernel_seconds", "kernel_share", "cores_busy"});
   for (size_t i = 0; i < sizes.size(); ++i) {
     const Timed& t = best[i];
     report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()), cell(t.drive.frames),
-                cell(t.kernel(kCameraKernel)), cell(t.kernel(kCameraKernel) / t.drive.measurement.wall_seconds)},
+                cell(t.kernel(kCameraKernel)), cell(t.kernel(kCameraKernel) / t.drive.measurement.wall_seconds),
+                cell(t.cores_busy())},
                t.drive.measurement);
   }
   std::string findings = "Log-log slope of wall per simulated second against pixels (1 = linear in rays):\n\n";
@@ -397,13 +405,13 @@ int run_camera_supersample(const StudyOptions& opt) {
 
   StudyReport report("camera-supersample", {"width", "height", "supersample", "samples_per_pixel", "sample_pixels",
                                             "frames", "camera_kernel_seconds", "downsample_kernel_seconds",
-                                            "downsample_share"});
+                                            "downsample_share", "cores_busy"});
   for (size_t i = 0; i < factors.size(); ++i) {
     const Timed& t = best[i];
     const uint64_t s = factors[i];
     const double cam_s = t.kernel(kCameraKernel), down_s = t.kernel(kDownsampleKernel);
     report.add({cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(s), cell(s * s), cell(size.pixels() * s * s),
-                cell(t.drive.frames), cell(cam_s), cell(down_s), cell(down_s / (cam_s + down_s))},
+                cell(t.drive.frames), cell(cam_s), cell(down_s), cell(down_s / (cam_s + down_s)), cell(t.cores_busy())},
                t.drive.measurement);
   }
   std::string findings = "Log-log slope of wall per simulated second against samples per pixel (1 = linear):\n\n";
@@ -447,7 +455,7 @@ int run_camera_count(const StudyOptions& opt) {
 
   StudyReport report("camera-count", {"cameras", "run", "width", "height", "frames", "wall_per_camera_sim_second",
                                       "rays_per_second_per_camera", "cpu_seconds", "cpu_per_camera_sim_second",
-                                      "camera_kernel_seconds", "kernel_share", "peak_rss_mb"});
+                                      "cores_busy", "camera_kernel_seconds", "kernel_share", "peak_rss_mb"});
   // The sweep, ascending; then, when it reaches past 8, 8 cameras again for
   // largest / 8 times the simulated seconds ("equal-work": as many frames as
   // the largest count's run, so it lasts as long and meets the same load on
@@ -483,7 +491,7 @@ int run_camera_count(const StudyOptions& opt) {
     cpu_per_camera.push_back(t.cpu_seconds / m.sim_seconds / c.cameras);
     report.add({cell(uint64_t(c.cameras)), c.run, cell(uint64_t(size.w)), cell(uint64_t(size.h)), cell(t.drive.frames),
                 cell(per_camera.back()), cell(m.rays_per_second() / c.cameras), cell(t.cpu_seconds),
-                cell(cpu_per_camera.back()), cell(t.kernel(kCameraKernel)),
+                cell(cpu_per_camera.back()), cell(t.cores_busy()), cell(t.kernel(kCameraKernel)),
                 cell(t.kernel(kCameraKernel) / m.wall_seconds), cell(double(t.peak_rss) / 1e6)},
                m);
   }
