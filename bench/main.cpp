@@ -19,6 +19,10 @@ const bench::Study kStudies[] = {
     {"rig", "real-time factor of the reference rig: HDL-32E 10 Hz, 1280x720 camera 30 Hz, GPS 10 Hz, IMU 100 Hz", bench::run_rig},
     {"lidar-rays", "one 5 Hz lidar, 10^3 to 10^7 rays per frame as beams per scan and as samples per beam (Fig. 4.6)", bench::run_lidar_rays},
     {"lidar-count", "1 to 256 lidars of 3800x48 at 5 Hz on the vehicle (Fig. 4.7); wall time per lidar, 256 vs 8", bench::run_lidar_count},
+    {"camera-noise", "one 30 Hz camera, 160x90 .. 5120x2880, with and without pixel-dependent noise, ColorChecker scene (Fig. 3.7)", bench::run_camera_noise},
+    {"camera-size", "one 30 Hz camera, 160x90 .. 5120x2880, on the vehicle in the reference scene (Fig. 3.8)", bench::run_camera_size},
+    {"camera-supersample", "one 30 Hz 640x360 camera, supersampling 1 .. 8 (1 .. 64 samples per pixel) (Fig. 3.9)", bench::run_camera_supersample},
+    {"camera-count", "1 .. 256 cameras of 1280x720 at 30 Hz on the vehicle in the reference scene (Fig. 3.10)", bench::run_camera_count},
 };
 }
 

@@ -46,5 +46,9 @@ int run_devices(const StudyOptions&);
 int run_rig(const StudyOptions&);
 int run_lidar_rays(const StudyOptions&);
 int run_lidar_count(const StudyOptions&);
+int run_camera_noise(const StudyOptions&);
+int run_camera_size(const StudyOptions&);
+int run_camera_supersample(const StudyOptions&);
+int run_camera_count(const StudyOptions&);
 
 }  // namespace sensorcl::bench
