@@ -478,10 +478,10 @@ ColorCheckerSceneInfo build_colorchecker_scene(Scene& scene, float distance, flo
   Mesh m;
   m.materials.clear();  // materials 0..23 are the patches
   const auto& patches = colorchecker_patches();
-  for (const auto& patch : patches) m.materials.push_back({patch.name, linear_rgb(patch.srgb), 0.5f});
+  for (const auto& patch : patches) m.materials.push_back({patch.name, linear_rgb(patch.srgb), 0.5f, nullptr});
   const uint32_t frame_material = 24, ground_material = 25;
-  m.materials.push_back({"chart frame", linear_rgb({30, 30, 30}), 0.05f});
-  m.materials.push_back({"ground", {0.18f, 0.18f, 0.18f}, 0.18f});
+  m.materials.push_back({"chart frame", linear_rgb({30, 30, 30}), 0.05f, nullptr});
+  m.materials.push_back({"ground", {0.18f, 0.18f, 0.18f}, 0.18f, nullptr});
 
   // Facing -x: u points right as seen from the origin (-y), v up (+z).
   const Eigen::Vector3f right(0, -1, 0), up(0, 0, 1);
