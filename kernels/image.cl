@@ -46,23 +46,85 @@ kernel void image_resize_bilinear(global const float* src, global float* dst, ui
   }
 }
 
-/* Additive Gaussian noise, in place. Per pixel p and component c:
+/* Additive Gaussian noise, in place, on the channel's values (pixel-major,
+ * component-minor; `count` of them). Value i becomes
  *   v += sqrt(var) * z,  var = sigma2_sq + sigma1_sq * max(v, 0)
- * (AWGN: sigma1_sq = 0; eq. 3.5: both). z is normal c % 4 of
- * scl_gaussian4(Philox(seed, sensor, frame, element = p, draw = draw_base + c / 4)). */
-kernel void image_noise(global float* image, uint pixels, uint comps, float sigma1_sq,
-                        float sigma2_sq, ulong seed, uint sensor, ulong frame, uint draw_base) {
-  const uint p = (uint)get_global_id(0);
-  if (p >= pixels) return;
+ * (AWGN: sigma1_sq = 0; eq. 3.5: both), where z is normal (i / 16) % 4 of
+ * scl_gaussian4(Philox(seed, sensor, frame, element = (i / 64) * 16 + i % 16,
+ * draw = draw_base)). So 64 neighbouring values share 16 Philox calls and are
+ * read and written as four contiguous 16-value vectors. A work-item takes
+ * SCL_PACKET of those elements (4 SCL_PACKET values) and draws for them in
+ * SCL_PACKET-wide vectors: the same Philox rounds and Box-Muller as
+ * philox.h, lane by lane, with the devices' native log / sqrt / sin / cos
+ * (a few ulps do not matter to noise; the scalar one-pixel form, which PoCL
+ * does not vectorise, cost more than the camera). */
+#ifndef SCL_PACKET
+#define SCL_PACKET 1
+#endif
+#define SCL_IMG_CAT_(a, b) a##b
+#define SCL_IMG_CAT(a, b) SCL_IMG_CAT_(a, b)
+#if SCL_PACKET == 1
+typedef uint uintP;
+typedef float floatP;
+#define SCL_LANES ((uintP)0)
+#define SCL_TO_FLOATP(x) convert_float(x)
+#define SCL_LOADP(p) ((p)[0])
+#define SCL_STOREP(x, p) ((p)[0] = (x))
+#else
+typedef SCL_IMG_CAT(uint, SCL_PACKET) uintP;
+typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
+#define SCL_TO_FLOATP(x) SCL_IMG_CAT(convert_float, SCL_PACKET)(x)
+#define SCL_LOADP(p) SCL_IMG_CAT(vload, SCL_PACKET)(0, (p))
+#define SCL_STOREP(x, p) SCL_IMG_CAT(vstore, SCL_PACKET)((x), 0, (p))
+#if SCL_PACKET == 4
+#define SCL_LANES ((uintP)(0, 1, 2, 3))
+#elif SCL_PACKET == 8
+#define SCL_LANES ((uintP)(0, 1, 2, 3, 4, 5, 6, 7))
+#elif SCL_PACKET == 16
+#define SCL_LANES ((uintP)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#else
+#error "SCL_PACKET must be 1, 4, 8 or 16"
+#endif
+#endif
+#if SCL_PACKET == 1
+typedef ulong ulongP;
+#define SCL_TO_ULONGP(x) convert_ulong(x)
+#define SCL_TO_UINTP(x) convert_uint(x)
+#else
+typedef SCL_IMG_CAT(ulong, SCL_PACKET) ulongP;
+#define SCL_TO_ULONGP(x) SCL_IMG_CAT(convert_ulong, SCL_PACKET)(x)
+#define SCL_TO_UINTP(x) SCL_IMG_CAT(convert_uint, SCL_PACKET)(x)
+#endif
+/* Both halves from one 64-bit product per lane: the compiler shares it. */
+#define SCL_MULHI_P(a, b) SCL_TO_UINTP((SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b)) >> 32)
+#define SCL_MUL_P(a, b) SCL_TO_UINTP(SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b))
+
+kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong seed,
+                        uint sensor, ulong frame, uint draw_base) {
+  const uint e0 = (uint)get_global_id(0) * SCL_PACKET; /* first element */
+  const uint block = e0 / 16, lane0 = e0 % 16;          /* its 64-value block, first lane in it */
+  const size_t base = (size_t)block * 64 + lane0;       /* value of (e0, word 0) */
+  if (base >= count) return;
   const SclKey key = scl_philox_key(seed, sensor);
-  global float* v = image + (size_t)p * comps;
-  float z[4];
-  for (uint c = 0; c < comps; ++c) {
-    if (c % 4 == 0)
-      scl_gaussian4(scl_philox4x32_10(scl_philox_counter(frame, p, draw_base + c / 4), key), z);
-    const float l = v[c];
-    const float var = sigma2_sq + sigma1_sq * fmax(l, 0.0f);
-    v[c] = l + sqrt(var) * z[c % 4];
+  uintP c0 = (uintP)((uint)frame), c1 = (uintP)((uint)(frame >> 32)), c2 = (uintP)(e0) + SCL_LANES,
+        c3 = (uintP)(draw_base);
+  uint k0 = key.v[0], k1 = key.v[1];
+  SCL_PHILOX4X32_10_WORDS(uintP, SCL_MULHI_P, SCL_MUL_P, c0, c1, c2, c3, k0, k1)
+  floatP z[4];
+  SCL_BOX_MULLER_WORDS(floatP, SCL_TO_FLOATP, native_log, native_sqrt, native_sin, native_cos, c0, c1, z[0], z[1])
+  SCL_BOX_MULLER_WORDS(floatP, SCL_TO_FLOATP, native_log, native_sqrt, native_sin, native_cos, c2, c3, z[2], z[3])
+  for (uint k = 0; k < 4; ++k) {
+    const size_t i = base + (size_t)k * 16; /* value of (e0, word k); lanes follow contiguously */
+    if (i >= count) break;
+    global float* v = image + i;
+    if (i + SCL_PACKET <= count) {
+      const floatP x = SCL_LOADP(v);
+      SCL_STOREP(x + sqrt(sigma2_sq + sigma1_sq * fmax(x, 0.0f)) * z[k], v);
+    } else {
+      float zs[SCL_PACKET];
+      SCL_STOREP(z[k], zs);
+      for (uint l = 0; i + l < count; ++l) v[l] += sqrt(sigma2_sq + sigma1_sq * fmax(v[l], 0.0f)) * zs[l];
+    }
   }
 }
 

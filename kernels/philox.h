@@ -84,23 +84,39 @@ SCL_PHILOX_FN uint scl_mulhilo32(uint a, uint b, uint* hi) {
 #endif
 }
 
-SCL_PHILOX_FN SclU32x4 scl_philox4x32_round(SclU32x4 c, SclKey k) {
-  uint hi0 = 0, hi1 = 0;
-  const uint lo0 = scl_mulhilo32(SCL_PHILOX_M0, c.v[0], &hi0);
-  const uint lo1 = scl_mulhilo32(SCL_PHILOX_M1, c.v[2], &hi1);
-  SclU32x4 r = {{hi1 ^ c.v[1] ^ k.v[0], lo1, hi0 ^ c.v[3] ^ k.v[1], lo0}};
-  return r;
+/* Philox4x32-10 on the counter words (c0, c1, c2, c3) in place, key words
+ * (k0, k1) (modified). Written once for any 32-bit lane type T: uint here,
+ * uint16 in kernels that draw for 16 elements at once (kernels/image.cl);
+ * MULHI(a, b) is the high word of a * b, MUL(a, b) the low word. */
+#define SCL_PHILOX4X32_10_WORDS(T, MULHI, MUL, c0, c1, c2, c3, k0, k1)          \
+  for (int scl_round_ = 0; scl_round_ < 10; ++scl_round_) {                   \
+    if (scl_round_ > 0) {                                                     \
+      (k0) += SCL_PHILOX_W0;                                                  \
+      (k1) += SCL_PHILOX_W1;                                                  \
+    }                                                                         \
+    const T scl_lo0_ = MUL((T)SCL_PHILOX_M0, (c0));                           \
+    const T scl_hi0_ = MULHI((T)SCL_PHILOX_M0, (c0));                         \
+    const T scl_lo1_ = MUL((T)SCL_PHILOX_M1, (c2));                           \
+    const T scl_hi1_ = MULHI((T)SCL_PHILOX_M1, (c2));                         \
+    (c0) = scl_hi1_ ^ (c1) ^ (k0);                                            \
+    (c1) = scl_lo1_;                                                          \
+    (c2) = scl_hi0_ ^ (c3) ^ (k1);                                            \
+    (c3) = scl_lo0_;                                                          \
+  }
+
+SCL_PHILOX_FN uint scl_mul_lo32(uint a, uint b) { return a * b; }
+SCL_PHILOX_FN uint scl_mul_hi32(uint a, uint b) {
+  uint hi = 0;
+  (void)scl_mulhilo32(a, b, &hi);
+  return hi;
 }
 
 /* Philox4x32 with 10 rounds: the Random123 philox4x32_10(ctr, key). */
 SCL_PHILOX_FN SclU32x4 scl_philox4x32_10(SclU32x4 counter, SclKey key) {
-  SclU32x4 c = scl_philox4x32_round(counter, key);
-  for (int i = 1; i < 10; ++i) {
-    key.v[0] += SCL_PHILOX_W0;
-    key.v[1] += SCL_PHILOX_W1;
-    c = scl_philox4x32_round(c, key);
-  }
-  return c;
+  uint k0 = key.v[0], k1 = key.v[1];
+  SCL_PHILOX4X32_10_WORDS(uint, scl_mul_hi32, scl_mul_lo32, counter.v[0], counter.v[1], counter.v[2], counter.v[3],
+                          k0, k1)
+  return counter;
 }
 
 /* Avalanching 32-bit mix (MurmurHash3 fmix32), used on sensor ids. */
@@ -134,18 +150,28 @@ SCL_PHILOX_FN SclU32x4 scl_random_u32x4(ulong seed, uint sensor, ulong frame, ui
 
 /* Uniform float in (0, 1] from the top 24 bits: ((x >> 8) + 1) * 2^-24.
  * Exact (every value is a float), never 0, so log() is always finite. */
-SCL_PHILOX_FN float scl_u32_to_unit_float(uint x) {
-  return (float)((x >> 8) + 1u) * 0x1.0p-24f;
-}
+#define SCL_PHILOX_TO_FLOAT(x) ((float)(x))
+#define SCL_UNIT_FLOAT_WORDS(TO_F, x) (TO_F(((x) >> 8) + 1u) * 0x1.0p-24f)
+SCL_PHILOX_FN float scl_u32_to_unit_float(uint x) { return SCL_UNIT_FLOAT_WORDS(SCL_PHILOX_TO_FLOAT, x); }
 
 /* Box-Muller: two independent standard normals from two uniform words.
- * radius from a (in (0,1], so |z| <= sqrt(-2 ln 2^-24) ~ 5.77), angle from b. */
+ * radius from a (in (0,1], so |z| <= sqrt(-2 ln 2^-24) ~ 5.77), angle from b.
+ * Written once for any lane type: F the float type, TO_F the conversion of
+ * the (integer) 24-bit values to F, a and b the words. */
+#define SCL_BOX_MULLER_WORDS(F, TO_F, LOG, SQRT, SIN, COS, a, b, z0, z1)       \
+  {                                                                         \
+    const F scl_u_ = SCL_UNIT_FLOAT_WORDS(TO_F, a);                          \
+    const F scl_angle_ = SCL_UNIT_FLOAT_WORDS(TO_F, b) * 6.28318530717958647692f; \
+    const F scl_r_ = SQRT(-2.0f * LOG(scl_u_));                             \
+    (z0) = scl_r_ * COS(scl_angle_);                                        \
+    (z1) = scl_r_ * SIN(scl_angle_);                                        \
+  }
 SCL_PHILOX_MATH void scl_box_muller(uint a, uint b, float* z0, float* z1) {
-  const float u = scl_u32_to_unit_float(a);
-  const float angle = scl_u32_to_unit_float(b) * 6.28318530717958647692f;
-  const float r = SCL_PHILOX_SQRT(-2.0f * SCL_PHILOX_LOG(u));
-  *z0 = r * SCL_PHILOX_COS(angle);
-  *z1 = r * SCL_PHILOX_SIN(angle);
+  float r0 = 0.0f, r1 = 0.0f;
+  SCL_BOX_MULLER_WORDS(float, SCL_PHILOX_TO_FLOAT, SCL_PHILOX_LOG, SCL_PHILOX_SQRT, SCL_PHILOX_SIN, SCL_PHILOX_COS, a,
+                       b, r0, r1)
+  *z0 = r0;
+  *z1 = r1;
 }
 
 /* Two standard normals from words 0 and 1 of a Philox output. */

@@ -58,7 +58,9 @@ DeviceChannel& ImageDeviceFilter::target(DeviceFrame& frame) const {
 cl::Kernel& ImageDeviceFilter::kernel(Device& dev, const char* name) {
   auto key = std::make_pair(&dev, std::string(name));
   auto it = kernels_.find(key);
-  if (it == kernels_.end()) it = kernels_.emplace(key, dev.kernel("image.cl", name)).first;
+  // SCL_PACKET: pixels per work-item of the noise kernel (kernels/image.cl).
+  if (it == kernels_.end())
+    it = kernels_.emplace(key, dev.kernel("image.cl", name, "-DSCL_PACKET=" + std::to_string(dev.packet_width()))).first;
   return it->second;
 }
 
@@ -140,17 +142,18 @@ void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
 namespace {
 void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, float s1sq, float s2sq, const FilterContext& ctx,
                    uint32_t draw_base, const char* label) {
-  const size_t pixels = size_t(c.width) * c.height;
+  const size_t count = c.size();
   k.setArg(0, c.buffer);
-  k.setArg(1, cl_uint(pixels));
-  k.setArg(2, cl_uint(c.components));
-  k.setArg(3, s1sq);
-  k.setArg(4, s2sq);
-  k.setArg(5, cl_ulong(ctx.seed));
-  k.setArg(6, cl_uint(ctx.sensor));
-  k.setArg(7, cl_ulong(ctx.frame));
-  k.setArg(8, cl_uint(draw_base));
-  dev.launch(label, k, global_for(pixels), cl::NDRange(kGroup));
+  k.setArg(1, cl_uint(count));
+  k.setArg(2, s1sq);
+  k.setArg(3, s2sq);
+  k.setArg(4, cl_ulong(ctx.seed));
+  k.setArg(5, cl_uint(ctx.sensor));
+  k.setArg(6, cl_ulong(ctx.frame));
+  k.setArg(7, cl_uint(draw_base));
+  // 16 Philox elements per 64 values (kernels/image.cl), packet_width of them per work-item.
+  const size_t elements = (count + 63) / 64 * 16, width = dev.packet_width();
+  dev.launch(label, k, global_for(elements / width), cl::NDRange(kGroup));
 }
 }  // namespace
 

@@ -24,11 +24,13 @@
  * 8-bit conversions clamp. Zero sigmas launch nothing and change nothing.
  *
  * Randomness: the project's Philox keying (kernels/philox.h) with
- *   (seed, sensor, frame) = the FilterContext's, element = pixel index,
- *   draw = (kind << 24) | (stage << 8) | (component / 4)
+ *   (seed, sensor, frame) = the FilterContext's, draw = (kind << 24) | (stage << 8),
+ *   value i of the channel (pixel-major, component-minor) takes normal
+ *   (i / 16) % 4 of the Philox call for element (i / 64) * 16 + i % 16
  * with kind 0xC1 for GaussianNoise and 0xC2 for PixelDependentNoise (0xC3
- * is the Camera's own shutter-time draw, element = pixel). One
- * Philox call gives 4 normals (components 4b .. 4b+3). So one filter of each
+ * is the Camera's own shutter-time draw, element = pixel). So 64
+ * neighbouring values share 16 calls and the kernel reads and writes them
+ * as contiguous vectors (kernels/image.cl). So one filter of each
  * kind in a chain never share numbers; two of the same kind need distinct
  * `stage` values (0..65535, constructor argument). Same seed, same device
  * kind: the same bytes; normals may differ in the last ulps between device

@@ -11,6 +11,7 @@
 
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
+#include "kernels/philox.h"
 #include "scene/procedural.hpp"
 #include "sensors/camera_filters.hpp"
 #include "tests/support.hpp"
@@ -208,6 +209,36 @@ TEST_CASE("camera filters: additive white Gaussian noise has the asked sigma and
   // Zero noise changes nothing.
   CHECK(run(in, {std::make_shared<GaussianNoise>(0.0)}).values == in.channels[0].values);
   CHECK(run(in, {std::make_shared<PixelDependentNoise>(0.0, 0.0)}).values == in.channels[0].values);
+}
+
+// Every value against the documented draw, computed on the host: value i
+// reads normal (i / 16) % 4 of Philox(seed, sensor, frame, element =
+// (i / 64) * 16 + i % 16, draw_base). Sizes that are not multiples of 64 or
+// of the kernel's packet exercise the tails.
+TEST_CASE("camera filters: every noisy value is the documented Philox draw for its pixel and component") {
+  const double s1 = 0.05, s2 = 0.01;
+  for (uint32_t comps : {1u, 3u, 5u}) {
+    for (uint32_t w : {1u, 17u, 37u, 64u}) {
+      CAPTURE(comps);
+      CAPTURE(w);
+      const uint32_t h = 3;
+      const Frame in = image(w, h, comps, [](uint32_t x, uint32_t y, uint32_t c) { return 0.1f * float((x + y + c) % 9); });
+      const FilterContext ctx = context(0x1234567890ull, 5, 3);
+      const Channel out = run(in, {std::make_shared<PixelDependentNoise>(s1, s2)}, ctx);
+      const uint32_t draw_base = noise_draw_base(kPixelDependentNoiseKind, 0);
+      const SclKey key = scl_philox_key(ctx.seed, uint32_t(ctx.sensor));
+      size_t mismatches = 0;
+      for (uint32_t i = 0; i < w * h * comps; ++i) {
+        float z[4] = {};
+        const uint32_t element = (i / 64) * 16 + i % 16;
+        scl_gaussian4(scl_philox4x32_10(scl_philox_counter(ctx.frame, element, draw_base), key), z);
+        const float v = in.channels[0].values[i];
+        const double expected = v + std::sqrt(s2 * s2 + s1 * s1 * std::max(v, 0.0f)) * z[(i / 16) % 4];
+        mismatches += std::abs(out.values[i] - expected) > 1e-5;
+      }
+      CHECK(mismatches == 0);
+    }
+  }
 }
 
 TEST_CASE("camera filters: pixel-dependent noise variance is L sigma1^2 + sigma2^2 (eq. 3.5)") {
