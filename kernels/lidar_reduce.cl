@@ -38,7 +38,8 @@ inline void pick_returns(uint mode, const Echo* e, int n, int* first, int* secon
   } else *first = strongest; /* strongest; mean has a single echo */
 }
 
-kernel void lidar_reduce(LidarDeviceParams params, global const float* elevations, global const float* sample_range,
+kernel void lidar_reduce(LidarDeviceParams params, global const float* elevations, global const CosSin* columns,
+                         global const CosSin* channels, global const float* sample_range,
                          global const float* sample_power, global float* out_range, global float* out_intensity,
                          global float* out_points) {
   const LidarDeviceParams* p = &params;
@@ -85,6 +86,10 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
   const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
                     p->sigma_elevation > 0.0f;
   const float az0 = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns;
+  /* Without angle noise the beam's direction is its table entry (the host's
+   * cos / sin of az0 and of the channel's elevation): four scalar trig calls
+   * per beam were most of the reduction of a one-sample beam. */
+  const int angle_noise = p->sigma_azimuth > 0.0f || p->sigma_elevation > 0.0f;
   for (uint k = 0; k < returns; ++k) {
     const uint o = beam * returns + k;
     global float* pt = out_points + (size_t)o * SCL_LIDAR_POINT_FLOATS;
@@ -96,13 +101,17 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
     const float range = valid ? echoes[e].range + p->sigma_range * z[0] : NAN;
     const float intensity = valid ? fmax(0.0f, echoes[e].power + p->sigma_intensity * z[1]) : 0.0f;
     valid = valid && range >= p->min_range && range <= p->max_range;
-    const float az = az0 + p->sigma_azimuth * z[2];
-    const float el = elevations[ch] + p->sigma_elevation * z[3];
+    float ca = columns[c].c, sa = columns[c].s, ce = channels[ch].c, se = channels[ch].s;
+    if (angle_noise) {
+      const float az = az0 + p->sigma_azimuth * z[2];
+      const float el = elevations[ch] + p->sigma_elevation * z[3];
+      ca = cos(az), sa = sin(az), ce = cos(el), se = sin(el);
+    }
     out_range[o] = valid ? range : NAN;
     out_intensity[o] = valid ? intensity : 0.0f;
-    pt[0] = valid ? range * cos(el) * cos(az) : NAN;
-    pt[1] = valid ? range * cos(el) * sin(az) : NAN;
-    pt[2] = valid ? range * sin(el) : NAN;
+    pt[0] = valid ? range * ce * ca : NAN;
+    pt[1] = valid ? range * ce * sa : NAN;
+    pt[2] = valid ? range * se : NAN;
     pt[3] = valid ? intensity : 0.0f;
     pt[4] = (float)ch;
     pt[5] = p->window * (float)c / (float)p->columns;

@@ -208,11 +208,13 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   reduce_kernel_.setArg(0, sizeof(d), &d);
   reduce_kernel_.setArg(1, elevations_);
-  reduce_kernel_.setArg(2, sample_range_);
-  reduce_kernel_.setArg(3, sample_power_);
-  reduce_kernel_.setArg(4, range.buffer);
-  reduce_kernel_.setArg(5, intensity.buffer);
-  reduce_kernel_.setArg(6, points.buffer);
+  reduce_kernel_.setArg(2, column_angles_);
+  reduce_kernel_.setArg(3, channel_angles_);
+  reduce_kernel_.setArg(4, sample_range_);
+  reduce_kernel_.setArg(5, sample_power_);
+  reduce_kernel_.setArg(6, range.buffer);
+  reduce_kernel_.setArg(7, intensity.buffer);
+  reduce_kernel_.setArg(8, points.buffer);
   dev.launch("lidar reduce", reduce_kernel_, packet_global_range(beams, 1), packet_local_range(1));
   out.channels.push_back(std::move(range));
   out.channels.push_back(std::move(intensity));
