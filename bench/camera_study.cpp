@@ -11,7 +11,9 @@
 //                      (report eq. 3.5); the camera stands still 1.5 m in
 //                      front of the chart.
 //   camera-size        (Fig. 3.8) the same sizes on the reference scene, the
-//                      camera on the vehicle driving through it.
+//                      camera on the vehicle driving through it, each with
+//                      and without the same noise filter (Fig. 3.7's
+//                      question on the heavy scene).
 //   camera-supersample (Fig. 3.9) 640x360, supersampling s = 1 .. 8 (s^2
 //                      samples per pixel), reference scene, on the vehicle.
 //   camera-count       (Fig. 3.10) 1, 2, 4 .. 256 cameras of 1280x720 on the
@@ -325,50 +327,67 @@ int run_camera_size(const StudyOptions& opt) {
   spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
   const int rounds = opt.quick ? 1 : 2;
 
-  std::vector<Timed> best(sizes.size());
-  std::vector<bool> have(sizes.size(), false);
-  Progress progress("camera-size", sizes.size() * rounds);
+  // Each size with and without the noise filter (the report's Figure 3.7
+  // question on the heavy scene), interleaved with alternating order.
+  std::vector<std::array<Timed, 2>> best(sizes.size());
+  std::vector<std::array<bool, 2>> have(sizes.size(), {false, false});
+  Progress progress("camera-size", sizes.size() * 2 * rounds);
   for (int round = 0; round < rounds; ++round)
-    for (size_t i = 0; i < sizes.size(); ++i) {
-      progress.step(sizes[i].label() + " round " + std::to_string(round + 1));
-      Drive drive(ref.scene, devices, spec);
-      drive.add(std::make_shared<Camera>("camera", Mount{drive.vehicle(), yawed(0, 5 * kPi / 180)},
-                                         SensorTiming{.rate = kRate}, shaded(sizes[i])));
-      Timed t = timed_run(drive, dev, spec);
-      if (!have[i] || t.drive.measurement.wall_seconds < best[i].drive.measurement.wall_seconds)
-        best[i] = t, have[i] = true;
-    }
+    for (size_t i = 0; i < sizes.size(); ++i)
+      for (int k = 0; k < 2; ++k) {
+        const bool noise = (k + round + int(i)) % 2 == 1;
+        progress.step(sizes[i].label() + (noise ? " noise" : " clean") + " round " + std::to_string(round + 1));
+        Drive drive(ref.scene, devices, spec);
+        auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), yawed(0, 5 * kPi / 180)},
+                                            SensorTiming{.rate = kRate}, shaded(sizes[i]));
+        if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
+        drive.add(cam);
+        Timed t = timed_run(drive, dev, spec);
+        if (!have[i][noise] || t.drive.measurement.wall_seconds < best[i][noise].drive.measurement.wall_seconds)
+          best[i][noise] = t, have[i][noise] = true;
+      }
 
-  StudyReport report("camera-size",
-                     {"width", "height", "pixels", "frames", "camera_kernel_seconds", "kernel_share", "cores_busy"});
-  for (size_t i = 0; i < sizes.size(); ++i) {
-    const Timed& t = best[i];
-    report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()), cell(t.drive.frames),
-                cell(t.kernel(kCameraKernel)), cell(t.kernel(kCameraKernel) / t.drive.measurement.wall_seconds),
-                cell(t.cores_busy())},
-               t.drive.measurement);
-  }
-  std::string findings = "Log-log slope of wall per simulated second against pixels (1 = linear in rays):\n\n";
+  StudyReport report("camera-size", {"width", "height", "pixels", "noise", "frames", "camera_kernel_seconds",
+                                     "noise_kernel_seconds", "noise_share", "kernel_share", "cores_busy"});
+  std::string ratios;
+  for (size_t i = 0; i < sizes.size(); ++i)
+    for (int noise = 0; noise < 2; ++noise) {
+      const Timed& t = best[i][noise];
+      const double cam_s = t.kernel(kCameraKernel), noise_s = t.kernel(kNoiseKernel);
+      const double share = noise ? noise_s / (cam_s + noise_s) : 0.0;
+      report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()),
+                  noise ? "on" : "off", cell(t.drive.frames), cell(cam_s), cell(noise_s), cell(share),
+                  cell(cam_s / t.drive.measurement.wall_seconds), cell(t.cores_busy())},
+                 t.drive.measurement);
+      if (noise)
+        print_ratio(ratios, "ratio camera-size-noise-share-" + sizes[i].label() + " " + fmt(share, 4),
+                    sizes[i].pixels() >= 1280 * 720 ? "noise kernel / (camera + noise kernels); target <= 0.03" : "");
+    }
+  std::string findings =
+      "Log-log slope of wall per simulated second against pixels, without noise (1 = linear in rays):\n\n";
   for (size_t i = 1; i < sizes.size(); ++i)
     findings += "- " + sizes[i - 1].label() + " -> " + sizes[i].label() + ": " +
-                fmt(slope(double(sizes[i - 1].pixels()), best[i - 1].drive.measurement.wall_per_sim_second(),
-                          double(sizes[i].pixels()), best[i].drive.measurement.wall_per_sim_second()),
+                fmt(slope(double(sizes[i - 1].pixels()), best[i - 1][0].drive.measurement.wall_per_sim_second(),
+                          double(sizes[i].pixels()), best[i][0].drive.measurement.wall_per_sim_second()),
                     2) +
                 "\n";
+  findings += "\nNoise filter share of the frame's device work on this scene:\n\n" + ratios;
   save_view(ref.scene, devices, spec, yawed(0, 5 * kPi / 180), shaded({640, 360}), false,
             opt.out / "camera-size-view.png");
   findings += "\nThe view, 640x360: `camera-size-view.png`.\n";
   report.write_csv(opt.out);
-  report.plot(opt.out, {"pixels", "wall_per_sim_second", "", true, true,
-                        "camera-size: one 30 Hz camera on the reference scene (Fig. 3.8)", "pixels per image",
-                        "wall seconds per simulated second"});
+  report.plot(opt.out, {"pixels", "wall_per_sim_second", "noise", true, true,
+                        "camera-size: one 30 Hz camera on the reference scene, with and without noise (Fig. 3.8)",
+                        "pixels per image", "wall seconds per simulated second"});
   report.write_markdown(
       opt.out,
       "One 30 Hz 16:9 shaded camera (pinhole, 90 deg, pitched 5 deg down, one directional light with shadow "
       "rays) on a vehicle driving at 10 m/s through the reference scene (" + std::to_string(ref.triangles()) +
-          " triangles, " + std::to_string(ref.info.instance_count) + " instances). " +
-          setup_line(opt, dev, spec.sim_seconds) + " Best of " + std::to_string(rounds) +
-          " rounds. kernel_share = device time of the camera kernel / wall time: the rest is frame read-back, "
+          " triangles, " + std::to_string(ref.info.instance_count) + " instances), with and without "
+          "PixelDependentNoise(0.0325, 0.00627). " + setup_line(opt, dev, spec.sim_seconds) + " Best of " +
+          std::to_string(rounds) +
+          " rounds, noise on/off interleaved. noise_share = device time of the noise kernel / (camera + noise "
+          "kernels); kernel_share = device time of the camera kernel / wall time: the rest is frame read-back, "
           "delivery and the manager.",
       findings);
   return 0;
