@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The benchmark results quoted in bench/README.md: every study, scaled to
-# fit about 20 minutes on a 2-core machine (the scale of each is in its
+# fit about 15 minutes on a 2-core machine (the scale of each is in its
 # CSV's sim_seconds column and below). Writes bench/results/ by default.
 #   bash scripts/bench_full.sh [OUT_DIR]
 set -euo pipefail
