@@ -246,6 +246,33 @@ void save_view(const Scene& scene, DeviceSet& devices, DriveSpec spec, const Pos
 
 // ---- camera-noise (Figure 3.7) ------------------------------------------------
 
+// Each size with and without PixelDependentNoise(kSigma1, kSigma2), noise
+// on/off interleaved with alternating order, `rounds` rounds; the camera at
+// `mount` on the drive's vehicle. best[i][noise]: the least-wall round.
+std::vector<std::array<Timed, 2>> noise_pairs(const char* study, const Scene& scene, DeviceSet& devices,
+                                             const DriveSpec& spec, const std::vector<Size>& sizes,
+                                             const Pose& mount, int rounds) {
+  Device& dev = devices[0];
+  std::vector<std::array<Timed, 2>> best(sizes.size());
+  std::vector<std::array<bool, 2>> have(sizes.size(), {false, false});
+  Progress progress(study, sizes.size() * 2 * rounds);
+  for (int round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < sizes.size(); ++i)
+      for (int k = 0; k < 2; ++k) {
+        const bool noise = (k + round + int(i)) % 2 == 1;  // alternate which goes first
+        progress.step(sizes[i].label() + (noise ? " noise" : " clean") + " round " + std::to_string(round + 1));
+        Drive drive(scene, devices, spec);
+        auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), mount}, SensorTiming{.rate = kRate},
+                                            shaded(sizes[i]));
+        if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
+        drive.add(cam);
+        Timed t = timed_run(drive, dev, spec);
+        if (!have[i][noise] || t.drive.measurement.wall_seconds < best[i][noise].drive.measurement.wall_seconds)
+          best[i][noise] = t, have[i][noise] = true;
+      }
+  return best;
+}
+
 int run_camera_noise(const StudyOptions& opt) {
   const std::vector<Size> sizes = study_sizes(opt, "camera-noise");
   Scene scene;
@@ -255,37 +282,18 @@ int run_camera_noise(const StudyOptions& opt) {
   const DriveSpec spec = drive_spec(opt, 0.0, Pose{});
   const int rounds = opt.quick ? 2 : 3;
 
-  struct Row {
-    Timed best;
-    bool have = false;
-  };
-  std::vector<std::array<Row, 2>> rows(sizes.size());
-  Progress progress("camera-noise", sizes.size() * 2 * rounds);
-  for (int round = 0; round < rounds; ++round)
-    for (size_t i = 0; i < sizes.size(); ++i)
-      for (int k = 0; k < 2; ++k) {
-        const bool noise = (k + round + int(i)) % 2 == 1;  // alternate which goes first
-        progress.step(sizes[i].label() + (noise ? " noise" : " clean") + " round " + std::to_string(round + 1));
-        Drive drive(scene, devices, spec);
-        auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), Pose{}}, SensorTiming{.rate = kRate},
-                                            shaded(sizes[i]));
-        if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
-        drive.add(cam);
-        Timed t = timed_run(drive, dev, spec);
-        Row& r = rows[i][noise];
-        if (!r.have || t.drive.measurement.wall_seconds < r.best.drive.measurement.wall_seconds) r.best = t, r.have = true;
-      }
+  const auto rows = noise_pairs("camera-noise", scene, devices, spec, sizes, Pose{}, rounds);
 
   StudyReport report("camera-noise", {"width", "height", "pixels", "noise", "frames", "camera_kernel_seconds",
                                       "noise_kernel_seconds", "noise_share", "wall_overhead", "cores_busy"});
   std::string ratios;
   for (size_t i = 0; i < sizes.size(); ++i)
     for (int noise = 0; noise < 2; ++noise) {
-      const Timed& t = rows[i][noise].best;
+      const Timed& t = rows[i][noise];
       const double cam_s = t.kernel(kCameraKernel), noise_s = t.kernel(kNoiseKernel);
       const double share = noise ? noise_s / (cam_s + noise_s) : 0.0;
       const double overhead =
-          t.drive.measurement.wall_seconds / rows[i][0].best.drive.measurement.wall_seconds - 1.0;
+          t.drive.measurement.wall_seconds / rows[i][0].drive.measurement.wall_seconds - 1.0;
       report.add({cell(uint64_t(sizes[i].w)), cell(uint64_t(sizes[i].h)), cell(sizes[i].pixels()),
                   noise ? "on" : "off", cell(t.drive.frames), cell(cam_s), cell(noise_s), cell(share),
                   noise ? cell(overhead) : "", cell(t.cores_busy())},
@@ -327,25 +335,8 @@ int run_camera_size(const StudyOptions& opt) {
   spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
   const int rounds = opt.quick ? 1 : 2;
 
-  // Each size with and without the noise filter (the report's Figure 3.7
-  // question on the heavy scene), interleaved with alternating order.
-  std::vector<std::array<Timed, 2>> best(sizes.size());
-  std::vector<std::array<bool, 2>> have(sizes.size(), {false, false});
-  Progress progress("camera-size", sizes.size() * 2 * rounds);
-  for (int round = 0; round < rounds; ++round)
-    for (size_t i = 0; i < sizes.size(); ++i)
-      for (int k = 0; k < 2; ++k) {
-        const bool noise = (k + round + int(i)) % 2 == 1;
-        progress.step(sizes[i].label() + (noise ? " noise" : " clean") + " round " + std::to_string(round + 1));
-        Drive drive(ref.scene, devices, spec);
-        auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), yawed(0, 5 * kPi / 180)},
-                                            SensorTiming{.rate = kRate}, shaded(sizes[i]));
-        if (noise) cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
-        drive.add(cam);
-        Timed t = timed_run(drive, dev, spec);
-        if (!have[i][noise] || t.drive.measurement.wall_seconds < best[i][noise].drive.measurement.wall_seconds)
-          best[i][noise] = t, have[i][noise] = true;
-      }
+  // Figure 3.7's question (noise on/off) on the heavy scene.
+  const auto best = noise_pairs("camera-size", ref.scene, devices, spec, sizes, yawed(0, 5 * kPi / 180), rounds);
 
   StudyReport report("camera-size", {"width", "height", "pixels", "noise", "frames", "camera_kernel_seconds",
                                      "noise_kernel_seconds", "noise_share", "kernel_share", "cores_busy"});
