@@ -29,6 +29,7 @@
 #include "engine/device_scene.hpp"
 #include "engine/device_set.hpp"
 #include "engine/kernel_sources.hpp"
+#include "engine/noise_stream.hpp"
 #include "engine/raycaster.hpp"
 #include "kernels/lidar_types.h"
 #include "scene/procedural.hpp"
@@ -107,7 +108,7 @@ int run_lidar(const StudyOptions& opt) {
     ctx.device = &dev;
     ctx.sensor = 0;
     ctx.frame = frame;
-    ctx.seed = opt.seed;
+    ctx.stream = noise_stream(opt.seed, "", "lidar");
     ctx.start = ctx.end = double(frame) / 5.0;  // 5 Hz, window 0
     ++frame;
     ctx.scene = &ds;

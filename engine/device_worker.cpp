@@ -93,7 +93,7 @@ std::unique_ptr<DeviceWorker::InFlight> DeviceWorker::begin(RenderTask& task) {
   ctx.device = &device_;
   ctx.sensor = sensor.id();
   ctx.frame = task.frame;
-  ctx.seed = task.seed;
+  ctx.stream = task.stream;
   ctx.start = sensor.frame_start(task.frame);
   ctx.end = sensor.frame_end(task.frame);
   ctx.scene = &scene_;

@@ -35,7 +35,7 @@ struct FrameOutput {
 struct RenderTask {
   RayTracedSensor* sensor = nullptr;
   uint64_t frame = 0;
-  uint64_t seed = 0;
+  uint64_t stream = 0;  // the sensor's noise stream
   Pose pose_start, pose_end;
   std::shared_ptr<const SceneSnapshot> scene_start, scene_end;
   std::shared_ptr<const SceneSnapshot> scene_motion;  // instances moving over the window, or null

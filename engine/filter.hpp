@@ -36,12 +36,14 @@ struct DeviceFrame {
 };
 
 // What every stage knows about the frame it works on. Randomness is keyed by
-// (seed, sensor, frame, element) so results never depend on devices or threads.
+// (stream, frame, element): the sensor's noise stream (engine/noise_stream.hpp,
+// from the seed and the manager's and sensor's names), so results never
+// depend on devices, threads or the other sensors of the rig.
 struct FilterContext {
   Device* device = nullptr;
-  SensorId sensor = 0;
+  SensorId sensor = 0;  // index in its manager: for bookkeeping, never for noise
   uint64_t frame = 0;
-  uint64_t seed = 0;
+  uint64_t stream = 0;  // the sensor's noise stream: key every draw with it
   double start = 0, end = 0;
 };
 

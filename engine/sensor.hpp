@@ -16,6 +16,7 @@
 namespace sensorcl {
 
 class DeviceScene;
+class SensorManager;
 
 struct SensorTiming {
   double rate = 10.0;   // Hz, > 0
@@ -46,6 +47,9 @@ public:
   const Mount& mount() const { return mount_; }
   const SensorTiming& timing() const { return timing_; }
   SensorId id() const { return id_; }
+  // Key of every random number this sensor draws (engine/noise_stream.hpp);
+  // set when it is added to a manager.
+  uint64_t noise_stream() const { return noise_stream_; }
 
   double frame_start(uint64_t k) const { return timing_.offset + static_cast<double>(k) / timing_.rate; }
   double frame_end(uint64_t k) const { return frame_start(k) + timing_.window; }
@@ -68,6 +72,8 @@ private:
   Mount mount_;
   SensorTiming timing_;
   SensorId id_ = 0;
+  uint64_t noise_stream_ = 0;
+  const SensorManager* manager_ = nullptr;  // the one it was added to
   std::vector<std::shared_ptr<DeviceFilter>> device_filters_;
   std::vector<std::shared_ptr<HostFilter>> host_filters_;
   std::shared_ptr<AccessPoint> output_;

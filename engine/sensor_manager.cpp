@@ -5,6 +5,7 @@
 #include <set>
 
 #include "engine/error.hpp"
+#include "engine/noise_stream.hpp"
 
 namespace sensorcl {
 namespace {
@@ -30,18 +31,31 @@ SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceS
     initial_.states.push_back(world.has_body(b) ? world.state(b) : BodyState{});
 }
 
-SensorManager::~SensorManager() = default;
+SensorManager::~SensorManager() {
+  workers_.clear();  // no frame is rendered any more: the sensors are free for another manager
+  for (auto& s : sensors_) s->manager_ = nullptr;
+}
 
 SensorId SensorManager::add_sensor(std::shared_ptr<Sensor> sensor) {
   if (!sensor) throw Error("null sensor", "SensorManager::add_sensor");
   if (started_)
     throw Error("sensor '" + sensor->name() + "' added after the first update(); add every sensor before",
                 "SensorManager::add_sensor");
+  const std::string where = "sensor '" + sensor->name() + "'";
+  if (sensor->manager_)
+    throw Error(sensor->manager_ == this ? "added twice to the same manager" : "already added to another manager",
+                where);
+  for (const auto& s : sensors_) {
+    if (s->name() == sensor->name())
+      throw Error("another sensor of this manager has the same name; names key the noise and must be unique", where);
+  }
+  if (sensor->name().empty()) throw Error("a sensor needs a name: it keys the sensor's noise", "SensorManager::add_sensor");
   sensor->validate();
   if (!world_.has_body(sensor->mount().body))
-    throw Error("mounted on body " + std::to_string(sensor->mount().body) + ", which is not in the world",
-                "sensor '" + sensor->name() + "'");
+    throw Error("mounted on body " + std::to_string(sensor->mount().body) + ", which is not in the world", where);
   sensor->id_ = static_cast<SensorId>(sensors_.size());
+  sensor->noise_stream_ = noise_stream(options_.seed, options_.name, sensor->name());
+  sensor->manager_ = this;
   sensors_.push_back(std::move(sensor));
   plan_ready_ = false;
   return sensors_.back()->id_;
@@ -177,7 +191,7 @@ void SensorManager::submit_due_frames() {
         RenderTask task;
         task.sensor = rt;
         task.frame = k;
-        task.seed = options_.seed;
+        task.stream = s.noise_stream();
         task.pose_start = compose(state_at(s.mount().body, t0).pose, s.mount().pose);
         task.pose_end = compose(state_at(s.mount().body, t1).pose, s.mount().pose);
         task.scene_start = snapshot_at(t0);
@@ -190,7 +204,7 @@ void SensorManager::submit_due_frames() {
         p.result = ready.get_future();
         try {
           FrameOutput out;
-          FilterContext ctx{nullptr, s.id(), k, options_.seed, t0, t1};
+          FilterContext ctx{nullptr, s.id(), k, s.noise_stream(), t0, t1};
           out.frame = ls.make_frame(k, ctx);
           out.frame.sensor = s.id();
           out.frame.sequence = k;

@@ -18,6 +18,7 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/device_worker.hpp"
@@ -29,6 +30,10 @@ namespace sensorcl {
 
 struct ManagerOptions {
   uint64_t seed = 1;  // global seed of every sensor's noise
+  // Names this manager's noise streams (a vehicle's name, say): managers with
+  // different names and the same seed draw independent noise. Each sensor's
+  // stream is keyed by (seed, name, sensor name): engine/noise_stream.hpp.
+  std::string name = {};
 };
 
 struct DeviceReport {
@@ -44,7 +49,8 @@ public:
   SensorManager(const SensorManager&) = delete;
   SensorManager& operator=(const SensorManager&) = delete;
 
-  // Sensors and attachments are fixed at the first update().
+  // Sensors and attachments are fixed at the first update(). Sensor names
+  // are unique within a manager: they key the sensors' noise.
   SensorId add_sensor(std::shared_ptr<Sensor> sensor);
   void attach_instance(InstanceId instance, BodyId body, const Pose& offset = {});
 

@@ -46,7 +46,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
      * per pixel (Cranley-Patterson): f = frac((k + 1/2) / s^2 + r), so each
      * sample's time is uniform over the exposure (no bias) and the pixel's
      * s^2 times stay stratified (low variance). */
-    const SclKey key = scl_philox_key(((ulong)p->seed_hi << 32) | p->seed_lo, p->sensor);
+    const SclKey key = scl_philox_key(((ulong)p->stream_hi << 32) | p->stream_lo);
     const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
     const float inv_n = 1.0f / (float)(s * s);
     for (int l = 0; l < SCL_PACKET; ++l) {

@@ -45,12 +45,11 @@ typedef struct CameraKernelParams {
   float position_end[4];
   float rotation_end[4];
   uint timed;
-  uint sensor;
-  uint seed_lo;
-  uint seed_hi;
+  uint stream_lo; /* the sensor's noise stream (kernels/philox.h) */
+  uint stream_hi;
   uint frame_lo;
   uint frame_hi;
-  uint pad[2];
+  uint pad[3];
 } CameraKernelParams;
 
 SCL_NAMESPACE_END
@@ -63,8 +62,8 @@ SCL_NAMESPACE_END
   X(CameraKernelParams, supersample) X(CameraKernelParams, shadow_eps)                      \
   X(CameraKernelParams, position_start) X(CameraKernelParams, rotation_start)              \
   X(CameraKernelParams, position_end) X(CameraKernelParams, rotation_end)                  \
-  X(CameraKernelParams, timed) X(CameraKernelParams, sensor) X(CameraKernelParams, seed_lo)  \
-  X(CameraKernelParams, seed_hi) X(CameraKernelParams, frame_lo) X(CameraKernelParams, frame_hi)
+  X(CameraKernelParams, timed) X(CameraKernelParams, stream_lo)  \
+  X(CameraKernelParams, stream_hi) X(CameraKernelParams, frame_lo) X(CameraKernelParams, frame_hi)
 #define SCL_CAMERA_LAYOUT_STRUCTS(X) X(CameraLight) X(CameraKernelParams)
 
 #ifndef __OPENCL_C_VERSION__
@@ -72,7 +71,7 @@ static_assert(sizeof(sensorcl::CameraLight) == 32);
 static_assert(sizeof(sensorcl::CameraKernelParams) == 48 + 64 + 128 + 48 + 64 + 32 && offsetof(sensorcl::CameraKernelParams, lens) == 48 &&
               offsetof(sensorcl::CameraKernelParams, lights) == 112 && offsetof(sensorcl::CameraKernelParams, shadow_eps) == 284 &&
               offsetof(sensorcl::CameraKernelParams, position_start) == 288 && offsetof(sensorcl::CameraKernelParams, timed) == 352 &&
-              offsetof(sensorcl::CameraKernelParams, frame_hi) == 372);
+              offsetof(sensorcl::CameraKernelParams, frame_hi) == 368);
 #endif
 
 #endif

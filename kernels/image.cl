@@ -50,7 +50,7 @@ kernel void image_resize_bilinear(global const float* src, global float* dst, ui
  * component-minor; `count` of them). Value i becomes
  *   v += sqrt(var) * z,  var = sigma2_sq + sigma1_sq * max(v, 0)
  * (AWGN: sigma1_sq = 0; eq. 3.5: both), where z is normal (i / 16) % 4 of
- * scl_gaussian4(Philox(seed, sensor, frame, element = (i / 64) * 16 + i % 16,
+ * scl_gaussian4(Philox(stream, frame, element = (i / 64) * 16 + i % 16,
  * draw = draw_base)). So 64 neighbouring values share 16 Philox calls and are
  * read and written as four contiguous 16-value vectors. A work-item takes
  * SCL_PACKET of those elements (4 SCL_PACKET values) and draws for them in
@@ -99,13 +99,13 @@ typedef SCL_IMG_CAT(ulong, SCL_PACKET) ulongP;
 #define SCL_MULHI_P(a, b) SCL_TO_UINTP((SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b)) >> 32)
 #define SCL_MUL_P(a, b) SCL_TO_UINTP(SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b))
 
-kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong seed,
-                        uint sensor, ulong frame, uint draw_base) {
+kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong stream,
+                        ulong frame, uint draw_base) {
   const uint e0 = (uint)get_global_id(0) * SCL_PACKET; /* first element */
   const uint block = e0 / 16, lane0 = e0 % 16;          /* its 64-value block, first lane in it */
   const size_t base = (size_t)block * 64 + lane0;       /* value of (e0, word 0) */
   if (base >= count) return;
-  const SclKey key = scl_philox_key(seed, sensor);
+  const SclKey key = scl_philox_key(stream);
   uintP c0 = (uintP)((uint)frame), c1 = (uintP)((uint)(frame >> 32)), c2 = (uintP)(e0) + SCL_LANES,
         c3 = (uintP)(draw_base);
   uint k0 = key.v[0], k1 = key.v[1];

@@ -81,7 +81,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
 
   int pick[2];
   pick_returns(p->return_mode, echoes, ne, &pick[0], &pick[1]);
-  const SclKey key = scl_philox_key(((ulong)p->seed_hi << 32) | p->seed_lo, p->sensor);
+  const SclKey key = scl_philox_key(((ulong)p->stream_hi << 32) | p->stream_lo);
   const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
   const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
                     p->sigma_elevation > 0.0f;

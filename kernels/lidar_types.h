@@ -30,11 +30,11 @@ typedef struct LidarDeviceParams {
   float intensity_threshold;
   float falloff_range;    /* > 0: intensity *= min(1, (falloff_range / range)^2) */
   float window;           /* collection window, s */
-  uint sensor;
-  uint seed_lo;
-  uint seed_hi;
+  uint stream_lo;         /* the sensor's noise stream (kernels/philox.h) */
+  uint stream_hi;
   uint frame_lo;
   uint frame_hi;
+  uint pad;
 } LidarDeviceParams;
 
 /* One sample ray of a beam, relative to the beam axis: cosine and sine of
@@ -74,7 +74,7 @@ SCL_NAMESPACE_END
 #define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin)
 
 #ifndef __OPENCL_C_VERSION__
-static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 140);
+static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136);
 static_assert(sizeof(sensorcl::LidarSample) == 32 && sizeof(sensorcl::CosSin) == 8);
 #endif
 

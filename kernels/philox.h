@@ -6,20 +6,19 @@
  * frame is reproducible from (seed, sensor, frame) alone, on any device and
  * any number of devices, whatever the work split):
  *
- *   key     = { lo32(seed) ^ scl_hash_u32(sensor), hi32(seed) }
+ *   key     = { lo32(stream), hi32(stream) }
  *   counter = { lo32(frame), hi32(frame), element, draw }
  *
- *   seed     64-bit global seed of the run
- *   sensor   sensor id (hashed, so ids 0, 1, 2... are far apart in key space)
+ *   stream   64-bit noise stream of one sensor: a hash of the run's seed, the
+ *            manager's name and the sensor's name (sensorcl::noise_stream in
+ *            engine/noise_stream.hpp), computed on the host once per sensor.
+ *            A sensor's noise therefore depends on what the user named, never
+ *            on the order sensors were added or on other sensors of the rig.
  *   frame    64-bit frame index
  *   element  pixel / ray / point index within the frame
  *   draw     stream index for that element: each call yields 4 words, so an
  *            element needing more than 4 words uses draw 0, 1, 2...; effects
  *            that must not share numbers use disjoint draw ranges.
- *
- * Two different (seed, sensor) pairs give the same key only when
- * lo32(seed) ^ lo32(seed') == hash(sensor) ^ hash(sensor') with equal high
- * halves: the 96 input bits fold into a 64-bit key, as expected.
  *
  * Determinism: the u32 outputs (scl_philox4x32_10, scl_random_u32x4) and the
  * unit floats (scl_u32_to_unit_float, exact integer arithmetic) are
@@ -119,19 +118,9 @@ SCL_PHILOX_FN SclU32x4 scl_philox4x32_10(SclU32x4 counter, SclKey key) {
   return counter;
 }
 
-/* Avalanching 32-bit mix (MurmurHash3 fmix32), used on sensor ids. */
-SCL_PHILOX_FN uint scl_hash_u32(uint x) {
-  x ^= x >> 16;
-  x *= 0x85EBCA6Bu;
-  x ^= x >> 13;
-  x *= 0xC2B2AE35u;
-  x ^= x >> 16;
-  return x;
-}
-
-/* The project key for (seed, sensor): compute once per launch. */
-SCL_PHILOX_FN SclKey scl_philox_key(ulong seed, uint sensor) {
-  SclKey k = {{(uint)seed ^ scl_hash_u32(sensor), (uint)(seed >> 32)}};
+/* The project key of a sensor's noise stream: compute once per launch. */
+SCL_PHILOX_FN SclKey scl_philox_key(ulong stream) {
+  SclKey k = {{(uint)stream, (uint)(stream >> 32)}};
   return k;
 }
 
@@ -141,11 +130,9 @@ SCL_PHILOX_FN SclU32x4 scl_philox_counter(ulong frame, uint element, uint draw) 
   return c;
 }
 
-/* Four independent uniform 32-bit words for (seed, sensor, frame, element, draw). */
-SCL_PHILOX_FN SclU32x4 scl_random_u32x4(ulong seed, uint sensor, ulong frame, uint element,
-                                        uint draw) {
-  return scl_philox4x32_10(scl_philox_counter(frame, element, draw),
-                           scl_philox_key(seed, sensor));
+/* Four independent uniform 32-bit words for (stream, frame, element, draw). */
+SCL_PHILOX_FN SclU32x4 scl_random_u32x4(ulong stream, ulong frame, uint element, uint draw) {
+  return scl_philox4x32_10(scl_philox_counter(frame, element, draw), scl_philox_key(stream));
 }
 
 /* Uniform float in (0, 1] from the top 24 bits: ((x >> 8) + 1) * 2^-24.

@@ -1,13 +1,13 @@
 /* Philox probe for tests/test_rng.cpp: per element i < count, the four words
- * of scl_random_u32x4(seed, sensor, frame, i, 0) and the two normals
+ * of scl_random_u32x4(stream, frame, i, 0) and the two normals
  * scl_gaussian2 makes from them. */
 #include "philox.h"
 
-kernel void rng_probe(ulong seed, uint sensor, ulong frame, uint count, global uint* out_u32,
+kernel void rng_probe(ulong stream, ulong frame, uint count, global uint* out_u32,
                       global float* out_normal) {
   const uint i = (uint)get_global_id(0);
   if (i >= count) return;
-  const SclU32x4 r = scl_random_u32x4(seed, sensor, frame, i, 0u);
+  const SclU32x4 r = scl_random_u32x4(stream, frame, i, 0u);
   for (int j = 0; j < 4; ++j) out_u32[4 * (size_t)i + j] = r.v[j];
   float z0, z1;
   scl_gaussian2(r, &z0, &z1);

@@ -55,7 +55,7 @@ public:
   std::string name() const override { return "speed noise"; }
   void apply(Frame& frame, const FilterContext& ctx) override {
     float z0, z1;
-    scl_gaussian2(scl_random_u32x4(ctx.seed, ctx.sensor, ctx.frame, 0, 0), &z0, &z1);
+    scl_gaussian2(scl_random_u32x4(ctx.stream, ctx.frame, 0, 0), &z0, &z1);
     frame.channels[0].values[0] += sigma_ * z0;
   }
 

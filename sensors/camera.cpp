@@ -114,8 +114,7 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
     if (end.orientation.coeffs().dot(ctx.pose_start.orientation.coeffs()) < 0) end.orientation.coeffs() *= -1.0;
     write_quat_pose(end, k.position_end, k.rotation_end);
   }
-  k.sensor = ctx.sensor;
-  k.seed_lo = uint32_t(ctx.seed), k.seed_hi = uint32_t(ctx.seed >> 32);
+  k.stream_lo = uint32_t(ctx.stream), k.stream_hi = uint32_t(ctx.stream >> 32);
   k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);
 
   const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;

@@ -147,10 +147,9 @@ void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, float s1sq, flo
   k.setArg(1, cl_uint(count));
   k.setArg(2, s1sq);
   k.setArg(3, s2sq);
-  k.setArg(4, cl_ulong(ctx.seed));
-  k.setArg(5, cl_uint(ctx.sensor));
-  k.setArg(6, cl_ulong(ctx.frame));
-  k.setArg(7, cl_uint(draw_base));
+  k.setArg(4, cl_ulong(ctx.stream));
+  k.setArg(5, cl_ulong(ctx.frame));
+  k.setArg(6, cl_uint(draw_base));
   // 16 Philox elements per 64 values (kernels/image.cl), packet_width of them per work-item.
   const size_t elements = (count + 63) / 64 * 16, width = dev.packet_width();
   dev.launch(label, k, global_for(elements / width), cl::NDRange(kGroup));

@@ -24,7 +24,7 @@
  * 8-bit conversions clamp. Zero sigmas launch nothing and change nothing.
  *
  * Randomness: the project's Philox keying (kernels/philox.h) with
- *   (seed, sensor, frame) = the FilterContext's, draw = (kind << 24) | (stage << 8),
+ *   (stream, frame) = the FilterContext's, draw = (kind << 24) | (stage << 8),
  *   value i of the channel (pixel-major, component-minor) takes normal
  *   (i / 16) % 4 of the Philox call for element (i / 64) * 16 + i % 16
  * with kind 0xC1 for GaussianNoise and 0xC2 for PixelDependentNoise (0xC3

@@ -60,10 +60,10 @@ Eigen::Vector3d Gps::to_enu(const Eigen::Vector3d& geodetic) const {
 
 Frame Gps::make_frame(uint64_t k, const FilterContext& ctx) {
   using Part = TruthHistory<1>::Part;
-  history_.process(bias_, ctx.seed, ctx.sensor);
+  history_.process(bias_, ctx.stream);
   const Eigen::Vector3d truth = history_.average(ctx.start, ctx.end, Part::truth);
   const Eigen::Vector3d bias = history_.average(ctx.start, ctx.end, Part::bias);
-  const Eigen::Vector3d enu = truth + bias + white_noise(params_.noise, ctx.seed, ctx.sensor, k, 0);
+  const Eigen::Vector3d enu = truth + bias + white_noise(params_.noise, ctx.stream, k, 0);
   const Eigen::Vector3d geo = to_geodetic(enu);
   Frame f;
   f.channels.reserve(6);

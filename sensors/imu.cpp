@@ -33,15 +33,15 @@ void Imu::on_step(double t, const BodyState& body, const WorldView& world) {
 
 Frame Imu::make_frame(uint64_t k, const FilterContext& ctx) {
   using Part = TruthHistory<2>::Part;
-  history_.process(bias_, ctx.seed, ctx.sensor);
+  history_.process(bias_, ctx.stream);
   const auto truth = history_.average(ctx.start, ctx.end, Part::truth);
   const auto bias = history_.average(ctx.start, ctx.end, Part::bias);
   Frame f;
   f.channels.reserve(4);
   f.channels.push_back(vector_channel(
-      "accel", apply_axis_model(params_.accel, truth.col(0), bias.col(0), ctx.seed, ctx.sensor, k, 0)));
+      "accel", apply_axis_model(params_.accel, truth.col(0), bias.col(0), ctx.stream, k, 0)));
   f.channels.push_back(vector_channel(
-      "gyro", apply_axis_model(params_.gyro, truth.col(1), bias.col(1), ctx.seed, ctx.sensor, k, 1)));
+      "gyro", apply_axis_model(params_.gyro, truth.col(1), bias.col(1), ctx.stream, k, 1)));
   f.channels.push_back(vector_channel("accel_true", truth.col(0)));
   f.channels.push_back(vector_channel("gyro_true", truth.col(1)));
   history_.drop_before(frame_start(k + 1));

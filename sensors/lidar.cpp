@@ -187,8 +187,7 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.intensity_threshold = float(p.intensity_threshold);
   d.falloff_range = float(p.falloff_range);
   d.window = float(ctx.end - ctx.start);
-  d.sensor = ctx.sensor;
-  d.seed_lo = uint32_t(ctx.seed), d.seed_hi = uint32_t(ctx.seed >> 32);
+  d.stream_lo = uint32_t(ctx.stream), d.stream_hi = uint32_t(ctx.stream >> 32);
   d.frame_lo = uint32_t(ctx.frame), d.frame_hi = uint32_t(ctx.frame >> 32);
 
   samples_kernel_.setArg(0, sizeof(d), &d);

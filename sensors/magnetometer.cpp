@@ -73,13 +73,13 @@ void Magnetometer::on_step(double t, const BodyState& body, const WorldView&) {
 
 Frame Magnetometer::make_frame(uint64_t k, const FilterContext& ctx) {
   using Part = TruthHistory<1>::Part;
-  history_.process(bias_, ctx.seed, ctx.sensor);
+  history_.process(bias_, ctx.stream);
   const Eigen::Vector3d truth = history_.average(ctx.start, ctx.end, Part::truth);
   const Eigen::Vector3d bias = history_.average(ctx.start, ctx.end, Part::bias);
   Frame f;
   f.channels.reserve(2);
   f.channels.push_back(
-      vector_channel("field", apply_axis_model(params_.noise, truth, bias, ctx.seed, ctx.sensor, k, 0)));
+      vector_channel("field", apply_axis_model(params_.noise, truth, bias, ctx.stream, k, 0)));
   f.channels.push_back(vector_channel("field_true", truth));
   history_.drop_before(frame_start(k + 1));
   return f;

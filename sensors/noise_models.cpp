@@ -16,9 +16,9 @@ std::string vec(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-Eigen::Vector3d standard_normal3(uint64_t seed, SensorId sensor, uint64_t index, uint32_t element, uint32_t draw) {
+Eigen::Vector3d standard_normal3(uint64_t stream, uint64_t index, uint32_t element, uint32_t draw) {
   float z[4];
-  scl_gaussian4(scl_random_u32x4(seed, sensor, index, element, draw), z);
+  scl_gaussian4(scl_random_u32x4(stream, index, element, draw), z);
   return {z[0], z[1], z[2]};
 }
 
@@ -39,28 +39,28 @@ void NoiseParams::validate(const std::string& where) const {
   if (!bias.allFinite()) throw Error("bias must be finite", where);
 }
 
-Eigen::Vector3d white_noise(const NoiseParams& p, uint64_t seed, SensorId sensor, uint64_t frame, uint32_t element) {
+Eigen::Vector3d white_noise(const NoiseParams& p, uint64_t stream, uint64_t frame, uint32_t element) {
   if (!p.noise_stddev.any()) return Eigen::Vector3d::Zero();
-  return p.noise_stddev.cwiseProduct(standard_normal3(seed, sensor, frame, element, kDrawWhite));
+  return p.noise_stddev.cwiseProduct(standard_normal3(stream, frame, element, kDrawWhite));
 }
 
-void BiasProcess::advance(uint64_t step, double dt, uint64_t seed, SensorId sensor) {
+void BiasProcess::advance(uint64_t step, double dt, uint64_t stream) {
   if (step == 0) {
     walk_.setZero();
     markov_.setZero();
     if (params_.has_markov())
-      markov_ = params_.markov_stddev.cwiseProduct(standard_normal3(seed, sensor, 0, element_, kDrawMarkovInitial));
+      markov_ = params_.markov_stddev.cwiseProduct(standard_normal3(stream, 0, element_, kDrawMarkovInitial));
     return;
   }
   if (!(dt > 0)) return;  // a repeated time: nothing elapsed
   if (params_.has_random_walk())
     walk_ += std::sqrt(dt / params_.random_walk_time) *
-             params_.random_walk_stddev.cwiseProduct(standard_normal3(seed, sensor, step, element_, kDrawRandomWalk));
+             params_.random_walk_stddev.cwiseProduct(standard_normal3(stream, step, element_, kDrawRandomWalk));
   if (params_.has_markov()) {
     const double phi = std::exp(-dt / params_.markov_time);
     const double q = std::sqrt(std::max(0.0, -std::expm1(-2 * dt / params_.markov_time)));
     markov_ = phi * markov_ +
-              q * params_.markov_stddev.cwiseProduct(standard_normal3(seed, sensor, step, element_, kDrawMarkov));
+              q * params_.markov_stddev.cwiseProduct(standard_normal3(stream, step, element_, kDrawMarkov));
   }
 }
 
@@ -72,9 +72,9 @@ void AxisParams::validate(const std::string& where) const {
 }
 
 Eigen::Vector3d apply_axis_model(const AxisParams& p, const Eigen::Vector3d& truth, const Eigen::Vector3d& bias,
-                                 uint64_t seed, SensorId sensor, uint64_t frame, uint32_t element) {
+                                 uint64_t stream, uint64_t frame, uint32_t element) {
   Eigen::Vector3d out = (Eigen::Vector3d::Ones() + p.scale_error).cwiseProduct(truth) + bias +
-                        white_noise(p.noise, seed, sensor, frame, element);
+                        white_noise(p.noise, stream, frame, element);
   if (std::isfinite(p.range)) out = out.cwiseMax(-p.range).cwiseMin(p.range);
   return out;
 }

@@ -9,7 +9,7 @@
 //     every dynamics step, and their average over a collection window.
 //
 // Randomness comes only from kernels/philox.h, keyed by
-//   (seed, sensor, index, element, draw)
+//   (stream, index, element, draw)
 // with index = frame k for per-frame effects (white noise) and index = the
 // sensor's own step counter (0 for its first on_step) for per-step effects
 // (bias processes), element = which quantity of the sensor (accelerometer 0,
@@ -56,8 +56,8 @@ enum NoiseDraw : uint32_t {
   kDrawMarkovInitial = 3  // index = 0
 };
 
-// Three standard normals for (seed, sensor, index, element, draw).
-Eigen::Vector3d standard_normal3(uint64_t seed, SensorId sensor, uint64_t index, uint32_t element, uint32_t draw);
+// Three standard normals for (stream, index, element, draw).
+Eigen::Vector3d standard_normal3(uint64_t stream, uint64_t index, uint32_t element, uint32_t draw);
 
 struct NoiseParams {
   Eigen::Vector3d noise_stddev = Eigen::Vector3d::Zero();        // r_a, per output sample
@@ -74,7 +74,7 @@ struct NoiseParams {
 };
 
 // White noise of frame k: noise_stddev (per axis) times standard normals.
-Eigen::Vector3d white_noise(const NoiseParams&, uint64_t seed, SensorId sensor, uint64_t frame, uint32_t element);
+Eigen::Vector3d white_noise(const NoiseParams&, uint64_t stream, uint64_t frame, uint32_t element);
 
 // The time-varying bias of one quantity: random walk + Gauss-Markov +
 // constant, advanced step by step.
@@ -84,7 +84,7 @@ public:
   BiasProcess(const NoiseParams& params, uint32_t element) : params_(params), element_(element) {}
   // The value at the sensor's step `step` (0, 1, 2, ... in order), dt after
   // the previous one (ignored for step 0).
-  void advance(uint64_t step, double dt, uint64_t seed, SensorId sensor);
+  void advance(uint64_t step, double dt, uint64_t stream);
   Eigen::Vector3d value() const { return params_.bias + walk_ + markov_; }
 
 private:
@@ -128,12 +128,12 @@ public:
   bool empty() const { return samples_.empty(); }
 
   // Advances the bias processes through every sample not yet processed.
-  void process(BiasProcess (&bias)[C], uint64_t seed, SensorId sensor) {
+  void process(BiasProcess (&bias)[C], uint64_t stream) {
     for (size_t i = processed_; i < samples_.size(); ++i) {
       Sample& s = samples_[i];
       const double dt = have_last_ ? s.t - last_t_ : 0.0;
       for (int c = 0; c < C; ++c) {
-        bias[c].advance(s.step, dt, seed, sensor);
+        bias[c].advance(s.step, dt, stream);
         s.bias.col(c) = bias[c].value();
       }
       last_t_ = s.t;
@@ -213,7 +213,7 @@ struct AxisParams {
 // Applies scale, the given averaged bias, white noise of frame k and the
 // saturation to an averaged truth.
 Eigen::Vector3d apply_axis_model(const AxisParams&, const Eigen::Vector3d& truth, const Eigen::Vector3d& bias,
-                                 uint64_t seed, SensorId sensor, uint64_t frame, uint32_t element);
+                                 uint64_t stream, uint64_t frame, uint32_t element);
 
 // Overlapping Allan deviation of the series y (equally spaced samples) at
 // cluster sizes m (tau = m * sample period):

@@ -31,12 +31,11 @@ Frame image(uint32_t w, uint32_t h, uint32_t comps, float (*f)(uint32_t x, uint3
   return frame;
 }
 
-FilterContext context(uint64_t seed = 7, uint64_t frame = 3, SensorId sensor = 2) {
+FilterContext context(uint64_t stream = 7, uint64_t frame = 3) {
   FilterContext ctx;
   ctx.device = &test::device();
-  ctx.seed = seed;
+  ctx.stream = stream;
   ctx.frame = frame;
-  ctx.sensor = sensor;
   return ctx;
 }
 
@@ -212,7 +211,7 @@ TEST_CASE("camera filters: additive white Gaussian noise has the asked sigma and
 }
 
 // Every value against the documented draw, computed on the host: value i
-// reads normal (i / 16) % 4 of Philox(seed, sensor, frame, element =
+// reads normal (i / 16) % 4 of Philox(stream, frame, element =
 // (i / 64) * 16 + i % 16, draw_base). Sizes that are not multiples of 64 or
 // of the kernel's packet exercise the tails.
 TEST_CASE("camera filters: every noisy value is the documented Philox draw for its pixel and component") {
@@ -223,10 +222,10 @@ TEST_CASE("camera filters: every noisy value is the documented Philox draw for i
       CAPTURE(w);
       const uint32_t h = 3;
       const Frame in = image(w, h, comps, [](uint32_t x, uint32_t y, uint32_t c) { return 0.1f * float((x + y + c) % 9); });
-      const FilterContext ctx = context(0x1234567890ull, 5, 3);
+      const FilterContext ctx = context(0x1234567890ABCDEFull, 5);
       const Channel out = run(in, {std::make_shared<PixelDependentNoise>(s1, s2)}, ctx);
       const uint32_t draw_base = noise_draw_base(kPixelDependentNoiseKind, 0);
-      const SclKey key = scl_philox_key(ctx.seed, uint32_t(ctx.sensor));
+      const SclKey key = scl_philox_key(ctx.stream);
       size_t mismatches = 0;
       for (uint32_t i = 0; i < w * h * comps; ++i) {
         float z[4] = {};

@@ -9,6 +9,7 @@
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/depth_camera.hpp"
+#include "sensors/imu.hpp"
 #include "sensors/lidar.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
@@ -285,13 +286,23 @@ TEST_CASE("engine: destroying the manager with frames in flight does not hang") 
   build_reference_scene(scene, 1);
   World world;
   const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  std::vector<std::shared_ptr<DepthCamera>> cams;
+  for (int i = 0; i < 4; ++i) cams.push_back(small_camera(numbered("c", i), body, {.rate = 50, .lag = 0.5}, 128));
   {
     SensorManager manager(scene, world, test::devices());
-    for (int i = 0; i < 4; ++i)
-      manager.add_sensor(small_camera(numbered("c", i), body, {.rate = 50, .lag = 0.5}, 128));
-    run(world, manager, 0.3, 0.01);  // lag 0.5: nothing is due yet, frames are queued
+    for (auto& c : cams) manager.add_sensor(c);
+    run(world, manager, 0.3, 0.01);  // lag 0.5: nothing is due yet, 15 frames each are queued
+    for (auto& c : cams) REQUIRE(c->output().delivered() == 0);
   }
-  CHECK(true);
+  // The abandoned frames were never delivered, and the sensors are free
+  // again: a new manager renders them from where it starts.
+  SensorManager next(scene, world, test::devices());
+  for (auto& c : cams) next.add_sensor(c);
+  run(world, next, 0.6, 0.01);
+  for (auto& c : cams) {
+    CHECK(c->output().delivered() == 6);  // frames of t = 0.3 .. 0.4 s, due by 0.9 s
+    CHECK(c->output().newest()->start == doctest::Approx(0.4));
+  }
 }
 
 TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Error") {
@@ -332,6 +343,111 @@ TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Err
   rewinding.t = 0.6;
   m2.update();  // the manager carries on after the error
   CHECK(m2.sensor(0).output().delivered() == 7);
+}
+
+TEST_CASE("engine: a sensor added twice, to two managers or under a taken name is rejected") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  SensorManager manager(scene, world, test::devices());
+  auto cam = small_camera("front", body, {.rate = 10});
+  CHECK(manager.add_sensor(cam) == 0);
+  CHECK(manager.add_sensor(small_camera("rear", body, {.rate = 10})) == 1);
+  CHECK_THROWS_WITH_AS(manager.add_sensor(cam), doctest::Contains("added twice"), Error);
+  CHECK_THROWS_WITH_AS(manager.add_sensor(small_camera("front", body, {.rate = 10})),
+                       doctest::Contains("same name"), Error);
+  CHECK_THROWS_AS(manager.add_sensor(small_camera("", body, {.rate = 10})), Error);
+  CHECK(manager.sensor_count() == 2);
+  CHECK(cam->id() == 0);
+  SensorManager other(scene, world, test::devices());
+  CHECK_THROWS_WITH_AS(other.add_sensor(cam), doctest::Contains("another manager"), Error);
+}
+
+namespace {
+// The IMU noise of one manager named `name` (seed 5) with a noisy IMU
+// named `sensor`, after `others` noiseless sensors added before it.
+std::vector<double> imu_readings(const std::string& name, const std::string& sensor, int others = 0) {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{1, 0, 0}, {0, 0, 0.1}});
+  SensorManager manager(scene, world, test::devices(), {.seed = 5, .name = name});
+  for (int i = 0; i < others; ++i)
+    manager.add_sensor(std::make_shared<Imu>(numbered("quiet", i), Mount{body, Pose{}}, SensorTiming{.rate = 100}));
+  ImuParams p;
+  p.accel.noise.noise_stddev = {0.1, 0.1, 0.1};
+  p.gyro.noise.noise_stddev = {0.01, 0.01, 0.01};
+  p.gyro.noise.random_walk_stddev = {0.01, 0.01, 0.01};
+  p.gyro.noise.random_walk_time = 1;
+  auto imu = std::make_shared<Imu>(sensor, Mount{body, Pose{}}, SensorTiming{.rate = 100}, p);
+  manager.add_sensor(imu);
+  run(world, manager, 5.0, 0.01);
+  manager.flush();
+  std::vector<double> noise;  // reading - truth
+  while (auto f = imu->output().pop())
+    for (const char* q : {"accel", "gyro"}) {
+      const Channel *read = f->find(q), *truth = f->find(std::string(q) + "_true");
+      REQUIRE((read && truth));
+      for (size_t i = 0; i < read->values.size(); ++i) noise.push_back(double(read->values[i]) - truth->values[i]);
+    }
+  return noise;
+}
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  REQUIRE(a.size() == b.size());
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+  ma /= double(a.size()), mb /= double(b.size());
+  double ab = 0, aa = 0, bb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return ab / std::sqrt(aa * bb);
+}
+}  // namespace
+
+TEST_CASE("engine: noise follows the names of manager and sensor, not the order sensors were added") {
+  const auto car1 = imu_readings("car 1", "imu");
+  REQUIRE(car1.size() == 6 * 501);  // frames at 0, 0.01, ... 5 s
+  // The same names and seed: the same bytes, whatever else the rig holds.
+  CHECK(imu_readings("car 1", "imu") == car1);
+  CHECK(imu_readings("car 1", "imu", 2) == car1);
+  // Another vehicle with the same seed: independent noise. 3006 values of
+  // independent noise: |r| ~ 1 / sqrt(3006) = 0.018; 0.1 is 5.5 sigma.
+  const auto car2 = imu_readings("car 2", "imu");
+  CHECK(car2 != car1);
+  CHECK(std::abs(correlation(car1, car2)) < 0.1);
+  CHECK(std::abs(correlation(car1, imu_readings("car 1", "imu 2"))) < 0.1);
+}
+
+TEST_CASE("engine: adding a camera before the lidar leaves the lidar's bytes unchanged") {
+  auto lidar_bytes = [](bool with_camera) {
+    Scene scene;
+    build_reference_scene(scene, 3);
+    World world;
+    Pose start;
+    start.position = {0, 0, 2.0};
+    const BodyId car = world.add_kinematic(start, ConstantVelocity{{5, 0, 0}, {0, 0, 0.2}});
+    SensorManager manager(scene, world, test::devices(), {.seed = 9});
+    if (with_camera) manager.add_sensor(small_camera("hood", car, {.rate = 30}, 16));
+    LidarParams lp = vlp16();
+    lp.columns = 200;
+    lp.noise = {0.03, 0.01, 1e-3, 1e-3};
+    auto lidar = std::make_shared<Lidar>("roof", Mount{car, Pose{}}, SensorTiming{.rate = 10, .window = 0.05}, lp);
+    manager.add_sensor(lidar);
+    run(world, manager, 0.3, 0.01);
+    manager.flush();
+    std::vector<float> all;
+    while (auto f = lidar->output().pop())
+      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+    return all;
+  };
+  const auto alone = lidar_bytes(false);
+  REQUIRE(alone.size() > 1000);
+  const auto beside = lidar_bytes(true);
+  REQUIRE(beside.size() == alone.size());
+  CHECK(std::memcmp(alone.data(), beside.data(), alone.size() * sizeof(float)) == 0);
 }
 
 TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits large groups") {

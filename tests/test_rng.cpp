@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdint>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "engine/device_set.hpp"
+#include "engine/noise_stream.hpp"
 #include "kernels/philox.h"
 #include "tests/support.hpp"
 
@@ -56,16 +58,15 @@ struct Probe {
   std::vector<float> normal;  // 2 per element
 };
 
-Probe device_probe(Device& dev, uint64_t seed, uint32_t sensor, uint64_t frame, uint32_t count) {
+Probe device_probe(Device& dev, uint64_t stream, uint64_t frame, uint32_t count) {
   cl::Kernel k = dev.kernel("rng_probe.cl", "rng_probe");
   cl::Buffer u32(dev.context(), CL_MEM_WRITE_ONLY, size_t(count) * 4 * sizeof(uint32_t));
   cl::Buffer normal(dev.context(), CL_MEM_WRITE_ONLY, size_t(count) * 2 * sizeof(float));
-  k.setArg(0, cl_ulong(seed));
-  k.setArg(1, cl_uint(sensor));
-  k.setArg(2, cl_ulong(frame));
-  k.setArg(3, cl_uint(count));
-  k.setArg(4, u32);
-  k.setArg(5, normal);
+  k.setArg(0, cl_ulong(stream));
+  k.setArg(1, cl_ulong(frame));
+  k.setArg(2, cl_uint(count));
+  k.setArg(3, u32);
+  k.setArg(4, normal);
   dev.launch("rng probe", k, cl::NDRange(count));
   Probe p;
   p.u32.resize(size_t(count) * 4);
@@ -76,12 +77,12 @@ Probe device_probe(Device& dev, uint64_t seed, uint32_t sensor, uint64_t frame, 
   return p;
 }
 
-Probe host_probe(uint64_t seed, uint32_t sensor, uint64_t frame, uint32_t count) {
+Probe host_probe(uint64_t stream, uint64_t frame, uint32_t count) {
   Probe p;
   p.u32.reserve(size_t(count) * 4);
   p.normal.reserve(size_t(count) * 2);
   for (uint32_t i = 0; i < count; ++i) {
-    const SclU32x4 r = scl_random_u32x4(seed, sensor, frame, i, 0u);
+    const SclU32x4 r = scl_random_u32x4(stream, frame, i, 0u);
     for (uint32_t w : r.v) p.u32.push_back(w);
     float z0 = 0.0f, z1 = 0.0f;
     scl_gaussian2(r, &z0, &z1);
@@ -143,13 +144,13 @@ TEST_CASE("rng: Philox4x32-10 matches the Random123 known answers on the host") 
     CHECK(words(r) == words(kat.expected));
   }
   // The project convention is a thin layer over the raw generator.
-  const uint64_t seed = 0xA4093822299F31D0ull ^ 0xFFFFFFFFull;  // any seed
-  const SclKey key = scl_philox_key(seed, 7u);
-  CHECK(key.v[0] == (uint32_t(seed) ^ scl_hash_u32(7u)));
-  CHECK(key.v[1] == uint32_t(seed >> 32));
+  const uint64_t stream = 0xA4093822299F31D0ull ^ 0xFFFFFFFFull;  // any stream
+  const SclKey key = scl_philox_key(stream);
+  CHECK(key.v[0] == uint32_t(stream));
+  CHECK(key.v[1] == uint32_t(stream >> 32));
   const SclU32x4 ctr = scl_philox_counter(0x0000000500000003ull, 11u, 2u);
   CHECK(words(ctr) == std::array<uint32_t, 4>{3u, 5u, 11u, 2u});
-  CHECK(words(scl_random_u32x4(seed, 7u, 0x0000000500000003ull, 11u, 2u)) ==
+  CHECK(words(scl_random_u32x4(stream, 0x0000000500000003ull, 11u, 2u)) ==
         words(scl_philox4x32_10(ctr, key)));
 }
 
@@ -186,17 +187,16 @@ TEST_CASE("rng: Philox4x32-10 matches the Random123 known answers on every devic
 TEST_CASE("rng: host and device u32 streams are bit-identical") {
   constexpr uint32_t count = 100000;
   struct Case {
-    uint64_t seed;
-    uint32_t sensor;
+    uint64_t stream;
     uint64_t frame;
   };
-  // High halves of seed and frame set too, so 64-bit argument passing is covered.
-  const Case cases[] = {{kSeed, 0u, 0u}, {0xFFFFFFFF00000001ull, 3u, 0x100000002ull}};
+  // High halves of stream and frame set too, so 64-bit argument passing is covered.
+  const Case cases[] = {{kSeed, 0u}, {0xFFFFFFFF00000001ull, 0x100000002ull}};
   for (const Case& c : cases) {
-    const Probe host = host_probe(c.seed, c.sensor, c.frame, count);
+    const Probe host = host_probe(c.stream, c.frame, count);
     for (auto& dev : test::devices()) {
-      INFO(dev->label() << " seed " << c.seed << " sensor " << c.sensor << " frame " << c.frame);
-      const Probe d = device_probe(*dev, c.seed, c.sensor, c.frame, count);
+      INFO(dev->label() << " stream " << c.stream << " frame " << c.frame);
+      const Probe d = device_probe(*dev, c.stream, c.frame, count);
       size_t mismatches = 0;
       for (size_t i = 0; i < host.u32.size(); ++i) mismatches += host.u32[i] != d.u32[i];
       CHECK(mismatches == 0);
@@ -204,20 +204,19 @@ TEST_CASE("rng: host and device u32 streams are bit-identical") {
   }
 }
 
-TEST_CASE("rng: different seed, sensor, frame, element and draw give different streams") {
+TEST_CASE("rng: different stream, frame, element and draw give different numbers") {
   // 128-bit outputs over a grid of inputs, each varying one coordinate at a
   // time around a base point plus a dense block: no two may coincide.
   std::set<std::array<uint32_t, 4>> seen;
   size_t draws = 0;
-  auto add = [&](uint64_t seed, uint32_t sensor, uint64_t frame, uint32_t element, uint32_t draw) {
-    seen.insert(words(scl_random_u32x4(seed, sensor, frame, element, draw)));
+  auto add = [&](uint64_t stream, uint64_t frame, uint32_t element, uint32_t draw) {
+    seen.insert(words(scl_random_u32x4(stream, frame, element, draw)));
     ++draws;
   };
-  for (uint64_t seed : std::array<uint64_t, 5>{0u, 1u, 1ull << 32, kSeed, ~0ull})
-    for (uint32_t sensor = 0; sensor < 8; ++sensor)
-      for (uint64_t frame : std::array<uint64_t, 5>{0u, 1u, 2u, 1ull << 32, (1ull << 32) + 1})
-        for (uint32_t element = 0; element < 64; ++element)
-          for (uint32_t draw = 0; draw < 4; ++draw) add(seed, sensor, frame, element, draw);
+  for (uint64_t stream : std::array<uint64_t, 8>{0u, 1u, 2u, 3u, 1ull << 32, (1ull << 32) + 1, kSeed, ~0ull})
+    for (uint64_t frame : std::array<uint64_t, 5>{0u, 1u, 2u, 1ull << 32, (1ull << 32) + 1})
+      for (uint32_t element = 0; element < 64; ++element)
+        for (uint32_t draw = 0; draw < 4; ++draw) add(stream, frame, element, draw);
   CHECK(seen.size() == draws);
 
   // Neighbouring inputs give unrelated outputs: on average half of the 128 bits
@@ -228,26 +227,52 @@ TEST_CASE("rng: different seed, sensor, frame, element and draw give different s
     return d;
   };
   constexpr int n = 2000;
-  double by_seed = 0, by_seed_hi = 0, by_sensor = 0, by_frame = 0, by_frame_hi = 0, by_element = 0,
-         by_draw = 0;
+  double by_stream = 0, by_stream_hi = 0, by_frame = 0, by_frame_hi = 0, by_element = 0, by_draw = 0;
   for (uint32_t i = 0; i < uint32_t(n); ++i) {
-    const SclU32x4 base = scl_random_u32x4(kSeed, 2u, 40u, i, 0u);
-    by_seed += hamming(base, scl_random_u32x4(kSeed ^ 1u, 2u, 40u, i, 0u));
-    by_seed_hi += hamming(base, scl_random_u32x4(kSeed ^ (1ull << 32), 2u, 40u, i, 0u));
-    by_sensor += hamming(base, scl_random_u32x4(kSeed, 3u, 40u, i, 0u));
-    by_frame += hamming(base, scl_random_u32x4(kSeed, 2u, 41u, i, 0u));
-    by_frame_hi += hamming(base, scl_random_u32x4(kSeed, 2u, 40u + (1ull << 32), i, 0u));
-    by_element += hamming(base, scl_random_u32x4(kSeed, 2u, 40u, i + 1u, 0u));
-    by_draw += hamming(base, scl_random_u32x4(kSeed, 2u, 40u, i, 1u));
+    const SclU32x4 base = scl_random_u32x4(kSeed, 40u, i, 0u);
+    by_stream += hamming(base, scl_random_u32x4(kSeed ^ 1u, 40u, i, 0u));
+    by_stream_hi += hamming(base, scl_random_u32x4(kSeed ^ (1ull << 32), 40u, i, 0u));
+    by_frame += hamming(base, scl_random_u32x4(kSeed, 41u, i, 0u));
+    by_frame_hi += hamming(base, scl_random_u32x4(kSeed, 40u + (1ull << 32), i, 0u));
+    by_element += hamming(base, scl_random_u32x4(kSeed, 40u, i + 1u, 0u));
+    by_draw += hamming(base, scl_random_u32x4(kSeed, 40u, i, 1u));
   }
   // Mean of n binomial(128, 1/2) counts: 64 +- sqrt(32 / n) = 0.13; allow 1.
-  for (double total : {by_seed, by_seed_hi, by_sensor, by_frame, by_frame_hi, by_element, by_draw})
+  for (double total : {by_stream, by_stream_hi, by_frame, by_frame_hi, by_element, by_draw})
     CHECK(std::abs(total / n - 64.0) < 1.0);
+}
 
-  // Sensor ids hash to distinct keys (no two sensors of a 4096 block share a stream).
-  std::set<uint32_t> hashed;
-  for (uint32_t s = 0; s < 4096; ++s) hashed.insert(scl_hash_u32(s));
-  CHECK(hashed.size() == 4096);
+TEST_CASE("rng: noise streams are keyed by seed, manager name and sensor name") {
+  // Distinct for every (seed, manager, sensor) of a grid, including names
+  // that concatenate alike ("ab" + "c" vs "a" + "bc") and seeds 0..255.
+  std::set<uint64_t> streams;
+  size_t count = 0;
+  const std::array<std::string, 5> managers{"", "a", "ab", "car 1", "car 2"};
+  for (uint64_t seed = 0; seed < 256; ++seed)
+    for (const std::string& m : managers)
+      for (const std::string& s : {std::string("c"), std::string("bc"), std::string("lidar"), std::string("imu")}) {
+        streams.insert(noise_stream(seed, m, s));
+        ++count;
+      }
+  CHECK(streams.size() == count);
+  CHECK(noise_stream(1, "ab", "c") != noise_stream(1, "a", "bc"));
+  // A pure function of its inputs (the same bytes in every process).
+  static_assert(noise_stream(7, "car", "lidar") == noise_stream(7, "car", "lidar"));
+  // The documented formula, recomputed here from FNV-1a and SplitMix64 by hand.
+  auto fnv = [](const std::string& bytes, uint64_t h) {
+    for (unsigned char c : bytes) h = (h ^ c) * 0x100000001B3ull;
+    return h;
+  };
+  auto splitmix = [](uint64_t x) {
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+  };
+  const std::string manager = "car", sensor = "lidar";
+  std::string length(8, '\0');
+  length[0] = char(manager.size());
+  const uint64_t names = fnv(sensor, fnv(manager, fnv(length, 0xCBF29CE484222325ull)));
+  CHECK(noise_stream(7, manager, sensor) == splitmix(splitmix(7) ^ names));
 }
 
 TEST_CASE("rng: unit floats are in (0, 1], uniform in mean and over 64 bins") {
@@ -263,7 +288,7 @@ TEST_CASE("rng: unit floats are in (0, 1], uniform in mean and over 64 bins") {
   double sum = 0.0;
   float lo = 2.0f, hi = -1.0f;
   for (uint32_t i = 0; i < elements; ++i) {
-    const SclU32x4 r = scl_random_u32x4(kSeed, 1u, 9u, i, 0u);
+    const SclU32x4 r = scl_random_u32x4(kSeed + 1u, 9u, i, 0u);
     for (uint32_t w : r.v) {
       const float u = scl_u32_to_unit_float(w);
       lo = std::min(lo, u);
@@ -290,12 +315,12 @@ TEST_CASE("rng: unit floats are in (0, 1], uniform in mean and over 64 bins") {
 
 TEST_CASE("rng: Box-Muller normals have mean 0, variance 1, skewness 0, kurtosis 3 (host)") {
   constexpr uint32_t elements = 500000;  // 2 normals each: 10^6 samples
-  const Probe host = host_probe(kSeed, 4u, 123u, elements);
+  const Probe host = host_probe(kSeed + 4u, 123u, elements);
   check_standard_normal(host.normal);
 
   // scl_gaussian4 = scl_gaussian2 on words 0-1, then on words 2-3.
   for (uint32_t i = 0; i < 1000; ++i) {
-    const SclU32x4 r = scl_random_u32x4(kSeed, 4u, 123u, i, 0u);
+    const SclU32x4 r = scl_random_u32x4(kSeed + 4u, 123u, i, 0u);
     float z4[4], a = 0.0f, b = 0.0f, c = 0.0f, d = 0.0f;
     scl_gaussian4(r, z4);
     scl_gaussian2(r, &a, &b);
@@ -306,10 +331,10 @@ TEST_CASE("rng: Box-Muller normals have mean 0, variance 1, skewness 0, kurtosis
 
 TEST_CASE("rng: device normals are standard, reproducible, and match the host within 1e-5") {
   constexpr uint32_t elements = 500000;  // 10^6 normals
-  const Probe host = host_probe(kSeed, 5u, 77u, elements);
+  const Probe host = host_probe(kSeed + 5u, 77u, elements);
   for (auto& dev : test::devices()) {
     INFO(dev->label());
-    const Probe d = device_probe(*dev, kSeed, 5u, 77u, elements);
+    const Probe d = device_probe(*dev, kSeed + 5u, 77u, elements);
     CHECK(d.u32 == host.u32);
     check_standard_normal(d.normal);
     double max_diff = 0.0;
@@ -322,7 +347,7 @@ TEST_CASE("rng: device normals are standard, reproducible, and match the host wi
                                 << " bit-identical");
     CHECK(max_diff < 1e-5);
     // Same device, same inputs: bit-identical normals (what determinism needs).
-    const Probe again = device_probe(*dev, kSeed, 5u, 77u, elements);
+    const Probe again = device_probe(*dev, kSeed + 5u, 77u, elements);
     CHECK(std::equal(again.normal.begin(), again.normal.end(), d.normal.begin(), d.normal.end(),
                      [](float x, float y) { return std::bit_cast<uint32_t>(x) ==
                                                    std::bit_cast<uint32_t>(y); }));

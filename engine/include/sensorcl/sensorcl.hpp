@@ -17,6 +17,7 @@
 #include "engine/dynamics.hpp"
 #include "engine/filter.hpp"
 #include "engine/image_io.hpp"
+#include "engine/noise_stream.hpp"
 #include "engine/raycaster.hpp"
 #include "engine/sensor.hpp"
 #include "engine/sensor_manager.hpp"
