@@ -24,6 +24,7 @@ Eigen::Affine3f to_affine(const Pose& p) {
 SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
     : scene_(scene), world_(world), devices_(devices), options_(options), last_time_(world.time()) {
   if (devices.size() == 0) throw Error("the device set is empty", "SensorManager");
+  if (options.max_frames_per_update == 0) throw Error("max_frames_per_update must be at least 1", "SensorManager");
   // Frame 0 starts now: keep every body's state of this moment, before the
   // first step moves them (which bodies matter is known only at start()).
   initial_.time = world.time();
@@ -111,6 +112,21 @@ void SensorManager::start() {
   }
   initial_ = {};
   started_ = true;
+}
+
+void SensorManager::check_frames_due(double now) const {
+  for (const auto& s : sensors_) {
+    const double first = s->frame_end(next_frame_[s->id()]);
+    if (first > now + kTimeEps) continue;
+    const double due = std::floor((now - first) * s->timing().rate) + 1;
+    if (due > double(options_.max_frames_per_update))
+      throw Error("the clock jumped from " + std::to_string(last_time_) + " s to " + std::to_string(now) +
+                      " s: sensor '" + s->name() + "' would owe " + std::to_string(uint64_t(std::min(due, 1e19))) +
+                      " frames, more than " +
+                      "max_frames_per_update = " + std::to_string(options_.max_frames_per_update) +
+                      " (step the world in smaller steps, or raise the bound)",
+                  "SensorManager::update");
+  }
 }
 
 void SensorManager::record_sample() {
@@ -268,6 +284,7 @@ void SensorManager::update() {
     throw Error("time went backwards: " + std::to_string(now) + " s after " + std::to_string(last_time_) + " s",
                 "SensorManager::update");
   if (!started_) start();
+  check_frames_due(now);
   last_time_ = now;
   record_sample();
   for (const auto& s : sensors_)

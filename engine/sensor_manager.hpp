@@ -34,6 +34,12 @@ struct ManagerOptions {
   // different names and the same seed draw independent noise. Each sensor's
   // stream is keyed by (seed, name, sensor name): engine/noise_stream.hpp.
   std::string name = {};
+  // The most frames one update() may queue for one sensor. A clock that
+  // jumps further (World::step(1e9), a user's WorldView restarting at
+  // another epoch) is rejected with an Error before anything is recorded,
+  // so memory stays bounded and the manager keeps what it had: step the
+  // world in smaller steps, or raise this bound for a long-lagged rig.
+  uint64_t max_frames_per_update = 10000;
 };
 
 struct DeviceReport {
@@ -83,6 +89,7 @@ private:
 
   void start();
   void record_sample();
+  void check_frames_due(double now) const;
   size_t tracked_index(BodyId body) const;
   BodyState state_at(BodyId body, double t) const;
   std::shared_ptr<const SceneSnapshot> snapshot_at(double t);

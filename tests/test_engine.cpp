@@ -345,6 +345,45 @@ TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Err
   CHECK(m2.sensor(0).output().delivered() == 7);
 }
 
+TEST_CASE("engine: a clock that jumps is rejected with an Error, frames already made are kept, memory stays bounded") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  SensorManager manager(scene, world, test::devices(), {.seed = 1, .max_frames_per_update = 50});
+  auto cam = small_camera("cam", body, {.rate = 30});
+  manager.add_sensor(cam);
+  run(world, manager, 0.5, 0.01);
+  manager.flush();
+  const uint64_t before = cam->output().delivered();
+  CHECK(before == 16);  // frames of 0 .. 0.5 s
+  world.step(1e9);      // 3e10 frames due at 30 Hz
+  CHECK_THROWS_WITH_AS(manager.update(), doctest::Contains("clock jumped"), Error);
+  CHECK_THROWS_WITH_AS(manager.update(), doctest::Contains("max_frames_per_update = 50"), Error);
+  CHECK(cam->output().delivered() == before);
+
+  // A user's clock that jumps and comes back: the manager carries on.
+  struct JumpingWorld : WorldView {
+    double t = 0;
+    double time() const override { return t; }
+    size_t body_count() const override { return 1; }
+    bool has_body(BodyId b) const override { return b == 0; }
+    BodyState state(BodyId) const override { return {}; }
+    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
+  } jumping;
+  SensorManager m2(scene, jumping, test::devices(), {.seed = 1, .max_frames_per_update = 20});
+  auto c2 = small_camera("cam", 0, {.rate = 10});
+  m2.add_sensor(c2);
+  jumping.t = 1.9;  // 20 frames due: at the bound
+  m2.update();
+  CHECK(c2->output().delivered() == 20);
+  jumping.t = 4.1;  // 22 frames due
+  CHECK_THROWS_AS(m2.update(), Error);
+  jumping.t = 2.0;
+  m2.update();
+  CHECK(c2->output().delivered() == 21);
+  CHECK_THROWS_AS(SensorManager(scene, jumping, test::devices(), {.max_frames_per_update = 0}), Error);
+}
+
 TEST_CASE("engine: a sensor added twice, to two managers or under a taken name is rejected") {
   Scene scene = wall_scene();
   World world;
