@@ -1,5 +1,6 @@
 #include "engine/device_set.hpp"
 
+#include <cstdlib>
 #include <functional>
 
 #include "engine/error.hpp"
@@ -52,10 +53,23 @@ std::vector<Found> find_all() {
       info.kind = kind_of(devs[d].getInfo<CL_DEVICE_TYPE>());
       info.compute_units = devs[d].getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
       info.global_memory = devs[d].getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+      info.native_float_width = devs[d].getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>();
       found.push_back({plats[p], devs[d], info});
     }
   }
   return found;
+}
+
+// The selector's packet width, else SENSORCL_PACKET_WIDTH, else 0 (each device's own).
+int forced_packet_width(const DeviceSelector& selector) {
+  if (selector.packet_width) return selector.packet_width;
+  const char* env = std::getenv("SENSORCL_PACKET_WIDTH");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long w = std::strtol(env, &end, 10);
+  if (*end != '\0' || !valid_packet_width(int(w)))
+    throw Error(std::string("SENSORCL_PACKET_WIDTH='") + env + "' is not 1, 2, 4, 8 or 16", "DeviceSet::open");
+  return int(w);
 }
 
 std::string no_device_message(const std::vector<Found>& all, DeviceKind kind) {
@@ -122,15 +136,26 @@ DeviceSet DeviceSet::open(const DeviceSelector& selector) {
   }
   if (selector.max_devices && chosen.size() > selector.max_devices) chosen.resize(selector.max_devices);
 
+  const int forced = forced_packet_width(selector);
   DeviceSet set;
   for (const Found* f : chosen)
     set.devices_.push_back(std::make_unique<Device>(f->platform, f->device, f->info,
-                                                    static_cast<int>(set.devices_.size())));
+                                                    static_cast<int>(set.devices_.size()),
+                                                    forced ? forced : choose_packet_width(f->info)));
   return set;
 }
 
-Device::Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index)
-    : index_(index), info_(std::move(info)), device_(std::move(device)) {
+bool valid_packet_width(int w) { return w == 1 || w == 2 || w == 4 || w == 8 || w == 16; }
+
+int choose_packet_width(const DeviceInfo& info) {
+  if (info.kind != DeviceKind::Cpu) return 1;
+  return info.native_float_width >= 16 ? 16 : info.native_float_width >= 8 ? 8 : 4;
+}
+
+Device::Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index, int packet_width)
+    : index_(index), packet_width_(packet_width), info_(std::move(info)), device_(std::move(device)) {
+  if (!valid_packet_width(packet_width))
+    throw Error("packet width " + std::to_string(packet_width) + " is not 1, 2, 4, 8 or 16", label());
   try {
     cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
                                      reinterpret_cast<cl_context_properties>(platform()), 0};
@@ -147,7 +172,6 @@ std::string Device::label() const {
   return "device " + std::to_string(index_) + " (" + info_.name + ")";
 }
 
-int Device::packet_width() const { return info_.kind == DeviceKind::Cpu ? 16 : 1; }
 
 std::string Device::base_options() const { return "-cl-std=CL1.2"; }
 

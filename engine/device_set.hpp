@@ -36,13 +36,26 @@ struct DeviceInfo {
   DeviceKind kind = DeviceKind::Any;
   unsigned compute_units = 0;
   uint64_t global_memory = 0;
+  unsigned native_float_width = 1;  // CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT: 8 on AVX2, 16 on AVX-512
 };
 
 struct DeviceSelector {
   DeviceKind kind = DeviceKind::Any;
   std::vector<int> indices;  // into the list of devices of `kind`, in enumeration order; empty: all
   unsigned max_devices = 0;  // 0: no limit
+  // Rays per work-item on every opened device (1, 2, 4, 8 or 16); 0: the
+  // environment's SENSORCL_PACKET_WIDTH if set, else each device's own
+  // (choose_packet_width).
+  int packet_width = 0;
 };
+
+// The packet width of a device when nothing overrides it: one ray per
+// work-item on GPUs and accelerators; on CPUs the native float vector width
+// (PoCL does not vectorise divergent work-items, so the kernels' SIMD is
+// explicit), clamped to 4..16. Wider than native splits every vector op and
+// changes the vector ABI (clang's -Wpsabi: float16 without AVX-512).
+int choose_packet_width(const DeviceInfo& info);
+bool valid_packet_width(int width);  // 1, 2, 4, 8 or 16
 
 // Per named launch: how many and how long (device time, from profiling events).
 struct KernelStat {
@@ -52,7 +65,7 @@ struct KernelStat {
 
 class Device {
 public:
-  Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index);
+  Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index, int packet_width);
   Device(const Device&) = delete;
   Device& operator=(const Device&) = delete;
 
@@ -63,9 +76,8 @@ public:
   cl::CommandQueue& queue() { return queue_; }
   const cl::Device& device() const { return device_; }
 
-  // Rays per work-item the ray caster uses here: explicit 16-wide packets on
-  // CPUs (PoCL does not vectorise divergent work-items), one ray on GPUs.
-  int packet_width() const;
+  // Rays per work-item of the packet kernels here (DeviceSelector::packet_width).
+  int packet_width() const { return packet_width_; }
   // Options every program gets on this device.
   std::string base_options() const;
 
@@ -90,6 +102,7 @@ private:
   void collect_finished(bool wait);
 
   int index_;
+  int packet_width_;
   DeviceInfo info_;
   cl::Device device_;
   cl::Context context_;

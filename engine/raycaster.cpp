@@ -73,7 +73,7 @@ std::vector<uint32_t> coherent_order(const std::vector<Ray>& rays) {
 
 RayCaster::RayCaster(Device& device, int packet_width)
     : device_(&device), packet_(packet_width ? packet_width : device.packet_width()) {
-  if (packet_ != 1 && packet_ != 2 && packet_ != 4 && packet_ != 8 && packet_ != 16)
+  if (!valid_packet_width(packet_))
     throw Error("packet width " + std::to_string(packet_) + " is not 1, 2, 4, 8 or 16", "RayCaster");
   const std::string options = "-DSCL_PACKET=" + std::to_string(packet_);
   closest_ = device.kernel("raycast.cl", "cast_rays", options);

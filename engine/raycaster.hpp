@@ -20,7 +20,7 @@ struct CastOptions {
 
 class RayCaster {
 public:
-  // packet_width 0: the device's preferred width (16 on CPUs, 1 on GPUs).
+  // packet_width 0: the device's preferred width (choose_packet_width).
   explicit RayCaster(Device& device, int packet_width = 0);
   int packet_width() const { return packet_; }
 

@@ -19,7 +19,7 @@ TEST_CASE("devices: enumeration finds the CPU device and selection honours kind 
   DeviceSet set = DeviceSet::open(cpu);
   REQUIRE(set.size() == 1);
   CHECK(set[0].info().kind == DeviceKind::Cpu);
-  CHECK(set[0].packet_width() == 16);
+  CHECK(set[0].packet_width() > 1);  // explicit packets on CPUs (test_kernel_builds: which width)
   CHECK(set[0].label().find("device 0") == 0);
 }
 
