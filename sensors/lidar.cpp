@@ -64,7 +64,10 @@ LidarParams vlp16() {
 std::vector<LidarPoint> lidar_points(const Frame& frame) {
   std::vector<LidarPoint> out;
   const Channel* pts = frame.find("points");
-  if (!pts || pts->components != SCL_LIDAR_POINT_FLOATS) return out;
+  const std::string where = "lidar_points (frame " + std::to_string(frame.sequence) + ")";
+  if (!pts) throw Error("the frame has no 'points' channel: not a lidar frame", where);
+  if (pts->components != SCL_LIDAR_POINT_FLOATS || pts->values.size() != size_t(pts->width) * pts->height * pts->components)
+    throw Error("the 'points' channel is not " + std::to_string(SCL_LIDAR_POINT_FLOATS) + " floats per point", where);
   for (uint32_t i = 0; i < pts->width; ++i) {
     const float* v = &pts->values[size_t(i) * SCL_LIDAR_POINT_FLOATS];
     if (v[7] != 1.0f) continue;

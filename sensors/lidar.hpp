@@ -83,6 +83,8 @@ struct LidarPoint {
   float time;  // s after the frame's start
   uint32_t return_index;
 };
+// Throws sensorcl::Error for a frame that is not a lidar frame (no 'points'
+// channel of 8 floats per point): an empty result means no valid return.
 std::vector<LidarPoint> lidar_points(const Frame& frame);
 
 class Lidar : public RayTracedSensor {

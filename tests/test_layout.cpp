@@ -82,5 +82,5 @@ TEST_CASE("kernels: launches are named and timed") {
   const auto stats = dev.stats();
   REQUIRE(stats.count("layout probe") == 1);
   CHECK(stats.at("layout probe").launches >= 1);
-  CHECK(stats.at("layout probe").seconds >= 0.0);
+  CHECK(stats.at("layout probe").seconds > 0.0);  // profiling events really timed it
 }

@@ -6,6 +6,7 @@
 
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
+#include "kernels/lidar_types.h"
 #include "scene/procedural.hpp"
 #include "sensors/lidar.hpp"
 #include "tests/support.hpp"
@@ -226,12 +227,28 @@ TEST_CASE("lidar: beams that miss give no point; min and max range are respected
   p.max_range = 25;
   World w2;
   const BodyId b2 = w2.add_kinematic(Pose{}, ConstantVelocity{});
-  CHECK(lidar_points(scan(scene, w2, std::make_shared<Lidar>("far", Mount{b2, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)).empty());
+  // Every beam is there, none valid (lidar_points throws for a frame without beams).
+  auto no_return = [](const Frame& f) {
+    CHECK(f.find("points")->width == 8);
+    return lidar_points(f).empty();
+  };
+  CHECK(no_return(scan(scene, w2, std::make_shared<Lidar>("far", Mount{b2, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)));
   p.max_range = 100;
   p.min_range = 40;  // the wall is inside the dead zone: it blocks without a return
   World w3;
   const BodyId b3 = w3.add_kinematic(Pose{}, ConstantVelocity{});
-  CHECK(lidar_points(scan(scene, w3, std::make_shared<Lidar>("near", Mount{b3, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)).empty());
+  CHECK(no_return(scan(scene, w3, std::make_shared<Lidar>("near", Mount{b3, Pose{}}, SensorTiming{.rate = 10}, p), 1).at(0)));
+}
+
+TEST_CASE("lidar: lidar_points rejects frames that are not lidar frames") {
+  Frame none;
+  CHECK_THROWS_WITH_AS(lidar_points(none), doctest::Contains("no 'points' channel"), Error);
+  Frame wrong;
+  wrong.channels.push_back(Channel{"points", 4, 1, 3, std::vector<float>(12, 1.0f)});
+  CHECK_THROWS_AS(lidar_points(wrong), Error);
+  Frame short_values;
+  short_values.channels.push_back(Channel{"points", 4, 1, SCL_LIDAR_POINT_FLOATS, std::vector<float>(8, 1.0f)});
+  CHECK_THROWS_AS(lidar_points(short_values), Error);
 }
 
 TEST_CASE("lidar: a rolling scan moving at v sees the wall shift by v w i / W across columns") {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -21,13 +22,21 @@ Ray make_ray(const Vector3f& o, const Vector3f& d, float tmin = 0.0f, float tmax
   return Ray{{o.x(), o.y(), o.z()}, tmin, {d.x(), d.y(), d.z()}, tmax};
 }
 
+// Three draws in a fixed order: the arguments of Vector3f(d(rng), d(rng),
+// d(rng)) are evaluated in an unspecified order (GCC and clang differ).
+template <class Distribution>
+Vector3f draw3(std::mt19937& rng, Distribution& d) {
+  const float x = d(rng), y = d(rng), z = d(rng);
+  return {x, y, z};
+}
+
 Mesh random_soup(std::mt19937& rng, int n, float extent, float size) {
   std::uniform_real_distribution<float> pos(-extent, extent), off(-size, size);
   Mesh m;
   for (int i = 0; i < n; ++i) {
-    const Vector3f c(pos(rng), pos(rng), pos(rng));
+    const Vector3f c = draw3(rng, pos);
     const auto base = static_cast<uint32_t>(m.positions.size());
-    for (int k = 0; k < 3; ++k) m.positions.push_back(c + Vector3f(off(rng), off(rng), off(rng)));
+    for (int k = 0; k < 3; ++k) m.positions.push_back(c + draw3(rng, off));
     m.triangles.push_back({base, base + 1, base + 2});
   }
   return m;
@@ -37,8 +46,10 @@ std::vector<Ray> random_rays(std::mt19937& rng, int n, float extent) {
   std::uniform_real_distribution<float> pos(-extent, extent);
   std::normal_distribution<float> dir(0.0f, 1.0f);
   std::vector<Ray> rays;
-  for (int i = 0; i < n; ++i)
-    rays.push_back(make_ray({pos(rng), pos(rng), pos(rng)}, Vector3f(dir(rng), dir(rng), dir(rng))));
+  for (int i = 0; i < n; ++i) {
+    const Vector3f o = draw3(rng, pos);
+    rays.push_back(make_ray(o, draw3(rng, dir)));
+  }
   return rays;
 }
 
@@ -69,6 +80,29 @@ Mesh closed_sphere(int levels) {
   return m;
 }
 
+// How far the float caster's t may be from the exact one. Its triangle test
+// works on origin-relative vertices: each coordinate carries a few roundings
+// of size eps |v - o| (and instancing rounds the ray's origin, eps |o|), an
+// error across the triangle's plane that a ray at angle theta to the normal
+// turns into a distance error 1 / |cos theta| as large, in units of |d|.
+// 64 roundings cover the transform, the edge functions and the division.
+double distance_tolerance(const Scene& scene, const Ray& ray, const test::RefHit& ref) {
+  using V = Eigen::Vector3d;
+  const V o(ray.org[0], ray.org[1], ray.org[2]), d(ray.dir[0], ray.dir[1], ray.dir[2]);
+  const Instance& inst = scene.instance(ref.instance);
+  const Mesh& m = scene.mesh(inst.mesh);
+  const Eigen::Affine3d xf = inst.object_to_world.cast<double>();
+  V v[3];
+  double reach = o.norm();
+  for (int k = 0; k < 3; ++k) {
+    v[k] = xf * m.positions[m.triangles[ref.triangle][k]].cast<double>();
+    reach = std::max(reach, (v[k] - o).norm() + o.norm());
+  }
+  const double cos_theta = std::abs((v[1] - v[0]).cross(v[2] - v[0]).normalized().dot(d.normalized()));
+  const double eps = std::numeric_limits<float>::epsilon() / 2;
+  return 64 * eps * reach / (d.norm() * std::max(cos_theta, 1e-3));
+}
+
 // Compares against the reference; a different triangle is accepted only when
 // the reference puts it at the same distance (a tie on a shared edge).
 void check_against_reference(const Scene& scene, const std::vector<Ray>& rays, const std::vector<Hit>& hits) {
@@ -82,10 +116,8 @@ void check_against_reference(const Scene& scene, const std::vector<Ray>& rays, c
     }
     ++hits_seen;
     REQUIRE(hits[i].triangle != SCL_NO_HIT);
-    CHECK(std::abs(hits[i].t - ref.t) <= 1e-5 * std::max(1.0, ref.t));
-    if (hits[i].triangle != ref.triangle || hits[i].instance != ref.instance) {
-      CHECK(std::abs(hits[i].t - ref.t) <= 1e-6 * std::max(1.0, ref.t));
-    }
+    // Same triangle or a tie with it (a shared edge): within the float error.
+    CHECK(std::abs(hits[i].t - ref.t) <= distance_tolerance(scene, rays[i], ref));
   }
   CHECK(hits_seen > 0);
 }
