@@ -44,27 +44,21 @@ Quaterniond yaw(double angle) { return Quaterniond(Eigen::AngleAxisd(angle, Vect
 
 // --- Input validation -----------------------------------------------------------
 
-void require_finite(const Vector3d& v, const char* what, const char* where) {
+void require_finite(const Vector3d& v, const char* what, const std::string& where) {
   if (!v.allFinite()) throw Error(std::string(what) + " is not finite", where);
 }
 
 // Orientations arrive from users and other engines slightly off unit length;
 // renormalising here means every stored pose is a proper rotation.
 Pose checked(Pose p, const char* where) {
-  require_finite(p.position, "position", where);
-  const double n = p.orientation.norm();
-  if (!p.orientation.coeffs().allFinite() || !(n > 1e-12))
-    throw Error("orientation is not a finite non-zero quaternion", where);
-  p.orientation.coeffs() /= n;
+  check_pose(p, where);
+  p.orientation.coeffs() /= p.orientation.norm();
   return p;
 }
 
 BodyState checked(BodyState s, const char* where) {
-  s.pose = checked(s.pose, where);
-  require_finite(s.linear_velocity, "linear velocity", where);
-  require_finite(s.angular_velocity, "angular velocity", where);
-  require_finite(s.linear_acceleration, "linear acceleration", where);
-  require_finite(s.angular_acceleration, "angular acceleration", where);
+  check_state(s, where);
+  s.pose.orientation.coeffs() /= s.pose.orientation.norm();
   return s;
 }
 
@@ -120,6 +114,9 @@ struct VehicleMotion {
   double heading;
   double speed = 0, steering = 0;        // input for the next step
   double last_speed = 0, last_rate = 0;  // used in the previous step, for accelerations
+  // Until the first step the vehicle has no earlier motion to jump from: the
+  // input it is given then is how it moves from its first instant.
+  bool started = false;
 };
 
 void advance(DynamicMotion& m, BodyState& s, const StepContext& c) {
@@ -183,8 +180,24 @@ Vector3d heading_direction(double heading) { return {std::cos(heading), std::sin
 // sin(x)/x, with the series where the quotient would lose digits.
 double sinc(double x) { return std::abs(x) < 1e-4 ? 1 - x * x / 6 : std::sin(x) / x; }
 
+double yaw_rate(const VehicleMotion& m) { return m.speed * std::tan(m.steering) / m.params.wheelbase; }
+
+// The state of a vehicle moving steadily at its current input: velocity
+// along the heading, yaw rate, centripetal acceleration only.
+void set_steady_motion(const VehicleMotion& m, BodyState& s) {
+  s.linear_velocity = m.speed * heading_direction(m.heading);
+  s.angular_velocity = Vector3d(0, 0, yaw_rate(m));
+  s.linear_acceleration = s.angular_velocity.cross(s.linear_velocity);
+  s.angular_acceleration = Vector3d::Zero();
+}
+
 void advance(VehicleMotion& m, BodyState& s, const StepContext& c) {
-  const double rate = m.speed * std::tan(m.steering) / m.params.wheelbase;
+  if (!m.started) {
+    m.last_speed = m.speed;
+    m.last_rate = yaw_rate(m);
+    m.started = true;
+  }
+  const double rate = yaw_rate(m);
   const double turn = rate * c.dt;
   // Inputs are held over the step, so the path is an exact circular arc (or a
   // line): its chord has length v dt sinc(turn/2) along the mid-step heading.
@@ -220,6 +233,21 @@ BodyKind kind_of(const Motion& motion) {
 }  // namespace
 
 // --- Free functions ---------------------------------------------------------------
+
+void check_pose(const Pose& p, const std::string& where) {
+  require_finite(p.position, "position", where);
+  const double n = p.orientation.norm();
+  if (!p.orientation.coeffs().allFinite() || !(n > 1e-12))
+    throw Error("orientation is not a finite non-zero quaternion", where);
+}
+
+void check_state(const BodyState& s, const std::string& where) {
+  check_pose(s.pose, where);
+  require_finite(s.linear_velocity, "linear velocity", where);
+  require_finite(s.angular_velocity, "angular velocity", where);
+  require_finite(s.linear_acceleration, "linear acceleration", where);
+  require_finite(s.angular_acceleration, "angular acceleration", where);
+}
 
 Pose interpolate(const Pose& a, const Pose& b, double s) {
   s = checked_s(s);
@@ -328,6 +356,7 @@ void World::set_vehicle_input(BodyId id, double speed, double steering) {
   if (!std::isfinite(speed) || !std::isfinite(steering)) throw Error("input is not finite", where);
   v->speed = speed;
   v->steering = std::clamp(steering, -v->params.max_steer, v->params.max_steer);
+  if (!v->started) set_steady_motion(*v, body(id, where).state);
 }
 
 // Forces go to dynamic bodies; fixed bodies absorb them (like infinite mass),

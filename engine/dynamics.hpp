@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,9 @@ struct Pose {
 Pose interpolate(const Pose& a, const Pose& b, double s);
 // parent * local: the pose of `local` (given in parent's frame) in the world.
 Pose compose(const Pose& parent, const Pose& local);
+// Error (at `where`) unless the position is finite and the orientation a
+// finite, non-zero quaternion (any length: users' quaternions drift off unit).
+void check_pose(const Pose&, const std::string& where);
 
 struct BodyState {
   Pose pose;
@@ -46,6 +50,8 @@ struct BodyState {
 
 // Pose as above; velocities and accelerations lerped. Same clamping of s.
 BodyState interpolate(const BodyState& a, const BodyState& b, double s);
+// check_pose, and every velocity and acceleration finite.
+void check_state(const BodyState&, const std::string& where);
 
 // What the sensor manager reads each step. World implements it; users driving
 // SensorCL from their own physics (Project Chrono, Bullet, a recorded log)
@@ -115,6 +121,9 @@ public:
 
   // Takes effect from the next step. Steering is clamped to +-max_steer.
   // Error if the body is not a vehicle or an input is not finite.
+  // Before the vehicle's first step the input is its initial motion: the
+  // state reports that velocity at once, and the first step no jump. Later
+  // changes are jumps, seen as (change) / dt over the next step.
   void set_vehicle_input(BodyId, double speed, double steering);
 
   // Accumulate until the next step, then are cleared. A force at a point adds

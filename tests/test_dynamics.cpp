@@ -214,11 +214,32 @@ TEST_CASE("dynamics: vehicle with zero steering goes straight; steering is clamp
 TEST_CASE("dynamics: vehicle acceleration shows a speed change") {
   World world;
   const BodyId car = world.add_vehicle(Pose{}, BicycleParams{});
+  world.step(0.1);  // standing still: from here on an input is a change
   world.set_vehicle_input(car, 2, 0);
   world.step(0.1);
   CHECK((world.state(car).linear_acceleration - Vector3d(20, 0, 0)).norm() < 1e-12);
   world.step(0.1);
   CHECK(world.state(car).linear_acceleration.norm() < 1e-12);
+}
+
+TEST_CASE("dynamics: a vehicle given its input before the first step moves so from its first instant") {
+  // The main job's car: 8 m/s on a 25 m circle. Its only acceleration is
+  // centripetal, v^2 / R = 2.56 m/s^2, already at time 0 and at the first step.
+  const BicycleParams params{};
+  const double speed = 8, radius = 25, steer = std::atan(params.wheelbase / radius);
+  World world;
+  const BodyId car = world.add_vehicle(Pose{}, params);
+  world.set_vehicle_input(car, speed, steer);
+  const BodyState at_start = world.state(car);
+  CHECK((at_start.linear_velocity - Vector3d(speed, 0, 0)).norm() < 1e-12);
+  CHECK(at_start.angular_velocity.z() == doctest::Approx(speed / radius).epsilon(1e-12));
+  CHECK((at_start.linear_acceleration - Vector3d(0, speed * speed / radius, 0)).norm() < 1e-12);
+  for (int i = 0; i < 3; ++i) {
+    world.step(0.01);
+    const BodyState s = world.state(car);
+    CHECK(s.linear_acceleration.norm() == doctest::Approx(speed * speed / radius).epsilon(1e-9));
+    CHECK(s.angular_acceleration.norm() == 0);
+  }
 }
 
 TEST_CASE("dynamics: torque-free spin about a principal axis keeps w and kinetic energy") {
