@@ -21,6 +21,7 @@ void Sensor::validate() const {
                     std::to_string(1.0 / t.rate) + " s",
                 where);
   if (!std::isfinite(t.offset)) throw Error("start offset must be finite", where);
+  check_pose(mount_.pose, where + " mount");
 }
 
 Sensor& Sensor::add_filter(std::shared_ptr<Filter> filter) {

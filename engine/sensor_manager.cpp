@@ -18,6 +18,15 @@ Eigen::Affine3f to_affine(const Pose& p) {
   return a.cast<float>();
 }
 
+// A WorldView is user code: a NaN there would turn every frame into "no
+// return", a zero quaternion into a silent identity. Refuse both, by body.
+BodyState checked_state(const WorldView& world, BodyId body) {
+  BodyState s = world.state(body);
+  check_state(s, "SensorManager::update: body " + std::to_string(body) + " of the WorldView at t = " +
+                     std::to_string(world.time()) + " s");
+  return s;
+}
+
 }  // namespace
 
 SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
@@ -77,6 +86,10 @@ void SensorManager::start() {
   for (const auto& s : sensors_) bodies.insert(s->mount().body);
   for (const auto& a : attachments_) bodies.insert(a.body);
   tracked_.assign(bodies.begin(), bodies.end());
+  for (BodyId b : tracked_)
+    if (b < initial_.states.size())
+      check_state(initial_.states[b], "SensorManager: body " + std::to_string(b) + " of the WorldView at t = " +
+                                          std::to_string(initial_.time) + " s (the manager's creation)");
   static_transforms_ = scene_.transforms();
   plan();
   std::set<size_t> used;
@@ -102,7 +115,7 @@ void SensorManager::start() {
 void SensorManager::record_sample() {
   Sample s{world_.time(), {}};
   s.states.reserve(tracked_.size());
-  for (BodyId b : tracked_) s.states.push_back(world_.state(b));
+  for (BodyId b : tracked_) s.states.push_back(checked_state(world_, b));
   if (!history_.empty() && history_.back().time == s.time) history_.back() = std::move(s);
   else history_.push_back(std::move(s));
 }

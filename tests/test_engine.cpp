@@ -334,6 +334,82 @@ TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Err
   CHECK(m2.sensor(0).output().delivered() == 7);
 }
 
+// The message of the sensorcl::Error that f throws ("" if none).
+template <class F>
+std::string error_message(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_CASE("engine: a NaN or zero-quaternion mount is an Error naming the sensor") {
+  Scene scene = wall_scene();
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  SensorManager manager(scene, world, test::devices());
+  Pose nan_mount;
+  nan_mount.position.x() = std::nan("");
+  Pose zero_mount;
+  zero_mount.orientation.coeffs().setZero();
+  const auto add = [&](const char* name, const Pose& mount) {
+    DepthCameraParams p{8, 8, 0.2, 100};
+    return error_message([&] {
+      manager.add_sensor(std::make_shared<DepthCamera>(name, Mount{body, mount}, SensorTiming{}, p));
+    });
+  };
+  const std::string nan_error = add("nan_cam", nan_mount), zero_error = add("zero_cam", zero_mount);
+  CHECK(nan_error.find("sensor 'nan_cam' mount") != std::string::npos);
+  CHECK(nan_error.find("position is not finite") != std::string::npos);
+  CHECK(zero_error.find("sensor 'zero_cam' mount") != std::string::npos);
+  CHECK(zero_error.find("non-zero quaternion") != std::string::npos);
+  CHECK(manager.sensor_count() == 0);
+}
+
+TEST_CASE("engine: a NaN position or zero quaternion from a WorldView is an Error naming the body at update()") {
+  Scene scene = wall_scene();
+  // A user's physics that hands out a broken state from time `bad_from` on.
+  struct FaultyWorld : WorldView {
+    double t = 0, bad_from = INFINITY;
+    BodyState broken;
+    double time() const override { return t; }
+    size_t body_count() const override { return 1; }
+    bool has_body(BodyId b) const override { return b == 0; }
+    BodyState state(BodyId) const override { return t >= bad_from ? broken : BodyState{}; }
+    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
+  };
+  BodyState nan_position, zero_rotation;
+  nan_position.pose.position.y() = std::nan("");
+  zero_rotation.pose.orientation.coeffs().setZero();
+  for (const BodyState& broken : {nan_position, zero_rotation}) {
+    FaultyWorld world;
+    world.broken = broken;
+    world.bad_from = 0.55;
+    SensorManager manager(scene, world, test::devices());
+    manager.add_sensor(small_camera("cam", 0, {.rate = 10}));
+    world.t = 0.5;
+    manager.update();
+    CHECK(manager.sensor(0).output().delivered() == 6);  // produced before the fault: delivered
+    world.t = 0.6;
+    const std::string message = error_message([&] { manager.update(); });
+    CHECK(message.find("body 0") != std::string::npos);
+    CHECK((message.find("position is not finite") != std::string::npos ||
+           message.find("non-zero quaternion") != std::string::npos));
+    CHECK(manager.sensor(0).output().delivered() == 6);
+    // The manager is destroyed here, after the error, without hanging.
+  }
+  // Broken from the start: the creation-time state is refused at the first update().
+  FaultyWorld world;
+  world.broken = nan_position;
+  world.bad_from = 0;
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(small_camera("cam", 0, {.rate = 10}));
+  world.t = 0.1;
+  CHECK(error_message([&] { manager.update(); }).find("body 0") != std::string::npos);
+}
+
 TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits large groups") {
   auto load = [](SensorId id, double rate, double rays, double offset = 0) {
     return SensorLoad{id, rate, offset, rays};
