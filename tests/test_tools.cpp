@@ -274,17 +274,13 @@ void check_quickstart_lockstep(const fs::path& out, double seconds) {
     CHECK(std::abs(r[3] - 9.81) <= 0.1);
     CHECK(std::abs(r[4]) <= 0.01);
     CHECK(std::abs(r[5]) <= 0.01);
-    if (k == 0) {  // at rest at t = 0
-      CHECK(std::abs(r[1]) <= 0.1);
-      CHECK(std::abs(r[2]) <= 0.1);
-      CHECK(std::abs(r[6]) <= 0.01);
-    } else if (k == 1) {  // 0 -> 8 m/s in the first step: 800 m/s^2, clamped to 16 g
-      CHECK(std::abs(r[1] - 16 * 9.80665) <= 1e-3);
-    } else {  // centripetal v^2 / R = 2.56 m/s^2 to the left (+y), yaw rate v / R = 0.32 rad/s
-      CHECK(std::abs(r[1]) <= 0.1);
-      CHECK(std::abs(r[2] - 2.56) <= 0.1);
-      CHECK(std::abs(r[6] - 0.32) <= 0.01);
-    }
+    // The car is created moving (World::set_vehicle_input before the first
+    // step), so from the first row on: centripetal v^2 / R = 2.56 m/s^2 to the
+    // left (+y), yaw rate v / R = 0.32 rad/s, and |a| well under 3 g.
+    CHECK(std::abs(r[1]) <= 0.1);
+    CHECK(std::abs(r[2] - 2.56) <= 0.1);
+    CHECK(std::abs(r[6] - 0.32) <= 0.01);
+    CHECK(std::hypot(r[1], r[2], r[3]) < 3 * 9.80665);
   }
 }
 }  // namespace
