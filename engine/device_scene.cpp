@@ -41,6 +41,7 @@ void DeviceScene::sync_geometry(const Scene& scene) {
   upload(materials_, materials_cap_, g.materials);
   upload(tri_colors_, tri_colors_cap_, g.triangle_colors);
   upload(tri_uvs_, tri_uvs_cap_, g.triangle_uvs);
+  upload(tri_normals_, tri_normals_cap_, g.triangle_normals);
   upload(textures_, textures_cap_, g.textures);
   upload(texels_, texels_cap_, g.texels);
   geometry_version_ = scene.geometry_version();
@@ -98,8 +99,9 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   kernel.setArg(first + 9, s.shading);
   kernel.setArg(first + 10, tri_colors_);
   kernel.setArg(first + 11, tri_uvs_);
-  kernel.setArg(first + 12, textures_);
-  kernel.setArg(first + 13, texels_);
+  kernel.setArg(first + 12, tri_normals_);
+  kernel.setArg(first + 13, textures_);
+  kernel.setArg(first + 14, texels_);
 }
 
 }  // namespace sensorcl

@@ -13,7 +13,7 @@
 namespace sensorcl {
 
 // Kernel arguments taken by SCL_SCENE_PARAMS (kernels/raycast.h).
-constexpr cl_uint SCL_SCENE_ARG_COUNT = 14;
+constexpr cl_uint SCL_SCENE_ARG_COUNT = 15;
 
 class DeviceScene {
 public:
@@ -51,8 +51,8 @@ private:
   uint64_t scene_top_version_ = ~uint64_t(0);
   cl::Buffer nodes_, tris_, tri_ids_, tri_materials_, materials_;
   size_t nodes_cap_ = 0, tris_cap_ = 0, tri_ids_cap_ = 0, tri_materials_cap_ = 0, materials_cap_ = 0;
-  cl::Buffer tri_colors_, tri_uvs_, textures_, texels_;  // shade-time data
-  size_t tri_colors_cap_ = 0, tri_uvs_cap_ = 0, textures_cap_ = 0, texels_cap_ = 0;
+  cl::Buffer tri_colors_, tri_uvs_, tri_normals_, textures_, texels_;  // shade-time data
+  size_t tri_colors_cap_ = 0, tri_uvs_cap_ = 0, tri_normals_cap_ = 0, textures_cap_ = 0, texels_cap_ = 0;
   std::vector<Slot> slots_;
   size_t current_ = 0;
   uint64_t clock_ = 0;

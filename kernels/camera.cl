@@ -9,7 +9,9 @@
  * sample's moment, at which moving instances and shadow rays meet it too.
  *
  * Radiance (linear, no 1/pi): a hit with albedo a (material x vertex colour
- * x texture, kernels/surface.h) and unit normal n (facing the ray) reads
+ * x texture, kernels/surface.h) and unit normal n (kernels/surface.h: the
+ * interpolated vertex normals where the mesh has them, else the face normal;
+ * facing the ray; also the `normal` output) reads
  *   L = a * (sum_lights E_i * max(0, n . l_i) * visible_i + ambient)
  * with E_i the light's irradiance (directional) or I / d^2 (point); a miss
  * reads sky.
@@ -57,8 +59,8 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       const float f = ((float)k + 0.5f) * inv_n + scl_u32_to_unit_float(x.v[0]);
       when[l] = f >= 1.0f ? f - 1.0f : f;
     }
-    r = scl_camera_rays_timed(p->position_start, p->rotation_start, p->position_end, p->rotation_end, &p->lens, tx,
-                              ty, sw, sh, inv_s, p->max_range, when, ox, oy, oz, dx, dy, dz, t1);
+    r = scl_camera_rays_timed(&p->pose, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, when, ox, oy, oz, dx, dy,
+                              dz, t1);
   } else {
     r = scl_camera_rays(m, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
     for (int l = 0; l < SCL_PACKET; ++l) ox[l] = m[3], oy[l] = m[7], oz[l] = m[11], when[l] = 0.0f;
@@ -91,7 +93,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       hy[l] = oy[l] + dy[l] * t[l];
       hz[l] = oz[l] + dz[l] * t[l];
       float n[3];
-      scl_world_normal_at(&sc, tri[l], slot[l], dx[l], dy[l], dz[l], timed, when[l], n);
+      scl_surface_normal(&sc, tri[l], slot[l], bu[l], bv[l], dx[l], dy[l], dz[l], timed, when[l], n);
       nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
       float a[3];
       scl_surface_albedo(&sc, tri[l], slot[l], bu[l], bv[l], a);

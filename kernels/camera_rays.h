@@ -37,8 +37,7 @@ SCL_INLINE RayPacket scl_camera_rays(const float* m, const LensParams* lens, uin
 /* As scl_camera_rays, for a sensor moving over an exposure: lane l is fired
  * at fraction f[l] of it, from the pose interpolated there. Fills the lanes'
  * origins too (ox, oy, oz). */
-SCL_INLINE RayPacket scl_camera_rays_timed(const float* p0, const float* q0, const float* p1, const float* q1,
-                                           const LensParams* lens, uint tx, uint ty, uint sw, uint sh, float inv_s,
+SCL_INLINE RayPacket scl_camera_rays_timed(const PoseWindow* pose, const LensParams* lens, uint tx, uint ty, uint sw, uint sh, float inv_s,
                                            float max_range, const float* f, float* ox, float* oy, float* oz,
                                            float* dx, float* dy, float* dz, float* tmax) {
   for (int l = 0; l < SCL_PACKET; ++l) {
@@ -46,12 +45,10 @@ SCL_INLINE RayPacket scl_camera_rays_timed(const float* p0, const float* q0, con
     const float px = ((float)min(su, sw - 1) + 0.5f) * inv_s;
     const float py = ((float)min(sv, sh - 1) + 0.5f) * inv_s;
     const LensDir d = scl_lens_direction(lens, px, py);
-    float pos[3], q[4], w[3];
-    const float v[3] = {d.x, d.y, d.z};
-    scl_pose_at(p0, q0, p1, q1, f[l], pos, q);
-    scl_quat_rotate(q, v, w);
-    ox[l] = pos[0], oy[l] = pos[1], oz[l] = pos[2];
-    dx[l] = w[0], dy[l] = w[1], dz[l] = w[2];
+    const PoseAt1 p = scl_pose_at1(*pose, f[l]);
+    dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
+    scl_rotate1(p.qx, p.qy, p.qz, p.qw, &dx[l], &dy[l], &dz[l]);
+    ox[l] = p.px, oy[l] = p.py, oz[l] = p.pz;
     tmax[l] = (su < sw && sv < sh) ? max_range : -INFINITY;
   }
   RayPacket r;

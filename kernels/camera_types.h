@@ -5,6 +5,7 @@
 #define SENSORCL_KERNELS_CAMERA_TYPES_H
 #include "shared.h"
 #include "lens.h"
+#include "pose_types.h"
 
 #define SCL_CAMERA_MAX_LIGHTS 4
 #define SCL_LIGHT_DIRECTIONAL 0u
@@ -37,13 +38,9 @@ typedef struct CameraKernelParams {
   uint height;
   uint supersample; /* s >= 1: the kernel traces (s width) x (s height) samples */
   float shadow_eps; /* relative offset of shadow-ray origins (times (1 + t)) */
-  /* Exposure (timed != 0): sensor-to-world poses at its start and end
-   * (position xyz, quaternion xyzw in one hemisphere) and the Philox keying
-   * of the sample times. timed == 0: one instant, sensor_to_world. */
-  float position_start[4];
-  float rotation_start[4];
-  float position_end[4];
-  float rotation_end[4];
+  /* Exposure (timed != 0): sensor-to-world pose over it and the Philox
+   * keying of the sample times. timed == 0: one instant, sensor_to_world. */
+  PoseWindow pose;
   uint timed;
   uint sensor;
   uint seed_lo;
@@ -61,8 +58,7 @@ SCL_NAMESPACE_END
   X(CameraKernelParams, ambient) X(CameraKernelParams, light_count) X(CameraKernelParams, sky)                \
   X(CameraKernelParams, max_range) X(CameraKernelParams, width) X(CameraKernelParams, height)                 \
   X(CameraKernelParams, supersample) X(CameraKernelParams, shadow_eps)                      \
-  X(CameraKernelParams, position_start) X(CameraKernelParams, rotation_start)              \
-  X(CameraKernelParams, position_end) X(CameraKernelParams, rotation_end)                  \
+  X(CameraKernelParams, pose)                                                              \
   X(CameraKernelParams, timed) X(CameraKernelParams, sensor) X(CameraKernelParams, seed_lo)  \
   X(CameraKernelParams, seed_hi) X(CameraKernelParams, frame_lo) X(CameraKernelParams, frame_hi)
 #define SCL_CAMERA_LAYOUT_STRUCTS(X) X(CameraLight) X(CameraKernelParams)
@@ -71,7 +67,7 @@ SCL_NAMESPACE_END
 static_assert(sizeof(sensorcl::CameraLight) == 32);
 static_assert(sizeof(sensorcl::CameraKernelParams) == 48 + 64 + 128 + 48 + 64 + 32 && offsetof(sensorcl::CameraKernelParams, lens) == 48 &&
               offsetof(sensorcl::CameraKernelParams, lights) == 112 && offsetof(sensorcl::CameraKernelParams, shadow_eps) == 284 &&
-              offsetof(sensorcl::CameraKernelParams, position_start) == 288 && offsetof(sensorcl::CameraKernelParams, timed) == 352 &&
+              offsetof(sensorcl::CameraKernelParams, pose) == 288 && offsetof(sensorcl::CameraKernelParams, timed) == 352 &&
               offsetof(sensorcl::CameraKernelParams, frame_hi) == 372);
 #endif
 

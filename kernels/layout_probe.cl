@@ -1,5 +1,6 @@
 /* Writes sizeof and offsetof of every shared struct, in the order of
- * SCL_LAYOUT_STRUCTS, SCL_LAYOUT_FIELDS, then the sensor lists, so the host can compare. */
+ * SCL_POSE_LAYOUT_*, SCL_LAYOUT_STRUCTS, SCL_LAYOUT_FIELDS, then the sensor lists, so the host can compare. */
+#include "pose_types.h"
 #include "scene_types.h"
 #include "sensor_types.h"
 #include "lidar_types.h"
@@ -12,6 +13,8 @@
 kernel void layout_probe(global uint* out, uint count) {
   if (get_global_id(0) != 0) return;
   uint i = 0;
+  SCL_POSE_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
+  SCL_POSE_LAYOUT_FIELDS(SCL_PROBE_FIELD)
   SCL_LAYOUT_STRUCTS(SCL_PROBE_SIZE)
   SCL_LAYOUT_FIELDS(SCL_PROBE_FIELD)
   SCL_SENSOR_LAYOUT_STRUCTS(SCL_PROBE_SIZE)

@@ -4,10 +4,13 @@
  * samples of neighbouring columns: coherent rays.
  * Writes, per sample, the range of the first surface (+INFINITY: none within
  * [min_range, max_range]) and the power it returns: its share of the beam x
- * lidar reflectance x cos(incidence) [x range falloff]. */
+ * lidar reflectance x cos(incidence) [x range falloff]. The incidence is
+ * taken against the surface normal of kernels/surface.h (interpolated vertex
+ * normals where the mesh has them, else the face normal) at the column's
+ * moment: a moving instance has turned by then. */
 #include "raycast.h"
 #include "lidar_types.h"
-#include "pose.h"
+#include "surface.h"
 
 kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns, global const CosSin* channels,
                           global const LidarSample* table, global float* sample_range, global float* sample_power,
@@ -24,24 +27,17 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
   uint c = b % p->columns, ch = b / p->columns;
   for (int l = 0; l < SCL_PACKET; ++l) {
     const uint cc = ch < p->channels ? c : p->columns - 1, chh = min(ch, p->channels - 1);
-    float pos[3], q[4];
     when[l] = (float)cc / (float)p->columns;
-    scl_pose_at(p->position_start, p->rotation_start, p->position_end, p->rotation_end, when[l], pos, q);
+    const PoseAt1 pose = scl_pose_at1(p->pose, when[l]);
     /* Beam axis (column, channel) turned by the sample's offsets, by the
      * angle-sum formulas on precomputed cosines and sines. */
     const LidarSample t = table[s];
     const CosSin a = columns[cc], e = channels[chh];
     const float ca = a.c * t.cos_d_azimuth - a.s * t.sin_d_azimuth, sa = a.s * t.cos_d_azimuth + a.c * t.sin_d_azimuth;
     const float ce = e.c * t.cos_d_elevation - e.s * t.sin_d_elevation, se = e.s * t.cos_d_elevation + e.c * t.sin_d_elevation;
-    const float d[3] = {ce * ca, ce * sa, se};
-    float w[3];
-    scl_quat_rotate(q, d, w);
-    ox[l] = pos[0];
-    oy[l] = pos[1];
-    oz[l] = pos[2];
-    dx[l] = w[0];
-    dy[l] = w[1];
-    dz[l] = w[2];
+    dx[l] = ce * ca, dy[l] = ce * sa, dz[l] = se;
+    scl_rotate1(pose.qx, pose.qy, pose.qz, pose.qw, &dx[l], &dy[l], &dz[l]);
+    ox[l] = pose.px, oy[l] = pose.py, oz[l] = pose.pz;
     t1[l] = base + (uint)l < total ? p->max_range : -INFINITY;
     if (++s == p->samples) {
       s = 0;
@@ -60,9 +56,11 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
   const SceneView scene = SCL_SCENE_VIEW();
   scl_trace_at(&scene, &ray, &h, 0, 1, SCL_LOADN(when));
 
-  float t[SCL_PACKET];
+  float t[SCL_PACKET], bu[SCL_PACKET], bv[SCL_PACKET];
   int tri[SCL_PACKET], slot[SCL_PACKET];
   SCL_STOREN(h.t, t);
+  SCL_STOREN(h.u, bu);
+  SCL_STOREN(h.v, bv);
   SCL_STOREN(h.tri, tri);
   SCL_STOREN(h.slot, slot);
   for (int l = 0; l < SCL_PACKET && base + (uint)l < total; ++l) {
@@ -75,7 +73,7 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
       continue;
     }
     float n[3];
-    scl_world_normal(&scene, tri[l], slot[l], dx[l], dy[l], dz[l], n);
+    scl_surface_normal(&scene, tri[l], slot[l], bu[l], bv[l], dx[l], dy[l], dz[l], 1, when[l], n);
     const float cosine = fabs(n[0] * dx[l] + n[1] * dy[l] + n[2] * dz[l]);
     float power = table[r % p->samples].power * scl_material(&scene, tri[l]).lidar_reflectance * cosine;
     if (p->falloff_range > 0.0f) power *= fmin(1.0f, (p->falloff_range / t[l]) * (p->falloff_range / t[l]));

@@ -2,19 +2,17 @@
 #ifndef SENSORCL_KERNELS_LIDAR_TYPES_H
 #define SENSORCL_KERNELS_LIDAR_TYPES_H
 #include "shared.h"
+#include "pose_types.h"
 
 SCL_NAMESPACE_BEGIN
 
-/* One scan. Poses are sensor-to-world at the window's start and end
- * (position xyz, quaternion xyzw); column i fires at fraction i / columns of
- * the window and sees the pose interpolated there. Column i points at
+/* One scan. pose: sensor-to-world over the window; column i fires at
+ * fraction i / columns of it, from the pose there, and meets moving
+ * instances at their pose of that moment. Column i points at
  * azimuth -hfov/2 + hfov (i + 0.5) / columns about the sensor's z axis (x
  * forward, counter-clockwise); channel j at elevation elevations[j]. */
 typedef struct LidarDeviceParams {
-  float position_start[4];
-  float rotation_start[4];
-  float position_end[4];
-  float rotation_end[4];
+  PoseWindow pose;
   uint columns;
   uint channels;
   uint samples;           /* per beam: (2r - 1)^2 */
@@ -67,7 +65,7 @@ SCL_NAMESPACE_END
 #define SCL_LIDAR_MAX_SAMPLES 121
 
 #define SCL_LIDAR_LAYOUT_FIELDS(X)                                                          \
-  X(LidarDeviceParams, position_start) X(LidarDeviceParams, rotation_end) X(LidarDeviceParams, columns)       \
+  X(LidarDeviceParams, pose) X(LidarDeviceParams, columns)       \
   X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
   X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
   X(LidarSample, cos_d_azimuth) X(LidarSample, power) X(CosSin, s)

@@ -1,31 +1,47 @@
-/* Poses over a collection window, for kernels whose rays fire at different
- * moments of it (rolling lidar scans, camera exposures). Device code only;
- * include after raycast.h. */
+/* The pose of a PoseWindow (pose_types.h) at fraction f of its window, and
+ * rotations by it: position lerped, rotation normalised-lerped. Device code
+ * only; raycast.h includes it.
+ *
+ * Written once over the lane type T by SCL_DEFINE_POSE_AT(T, suffix):
+ * scl_pose_at1 / scl_rotate1 on float for one ray (sensor rays, normals at
+ * shade time), scl_pose_atN / scl_rotateN on realN for a packet meeting a
+ * moving instance during traversal. The arithmetic is the same in both, so a
+ * sample's pose does not depend on which path asks. */
 #ifndef SENSORCL_KERNELS_POSE_H
 #define SENSORCL_KERNELS_POSE_H
+#include "pose_types.h"
 
-/* v rotated by the unit quaternion q = (x, y, z, w). */
-SCL_INLINE void scl_quat_rotate(const float* q, const float* v, float* out) {
-  const float tx = 2.0f * (q[1] * v[2] - q[2] * v[1]);
-  const float ty = 2.0f * (q[2] * v[0] - q[0] * v[2]);
-  const float tz = 2.0f * (q[0] * v[1] - q[1] * v[0]);
-  out[0] = v[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
-  out[1] = v[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
-  out[2] = v[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
-}
-
-/* Pose at fraction f of a window: position lerped, rotation normalised-lerped
- * (the host puts both quaternions in one hemisphere), as sensors that fire across a collection window see it. */
-SCL_INLINE void scl_pose_at(const float* p0, const float* q0, const float* p1, const float* q1, float f,
-                            float* pos, float* q) {
-  float n = 0.0f;
-  for (int k = 0; k < 4; ++k) {
-    if (k < 3) pos[k] = p0[k] + f * (p1[k] - p0[k]);
-    q[k] = q0[k] + f * (q1[k] - q0[k]);
-    n += q[k] * q[k];
+#define SCL_DEFINE_POSE_AT(T, N)                                                                    \
+  typedef struct PoseAt##N {                                                                        \
+    T px, py, pz, qx, qy, qz, qw;                                                                   \
+  } PoseAt##N;                                                                                      \
+                                                                                                    \
+  SCL_INLINE PoseAt##N scl_pose_at##N(const PoseWindow w, T f) {                                   \
+    PoseAt##N p;                                                                                    \
+    p.px = w.position_start[0] + f * (w.position_end[0] - w.position_start[0]);                     \
+    p.py = w.position_start[1] + f * (w.position_end[1] - w.position_start[1]);                     \
+    p.pz = w.position_start[2] + f * (w.position_end[2] - w.position_start[2]);                     \
+    p.qx = w.rotation_start[0] + f * (w.rotation_end[0] - w.rotation_start[0]);                     \
+    p.qy = w.rotation_start[1] + f * (w.rotation_end[1] - w.rotation_start[1]);                     \
+    p.qz = w.rotation_start[2] + f * (w.rotation_end[2] - w.rotation_start[2]);                     \
+    p.qw = w.rotation_start[3] + f * (w.rotation_end[3] - w.rotation_start[3]);                     \
+    const T inv = rsqrt(p.qx * p.qx + p.qy * p.qy + p.qz * p.qz + p.qw * p.qw);                     \
+    p.qx *= inv, p.qy *= inv, p.qz *= inv, p.qw *= inv;                                             \
+    return p;                                                                                       \
+  }                                                                                                 \
+                                                                                                    \
+  /* (x, y, z) rotated by the unit quaternion (qx, qy, qz, qw); its conjugate                     \
+   * (-qx, -qy, -qz, qw) rotates back. */                                                          \
+  SCL_INLINE void scl_rotate##N(T qx, T qy, T qz, T qw, T* x, T* y, T* z) {                        \
+    const T tx = 2.0f * (qy * *z - qz * *y), ty = 2.0f * (qz * *x - qx * *z),                       \
+            tz = 2.0f * (qx * *y - qy * *x);                                                        \
+    const T rx = *x + qw * tx + (qy * tz - qz * ty);                                                \
+    const T ry = *y + qw * ty + (qz * tx - qx * tz);                                                \
+    const T rz = *z + qw * tz + (qx * ty - qy * tx);                                                \
+    *x = rx, *y = ry, *z = rz;                                                                      \
   }
-  n = rsqrt(n);
-  for (int k = 0; k < 4; ++k) q[k] *= n;
-}
+
+SCL_DEFINE_POSE_AT(float, 1)
+SCL_DEFINE_POSE_AT(realN, N)
 
 #endif

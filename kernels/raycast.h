@@ -63,6 +63,8 @@ typedef SCL_CAT(int, SCL_PACKET) intN;
  * rounding never culls a box that the ray grazes. */
 #define SCL_BOX_SLACK 1.0000008f
 
+#include "pose.h"
+
 /* The scene as kernels see it; built from SCL_SCENE_PARAMS by scl_scene(). */
 typedef struct SceneView {
   global const BvhNode* top;
@@ -73,11 +75,12 @@ typedef struct SceneView {
   global const uint* tri_ids;
   global const uint* tri_materials;
   global const DeviceMaterial* materials;
-  global const DeviceMotion* motions;
+  global const PoseWindow* motions;
   /* Read at shade time only (kernels/surface.h), never during traversal. */
   global const DeviceInstanceShading* shading; /* per slot */
   global const TriangleColors* tri_colors;
   global const TriangleUvs* tri_uvs;
+  global const TriangleNormals* tri_normals;
   global const DeviceTexture* textures;
   global const float* texels;
 } SceneView;
@@ -87,13 +90,14 @@ typedef struct SceneView {
       global const DeviceInstance *scene_instances, global const BvhNode *scene_nodes, \
       global const Triangle *scene_tris, global const uint *scene_tri_ids,                  \
       global const uint *scene_tri_materials, global const DeviceMaterial *scene_materials,  \
-      global const DeviceMotion *scene_motions, global const DeviceInstanceShading *scene_shading, \
+      global const PoseWindow *scene_motions, global const DeviceInstanceShading *scene_shading, \
       global const TriangleColors *scene_tri_colors, global const TriangleUvs *scene_tri_uvs,      \
-      global const DeviceTexture *scene_textures, global const float *scene_texels
+      global const TriangleNormals *scene_tri_normals, global const DeviceTexture *scene_textures,  \
+      global const float *scene_texels
 #define SCL_SCENE_VIEW()                                                                       \
   ((SceneView){scene_top, scene_top_count, scene_instances, scene_nodes, scene_tris, scene_tri_ids, \
                scene_tri_materials, scene_materials, scene_motions, scene_shading, scene_tri_colors,     \
-               scene_tri_uvs, scene_textures, scene_texels})
+               scene_tri_uvs, scene_tri_normals, scene_textures, scene_texels})
 
 typedef struct RayPacket {
   realN ox, oy, oz, dx, dy, dz;
@@ -216,33 +220,15 @@ SCL_INLINE RayPacket scl_to_object(const RayPacket* r, global const float* m) {
   return o;
 }
 
-/* Rotates (x, y, z) by the conjugate of the unit quaternion q, per lane. */
-SCL_INLINE void scl_unrotate(realN qx, realN qy, realN qz, realN qw, realN* x, realN* y, realN* z) {
-  qx = -qx, qy = -qy, qz = -qz;
-  const realN tx = 2.0f * (qy * *z - qz * *y), ty = 2.0f * (qz * *x - qx * *z), tz = 2.0f * (qx * *y - qy * *x);
-  const realN rx = *x + qw * tx + (qy * tz - qz * ty);
-  const realN ry = *y + qw * ty + (qz * tx - qx * tz);
-  const realN rz = *z + qw * tz + (qx * ty - qy * tx);
-  *x = rx, *y = ry, *z = rz;
-}
-
 /* The packet in the object space of a moving rigid instance, each lane at
- * its own fraction f of the window (position lerped, rotation nlerped). */
-SCL_INLINE RayPacket scl_to_object_moving(const RayPacket* r, global const DeviceMotion* m, realN f) {
-  const realN px = m->position_start[0] + f * (m->position_end[0] - m->position_start[0]);
-  const realN py = m->position_start[1] + f * (m->position_end[1] - m->position_start[1]);
-  const realN pz = m->position_start[2] + f * (m->position_end[2] - m->position_start[2]);
-  realN qx = m->rotation_start[0] + f * (m->rotation_end[0] - m->rotation_start[0]);
-  realN qy = m->rotation_start[1] + f * (m->rotation_end[1] - m->rotation_start[1]);
-  realN qz = m->rotation_start[2] + f * (m->rotation_end[2] - m->rotation_start[2]);
-  realN qw = m->rotation_start[3] + f * (m->rotation_end[3] - m->rotation_start[3]);
-  const realN inv = rsqrt(qx * qx + qy * qy + qz * qz + qw * qw);
-  qx *= inv, qy *= inv, qz *= inv, qw *= inv;
+ * its own fraction f of the window. */
+SCL_INLINE RayPacket scl_to_object_moving(const RayPacket* r, global const PoseWindow* m, realN f) {
+  const PoseAtN p = scl_pose_atN(*m, f);
   RayPacket o;
-  o.ox = r->ox - px, o.oy = r->oy - py, o.oz = r->oz - pz;
+  o.ox = r->ox - p.px, o.oy = r->oy - p.py, o.oz = r->oz - p.pz;
   o.dx = r->dx, o.dy = r->dy, o.dz = r->dz;
-  scl_unrotate(qx, qy, qz, qw, &o.ox, &o.oy, &o.oz);
-  scl_unrotate(qx, qy, qz, qw, &o.dx, &o.dy, &o.dz);
+  scl_rotateN(-p.qx, -p.qy, -p.qz, p.qw, &o.ox, &o.oy, &o.oz);
+  scl_rotateN(-p.qx, -p.qy, -p.qz, p.qw, &o.dx, &o.dy, &o.dz);
   o.tmin = r->tmin;
   return o;
 }
@@ -301,54 +287,47 @@ SCL_INLINE DeviceMaterial scl_material(const SceneView* s, int tri) {
   return s->materials[s->tri_materials[tri]];
 }
 
-/* Unit geometric normal of a hit in world space, facing the ray (n_w = W^T n_o
- * with W the world-to-object map). */
-inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, float dy, float dz,
-                             float* out) {
-  global const float* w = s->instances[slot].world_to_object;
-  global const float* n = s->tris[tri].n;
-  float x = w[0] * n[0] + w[4] * n[1] + w[8] * n[2];
-  float y = w[1] * n[0] + w[5] * n[1] + w[9] * n[2];
-  float z = w[2] * n[0] + w[6] * n[1] + w[10] * n[2];
-  float len = sqrt(x * x + y * y + z * z);
-  float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
-  float inv = len > 0.0f ? sgn / len : 0.0f;
-  out[0] = x * inv;
-  out[1] = y * inv;
-  out[2] = z * inv;
-}
-
-/* As scl_world_normal for a hit of a ray fired at fraction f of the window
- * (timed): a moving instance's normal turns with its interpolated rotation. */
-inline void scl_world_normal_at(const SceneView* s, int tri, int slot, float dx, float dy, float dz, int timed,
-                                float f, float* out) {
-  const uint motion = s->instances[slot].motion;
-  if (!timed || motion == SCL_NO_HIT) {
-    scl_world_normal(s, tri, slot, dx, dy, dz, out);
+/* An object-space normal n of slot's instance turned to world space (not
+ * normalised): n_w = W^T n with W the world-to-object map for a static
+ * instance (right for any affine map), or rotated by the pose at fraction f
+ * of the window for a moving one when the ray is timed. */
+inline void scl_normal_to_world(const SceneView* s, int slot, int timed, float f, const float* n, float* out) {
+  global const DeviceInstance* inst = s->instances + slot;
+  if (timed && inst->motion != SCL_NO_HIT) {
+    const PoseAt1 p = scl_pose_at1(s->motions[inst->motion], f);
+    out[0] = n[0], out[1] = n[1], out[2] = n[2];
+    scl_rotate1(p.qx, p.qy, p.qz, p.qw, &out[0], &out[1], &out[2]);
     return;
   }
-  global const DeviceMotion* m = s->motions + motion;
-  float q[4], n2 = 0.0f;
-  for (int k = 0; k < 4; ++k) {
-    q[k] = m->rotation_start[k] + f * (m->rotation_end[k] - m->rotation_start[k]);
-    n2 += q[k] * q[k];
-  }
-  const float qi = rsqrt(n2);
-  for (int k = 0; k < 4; ++k) q[k] *= qi;
-  global const float* n = s->tris[tri].n;
-  /* n rotated by q (object to world). */
-  const float tx = 2.0f * (q[1] * n[2] - q[2] * n[1]);
-  const float ty = 2.0f * (q[2] * n[0] - q[0] * n[2]);
-  const float tz = 2.0f * (q[0] * n[1] - q[1] * n[0]);
-  const float x = n[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
-  const float y = n[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
-  const float z = n[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
-  const float len = sqrt(x * x + y * y + z * z);
-  const float sgn = (x * dx + y * dy + z * dz) > 0.0f ? -1.0f : 1.0f;
+  global const float* w = inst->world_to_object;
+  out[0] = w[0] * n[0] + w[4] * n[1] + w[8] * n[2];
+  out[1] = w[1] * n[0] + w[5] * n[1] + w[9] * n[2];
+  out[2] = w[2] * n[0] + w[6] * n[1] + w[10] * n[2];
+}
+
+/* Unit world normal at a hit on triangle tri (global BVH order) of a ray
+ * (dx, dy, dz) fired at fraction f of the window (timed): of the object-space
+ * normal `shading` (null: the face normal), on the side of the face normal
+ * that faces the ray. */
+inline void scl_hit_normal(const SceneView* s, int tri, int slot, const float* shading, float dx, float dy,
+                           float dz, int timed, float f, float* out) {
+  global const float* fn = s->tris[tri].n;
+  const float face_object[3] = {fn[0], fn[1], fn[2]};
+  float face[3], n[3];
+  scl_normal_to_world(s, slot, timed, f, face_object, face);
+  if (shading) scl_normal_to_world(s, slot, timed, f, shading, n);
+  else n[0] = face[0], n[1] = face[1], n[2] = face[2];
+  const float len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const float sgn = (face[0] * dx + face[1] * dy + face[2] * dz) > 0.0f ? -1.0f : 1.0f;
   const float inv = len > 0.0f ? sgn / len : 0.0f;
-  out[0] = x * inv;
-  out[1] = y * inv;
-  out[2] = z * inv;
+  out[0] = n[0] * inv;
+  out[1] = n[1] * inv;
+  out[2] = n[2] * inv;
+}
+
+/* Unit geometric normal of a hit at the window's start, facing the ray. */
+inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, float dy, float dz, float* out) {
+  scl_hit_normal(s, tri, slot, 0, dx, dy, dz, 0, 0.0f, out);
 }
 
 #endif

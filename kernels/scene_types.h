@@ -4,6 +4,7 @@
 #ifndef SENSORCL_KERNELS_SCENE_TYPES_H
 #define SENSORCL_KERNELS_SCENE_TYPES_H
 #include "shared.h"
+#include "pose_types.h"
 
 SCL_NAMESPACE_BEGIN
 
@@ -28,7 +29,8 @@ typedef struct Triangle {
 
 /* An instance as the device sees it, in top-level BVH order: world-to-object
  * affine map (row-major 3x4) at the snapshot's start, the root of its mesh's
- * BVH, where its triangles start, its motion record (SCL_NO_HIT: none) and
+ * BVH, where its triangles start, its motion record (a PoseWindow in the
+ * top level's motions; SCL_NO_HIT: none) and
  * its index in the Scene (what hits report). */
 typedef struct DeviceInstance {
   float world_to_object[12];
@@ -41,16 +43,17 @@ typedef struct DeviceInstance {
 /* What shading needs of an instance and nothing traversal reads: a record
  * parallel to the top level's DeviceInstance array (same slot order), so the
  * instance records traversal walks stay 64 bytes. class_id is the Scene
- * instance's semantic class (segmentation); color_base / uv_base are where
- * its mesh's per-triangle colours / texture coordinates start in the scene's
- * TriangleColors / TriangleUvs arrays (SCL_NO_HIT: the mesh has none). The
+ * instance's semantic class (segmentation); color_base / uv_base /
+ * normal_base are where its mesh's per-triangle colours / texture
+ * coordinates / vertex normals start in the scene's TriangleColors /
+ * TriangleUvs / TriangleNormals arrays (SCL_NO_HIT: the mesh has none). The
  * record of the hit triangle `tri` (global BVH order) is then
  * base + (tri - triangle_base). */
 typedef struct DeviceInstanceShading {
   uint class_id;
   uint color_base;
   uint uv_base;
-  uint pad;
+  uint normal_base;
 } DeviceInstanceShading;
 
 /* Per-vertex colours (linear RGB) of one triangle's corners v0, v1, v2, in
@@ -60,6 +63,14 @@ typedef struct TriangleColors {
   float c1[3];
   float c2[3];
 } TriangleColors;
+
+/* Vertex normals (object space, unit length) of one triangle's corners v0,
+ * v1, v2, in BVH order, for meshes that have normals. */
+typedef struct TriangleNormals {
+  float n0[3];
+  float n1[3];
+  float n2[3];
+} TriangleNormals;
 
 /* Texture coordinates (u, v) of one triangle's corners, in BVH order, for
  * meshes that have them. v = 0 is the bottom row of the image, as in OBJ. */
@@ -77,16 +88,6 @@ typedef struct DeviceTexture {
   uint height;
   uint pad;
 } DeviceTexture;
-
-/* A rigid instance moving over a collection window: object-to-world poses
- * (position, unit quaternion xyzw) at its start and end. Rays fired at
- * fraction f of the window see the pose interpolated at f. */
-typedef struct DeviceMotion {
-  float position_start[4];
-  float rotation_start[4];
-  float position_end[4];
-  float rotation_end[4];
-} DeviceMotion;
 
 /* Surface properties as kernels read them; per mesh material, indexed per
  * triangle through the scene's triangle-material table. */
@@ -128,26 +129,26 @@ SCL_NAMESPACE_END
   X(DeviceInstance, world_to_object) X(DeviceInstance, root)                       \
   X(DeviceInstance, triangle_base) X(DeviceInstance, motion) X(DeviceInstance, instance) \
   X(DeviceInstanceShading, class_id) X(DeviceInstanceShading, color_base)          \
-  X(DeviceInstanceShading, uv_base)                                                \
+  X(DeviceInstanceShading, uv_base) X(DeviceInstanceShading, normal_base)          \
   X(TriangleColors, c0) X(TriangleColors, c1) X(TriangleColors, c2)                \
+  X(TriangleNormals, n0) X(TriangleNormals, n1) X(TriangleNormals, n2)             \
   X(TriangleUvs, uv0) X(TriangleUvs, uv1) X(TriangleUvs, uv2)                      \
   X(DeviceTexture, offset) X(DeviceTexture, width) X(DeviceTexture, height)        \
-  X(DeviceMotion, position_start) X(DeviceMotion, rotation_end)                    \
   X(DeviceMaterial, albedo) X(DeviceMaterial, lidar_reflectance) X(DeviceMaterial, texture) \
   X(Ray, org) X(Ray, tmin) X(Ray, dir) X(Ray, tmax)                                \
   X(Hit, t) X(Hit, u) X(Hit, v) X(Hit, instance) X(Hit, triangle) X(Hit, normal)
-#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceInstanceShading) X(TriangleColors) X(TriangleUvs) \
-  X(DeviceTexture) X(DeviceMotion) X(DeviceMaterial) X(Ray) X(Hit)
+#define SCL_LAYOUT_STRUCTS(X) X(BvhNode) X(Triangle) X(DeviceInstance) X(DeviceInstanceShading) X(TriangleColors) X(TriangleNormals) X(TriangleUvs) \
+  X(DeviceTexture) X(DeviceMaterial) X(Ray) X(Hit)
 
 #ifndef __OPENCL_C_VERSION__
 static_assert(sizeof(sensorcl::BvhNode) == 32 && offsetof(sensorcl::BvhNode, hi) == 16);
 static_assert(sizeof(sensorcl::Triangle) == 48 && offsetof(sensorcl::Triangle, n) == 36);
 static_assert(sizeof(sensorcl::DeviceInstance) == 64 && offsetof(sensorcl::DeviceInstance, root) == 48);
-static_assert(sizeof(sensorcl::DeviceInstanceShading) == 16 && offsetof(sensorcl::DeviceInstanceShading, uv_base) == 8);
+static_assert(sizeof(sensorcl::DeviceInstanceShading) == 16 && offsetof(sensorcl::DeviceInstanceShading, normal_base) == 12);
 static_assert(sizeof(sensorcl::TriangleColors) == 36 && offsetof(sensorcl::TriangleColors, c2) == 24);
+static_assert(sizeof(sensorcl::TriangleNormals) == 36 && offsetof(sensorcl::TriangleNormals, n2) == 24);
 static_assert(sizeof(sensorcl::TriangleUvs) == 24 && offsetof(sensorcl::TriangleUvs, uv2) == 16);
 static_assert(sizeof(sensorcl::DeviceTexture) == 16 && offsetof(sensorcl::DeviceTexture, height) == 8);
-static_assert(sizeof(sensorcl::DeviceMotion) == 64 && offsetof(sensorcl::DeviceMotion, rotation_end) == 48);
 static_assert(sizeof(sensorcl::DeviceMaterial) == 32 && offsetof(sensorcl::DeviceMaterial, texture) == 16);
 static_assert(sizeof(sensorcl::Ray) == 32 && offsetof(sensorcl::Ray, dir) == 16);
 static_assert(sizeof(sensorcl::Hit) == 32 && offsetof(sensorcl::Hit, normal) == 20);

@@ -1,7 +1,15 @@
-/* Surface colour at a hit, for shading kernels (camera.cl). Device code only;
- * include after raycast.h. Reads only the shade-time parts of the scene
- * (instance shading records, per-triangle colours and texture coordinates,
- * textures), so tracing costs the same whether a scene has them or not.
+/* Surface colour and normal at a hit, for shading kernels (camera.cl) and
+ * the lidar's incidence angle (lidar_beams.cl). Device code only; include
+ * after raycast.h. Reads only the shade-time parts of the scene (instance
+ * shading records, per-triangle colours, texture coordinates and vertex
+ * normals, textures), so tracing costs the same whether a scene has them or
+ * not.
+ *
+ * Normal of a hit with barycentrics (u, v) (w = 1 - u - v):
+ *   normalize(w n0 + u n1 + v n2)     if the mesh has vertex normals
+ *   the face normal (v1 - v0) x (v2 - v0)    otherwise
+ * in world space at the ray's moment, on the side of the face normal that
+ * faces the ray (so a back-facing hit flips the vertex normals with it).
  *
  * Albedo of a hit on triangle `tri` (global BVH order) of instance slot
  * `slot` with barycentrics (u, v) of v1, v2 (w = 1 - u - v of v0):
@@ -60,6 +68,22 @@ inline void scl_surface_albedo(const SceneView* s, int tri, int slot, float u, f
     scl_texture_bilinear(s->textures + mat.texture, s->texels, tu, tv, texel);
     for (int k = 0; k < 3; ++k) albedo[k] *= texel[k];
   }
+}
+
+/* World unit normal of a hit (above) of the ray (dx, dy, dz), fired at
+ * fraction f of the window when timed. */
+inline void scl_surface_normal(const SceneView* s, int tri, int slot, float u, float v, float dx, float dy, float dz,
+                               int timed, float f, float* out) {
+  const uint normal_base = s->shading[slot].normal_base;
+  if (normal_base == SCL_NO_HIT) {
+    scl_hit_normal(s, tri, slot, 0, dx, dy, dz, timed, f, out);
+    return;
+  }
+  global const TriangleNormals* c = s->tri_normals + normal_base + ((uint)tri - s->instances[slot].triangle_base);
+  const float w = 1.0f - u - v;
+  float n[3];
+  for (int k = 0; k < 3; ++k) n[k] = w * c->n0[k] + u * c->n1[k] + v * c->n2[k];
+  scl_hit_normal(s, tri, slot, n, dx, dy, dz, timed, f, out);
 }
 
 #endif

@@ -3,6 +3,7 @@
 #include <unordered_map>
 
 #include "engine/error.hpp"
+#include "engine/pose_window.hpp"
 #include "scene/bvh.hpp"
 
 namespace sensorcl {
@@ -105,6 +106,17 @@ struct Scene::Impl {
         }
         geometry.triangle_uvs.push_back(t);
       }
+    geometry.normal_base_of_mesh.push_back(m.normals.empty() ? SCL_NO_HIT : static_cast<uint32_t>(geometry.triangle_normals.size()));
+    if (!m.normals.empty())
+      for (uint32_t p : bvh.order) {
+        // Unit length, so that interpolation weighs the corners by the
+        // barycentrics alone, whatever lengths a file stored.
+        const auto unit = [&](int corner) { return m.normals[m.triangles[p][corner]].normalized(); };
+        const Eigen::Vector3f a = unit(0), b = unit(1), c = unit(2);
+        TriangleNormals t{};
+        for (int k = 0; k < 3; ++k) t.n0[k] = a[k], t.n1[k] = b[k], t.n2[k] = c[k];
+        geometry.triangle_normals.push_back(t);
+      }
   }
 
   // Each texture's texels go into the scene's texel array once, however many
@@ -169,29 +181,24 @@ struct Scene::Impl {
       sh.class_id = inst.class_id;
       sh.color_base = geometry.color_base_of_mesh[inst.mesh];
       sh.uv_base = geometry.uv_base_of_mesh[inst.mesh];
+      sh.normal_base = geometry.normal_base_of_mesh[inst.mesh];
       pack.shading.push_back(sh);
     }
     return pack;
   }
 
-  static DeviceMotion motion_record(const Eigen::Affine3f& a, const Eigen::Affine3f& b) {
-    DeviceMotion m{};
-    auto put = [](const Eigen::Affine3f& xf, float* pos, float* rot) {
-      const Eigen::Matrix3f r = xf.linear();
-      if (!(r.transpose() * r).isIdentity(1e-4f) || r.determinant() < 0)
-        throw Error("a moving instance must have a rigid transform (no scale)", "Scene::build_motion_top_level");
-      const Eigen::Quaternionf q(r);
-      for (int k = 0; k < 3; ++k) pos[k] = xf.translation()[k];
-      rot[0] = q.x(), rot[1] = q.y(), rot[2] = q.z(), rot[3] = q.w();
-    };
-    put(a, m.position_start, m.rotation_start);
-    put(b, m.position_end, m.rotation_end);
-    // One hemisphere, so that the kernel's normalised lerp takes the short way.
-    float dot = 0;
-    for (int k = 0; k < 4; ++k) dot += m.rotation_start[k] * m.rotation_end[k];
-    if (dot < 0)
-      for (float& v : m.rotation_end) v = -v;
-    return m;
+  static PoseWindow motion_record(const Eigen::Affine3f& a, const Eigen::Affine3f& b) {
+    return pose_window(rigid_pose(a), rigid_pose(b));
+  }
+
+  static Pose rigid_pose(const Eigen::Affine3f& xf) {
+    const Eigen::Matrix3f r = xf.linear();
+    if (!(r.transpose() * r).isIdentity(1e-4f) || r.determinant() < 0)
+      throw Error("a moving instance must have a rigid transform (no scale)", "Scene::build_motion_top_level");
+    Pose p;
+    p.position = xf.translation().cast<double>();
+    p.orientation = Eigen::Quaterniond(Eigen::Quaternionf(r).cast<double>());
+    return p;
   }
 
   std::vector<Eigen::Affine3f> current_transforms() const {

@@ -36,13 +36,15 @@ struct GeometryPack {
   std::vector<DeviceMaterial> materials;      // every mesh's materials, concatenated
   std::vector<uint32_t> root_of_mesh;         // node index of each mesh's root
   std::vector<uint32_t> triangle_base_of_mesh;
-  // Shade-time data (kernels/surface.h): per-triangle colours and texture
-  // coordinates (BVH order) of the meshes that have them, where each mesh's
+  // Shade-time data (kernels/surface.h): per-triangle colours, texture
+  // coordinates and vertex normals (BVH order) of the meshes that have them, where each mesh's
   // start (SCL_NO_HIT: none), and every texture once with its texels.
   std::vector<TriangleColors> triangle_colors;
   std::vector<TriangleUvs> triangle_uvs;
+  std::vector<TriangleNormals> triangle_normals;
   std::vector<uint32_t> color_base_of_mesh;
   std::vector<uint32_t> uv_base_of_mesh;
+  std::vector<uint32_t> normal_base_of_mesh;
   std::vector<DeviceTexture> textures;
   std::vector<float> texels;  // linear RGB, 3 per texel
 };
@@ -52,7 +54,7 @@ struct TopLevelPack {
   std::vector<BvhNode> nodes;        // empty for a scene without instances
   std::vector<DeviceInstance> instances;
   std::vector<DeviceInstanceShading> shading;  // parallel to instances (same order)
-  std::vector<DeviceMotion> motions;  // of the instances that move (motion top levels only)
+  std::vector<PoseWindow> motions;  // of the instances that move (motion top levels only)
 };
 
 class Scene {

@@ -5,6 +5,7 @@
 
 #include "engine/device_scene.hpp"
 #include "engine/error.hpp"
+#include "engine/pose_window.hpp"
 #include "engine/raycaster.hpp"
 #include "kernels/camera_types.h"
 #include "sensors/camera_filters.hpp"
@@ -13,20 +14,6 @@ namespace sensorcl {
 namespace {
 
 constexpr uint32_t kMaxSide = 32768;
-
-void write_pose(const Pose& pose, float* m) {
-  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) m[i * 4 + j] = static_cast<float>(r(i, j));
-    m[i * 4 + 3] = static_cast<float>(pose.position[i]);
-  }
-}
-
-void write_quat_pose(const Pose& pose, float* position, float* rotation) {
-  const Eigen::Quaterniond q = pose.orientation.normalized();
-  for (int i = 0; i < 3; ++i) position[i] = static_cast<float>(pose.position[i]);
-  rotation[0] = float(q.x()), rotation[1] = float(q.y()), rotation[2] = float(q.z()), rotation[3] = float(q.w());
-}
 
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -84,7 +71,7 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
     device_ = &dev;
   }
   CameraKernelParams k{};
-  write_pose(ctx.pose_start, k.sensor_to_world);
+  write_pose_matrix(ctx.pose_start, k.sensor_to_world);
   k.lens = lens_;
   k.light_count = static_cast<uint32_t>(params_.lights.size());
   for (size_t i = 0; i < params_.lights.size(); ++i) {
@@ -108,12 +95,7 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   k.shadow_eps = static_cast<float>(params_.shadow_eps);
   // Over an exposure: the poses of its ends and the keying of sample times.
   k.timed = ctx.end > ctx.start ? 1u : 0u;
-  if (k.timed) {
-    write_quat_pose(ctx.pose_start, k.position_start, k.rotation_start);
-    Pose end = ctx.pose_end;
-    if (end.orientation.coeffs().dot(ctx.pose_start.orientation.coeffs()) < 0) end.orientation.coeffs() *= -1.0;
-    write_quat_pose(end, k.position_end, k.rotation_end);
-  }
+  if (k.timed) k.pose = pose_window(ctx.pose_start, ctx.pose_end);
   k.sensor = ctx.sensor;
   k.seed_lo = uint32_t(ctx.seed), k.seed_hi = uint32_t(ctx.seed >> 32);
   k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);

@@ -29,6 +29,13 @@
  * incidence angle theta reads exactly a * cos(theta) * E (+ a * ambient), and
  * a shadowed point reads a * ambient. Misses read `sky`.
  *
+ * Normal n (kernels/surface.h; also the `normal` output): where the mesh has
+ * vertex normals (Mesh::normals: OBJ vn, PLY nx/ny/nz, every procedural
+ * shape), they are interpolated with the hit's barycentrics and normalised;
+ * otherwise the face normal. Either is turned to the side of the face normal
+ * that faces the ray, in world space at the sample's moment (a moving
+ * instance's rotation at that time of the exposure).
+ *
  * Albedo (kernels/surface.h): the triangle's Material::albedo, times the
  * mesh's per-vertex colour (Mesh::colors, linear RGB) interpolated with the
  * hit's barycentrics when the mesh has colours, times the material's texture

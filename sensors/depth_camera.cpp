@@ -4,20 +4,13 @@
 
 #include "engine/device_scene.hpp"
 #include "engine/error.hpp"
+#include "engine/pose_window.hpp"
 #include "engine/raycaster.hpp"
 #include "kernels/sensor_types.h"
 #include "sensors/lens.hpp"
 
 namespace sensorcl {
 namespace {
-
-void write_pose(const Pose& pose, float* m) {
-  const Eigen::Matrix3d r = pose.orientation.toRotationMatrix();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) m[i * 4 + j] = static_cast<float>(r(i, j));
-    m[i * 4 + 3] = static_cast<float>(pose.position[i]);
-  }
-}
 
 }  // namespace
 
@@ -48,7 +41,7 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
     device_ = &dev;
   }
   DepthCameraLaunch p{};
-  write_pose(ctx.pose_start, p.sensor_to_world);
+  write_pose_matrix(ctx.pose_start, p.sensor_to_world);
   // The same pinhole ray function as the colour camera's (kernels/lens.h).
   p.lens = make_lens(LensConfig{LensModel::Pinhole, params_.hfov}, params_.width, params_.height);
   p.max_range = static_cast<float>(params_.max_range);

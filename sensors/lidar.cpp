@@ -4,6 +4,7 @@
 
 #include "engine/device_scene.hpp"
 #include "engine/error.hpp"
+#include "engine/pose_window.hpp"
 #include "engine/raycaster.hpp"
 #include "kernels/lidar_types.h"
 
@@ -21,13 +22,6 @@ uint32_t mode_code(ReturnMode m) {
     case ReturnMode::Strongest: break;
   }
   return SCL_RETURN_STRONGEST;
-}
-
-void write_pose(const Pose& pose, float* position, float* rotation) {
-  for (int k = 0; k < 3; ++k) position[k] = static_cast<float>(pose.position[k]);
-  position[3] = 0.0f;
-  const Eigen::Quaterniond q = pose.orientation.normalized();
-  rotation[0] = float(q.x()), rotation[1] = float(q.y()), rotation[2] = float(q.z()), rotation[3] = float(q.w());
 }
 
 }  // namespace
@@ -168,10 +162,7 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
     device_ = &dev;
   }
   LidarDeviceParams d{};
-  write_pose(ctx.pose_start, d.position_start, d.rotation_start);
-  Pose end = ctx.pose_end;
-  if (end.orientation.coeffs().dot(ctx.pose_start.orientation.coeffs()) < 0) end.orientation.coeffs() *= -1.0;
-  write_pose(end, d.position_end, d.rotation_end);
+  d.pose = pose_window(ctx.pose_start, ctx.pose_end);
   d.columns = p.columns;
   d.channels = p.channels;
   d.samples = static_cast<uint32_t>(table_.size());

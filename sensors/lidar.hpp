@@ -27,7 +27,11 @@
  *
  * Timing: with a collection window w, column i fires at start + w i / columns
  * with the sensor pose and every moving instance interpolated there (6-DoF:
- * positions lerped, rotations nlerped). Outputs: "range" and "intensity" (columns x channels x returns) and
+ * positions lerped, rotations nlerped): ranges and the incidence angle of
+ * intensity are those of that moment. The incidence is measured against the
+ * surface normal of kernels/surface.h: the mesh's vertex normals
+ * interpolated with the hit's barycentrics where it has them (OBJ vn, PLY
+ * nx/ny/nz, procedural shapes), else the face normal. Outputs: "range" and "intensity" (columns x channels x returns) and
  * "points" (columns * channels * returns elements of 8 floats: x, y, z in the
  * sensor frame at the column's time, intensity, ring, time offset, return
  * index, valid). lidar_points() extracts the valid points.

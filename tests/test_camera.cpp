@@ -15,6 +15,7 @@
 #include "scene/procedural.hpp"
 #include "sensors/camera.hpp"
 #include "tests/camera_support.hpp"
+#include "tests/smooth_triangle.hpp"
 
 using namespace sensorcl;
 
@@ -554,4 +555,40 @@ TEST_CASE("camera: equidistant fisheye (206 deg) - a pixel at radius r sees thet
   // right and back onto the back wall (the right wall is farther).
   CHECK(inst.at(0, row) == room.instance[Room::LeftBack]);
   CHECK(inst.at(63, row) == room.instance[Room::Back]);
+}
+
+TEST_CASE("camera: on a mesh with vertex normals shading and the normal channel use the interpolated normal") {
+  // Lit at 60 degrees to the face normal, the face would read cos 60 = 0.5
+  // everywhere; the vertex normals, tilted 20 degrees, vary it across the face.
+  const test::SmoothTriangle triangle(10.0, 20.0 * M_PI / 180.0);
+  Scene scene;
+  scene.add_instance(scene.add_mesh(triangle.mesh, "smooth"));
+  CameraParams p;
+  p.width = 48;
+  p.height = 48;
+  p.lens.hfov = 1.4;
+  p.ambient = {0, 0, 0};
+  p.sky = {0, 0, 0};
+  const Eigen::Vector3d to_light(-std::cos(M_PI / 3), std::sin(M_PI / 3), 0);
+  p.lights.push_back(Light::directional(-to_light, {1, 1, 1}));
+  const Frame f = render(scene, p);
+  const Channel& color = channel(f, "color");
+  const Channel& normal = channel(f, "normal");
+  // The pinhole ray through a pixel centre, from project()'s own constants.
+  Camera probe("probe", Mount{}, SensorTiming{}, p);
+  const Eigen::Vector2d c = probe.project({1, 0, 0});
+  const double fx = c.x() - probe.project({1, 1e-3, 0}).x(), fy = c.y() - probe.project({1, 0, 1e-3}).y();
+  int checked = 0;
+  for (uint32_t v = 0; v < p.height; ++v)
+    for (uint32_t u = 0; u < p.width; ++u) {
+      const Eigen::Vector3d ray(1, 1e-3 * (c.x() - (u + 0.5)) / fx, 1e-3 * (c.y() - (v + 0.5)) / fy);
+      const auto n = triangle.normal_at(10.0 * ray);
+      if (!n) continue;
+      CAPTURE(u);
+      CAPTURE(v);
+      CHECK(color.at(u, v, 0) == doctest::Approx(std::max(0.0, n->dot(to_light))).epsilon(1e-4));
+      for (int k = 0; k < 3; ++k) CHECK(normal.at(u, v, k) == doctest::Approx((*n)[k]).epsilon(1e-4));
+      ++checked;
+    }
+  CHECK(checked > 200);
 }

@@ -7,6 +7,7 @@
 #include "engine/device_set.hpp"
 #include "engine/error.hpp"
 #include "engine/kernel_sources.hpp"
+#include "kernels/pose_types.h"
 #include "kernels/scene_types.h"
 #include "kernels/sensor_types.h"
 #include "kernels/lidar_types.h"
@@ -21,6 +22,8 @@ std::vector<uint32_t> host_layout() {
   std::vector<uint32_t> v;
 #define HOST_SIZE(S) v.push_back(sizeof(S));
 #define HOST_FIELD(S, f) v.push_back(offsetof(S, f));
+  SCL_POSE_LAYOUT_STRUCTS(HOST_SIZE)
+  SCL_POSE_LAYOUT_FIELDS(HOST_FIELD)
   SCL_LAYOUT_STRUCTS(HOST_SIZE)
   SCL_LAYOUT_FIELDS(HOST_FIELD)
   SCL_SENSOR_LAYOUT_STRUCTS(HOST_SIZE)

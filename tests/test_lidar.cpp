@@ -8,6 +8,7 @@
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/lidar.hpp"
+#include "tests/smooth_triangle.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -278,7 +279,9 @@ TEST_CASE("lidar: a rolling scan meets a moving instance at its pose of each col
   const float d = 20.0f;
   Scene scene = wall_at(d);
   World world;
-  const double v = 12.0, w = 0.08, spin = 0.5;
+  // Spinning fast enough that the face turns by 0.4 rad over the window: its
+  // normal at the window's start would be off by up to 0.07 in intensity.
+  const double v = 12.0, w = 0.08, spin = 5.0;
   const BodyId still = world.add_kinematic(Pose{}, ConstantVelocity{});
   // The wall (origin at its centre, 0.5 m behind its face) moves away and yaws slowly.
   Pose wall_start;
@@ -299,12 +302,19 @@ TEST_CASE("lidar: a rolling scan meets a moving instance at its pose of each col
   const auto pts = lidar_points(*frame);
   REQUIRE(pts.size() == 40);
   for (uint32_t i = 0; i < 40; ++i) {
-    const double tau = w * i / 40, yaw = spin * tau, az = azimuth(p, i);
+    // The window's rotation is normalised-lerped (kernels/pose.h): the yaw at
+    // fraction f of a turn by T is 2 atan2(f sin(T/2), 1 - f + f cos(T/2)).
+    const double f = i / 40.0, tau = w * f, half = 0.5 * spin * w, az = azimuth(p, i);
+    const double yaw = 2 * std::atan2(f * std::sin(half), 1 - f + f * std::cos(half));
     // The face is the plane through the wall centre's -x side, normal rotated by yaw.
     const double cx = d + 0.5 + v * tau;
     const double nx = std::cos(yaw), ny = std::sin(yaw);
     const double range = (cx * nx - 0.5) / (std::cos(az) * nx + std::sin(az) * ny);
+    CAPTURE(i);
     CHECK(pts[i].x == doctest::Approx(range * std::cos(az)).epsilon(1e-4));
+    // Reflectance 1, one sample per beam, no falloff: intensity = cos(incidence)
+    // against the face's normal at the column's moment.
+    CHECK(pts[i].intensity == doctest::Approx(std::cos(az - yaw)).epsilon(1e-5));
   }
 }
 
@@ -321,4 +331,30 @@ TEST_CASE("lidar: elliptical beams keep the grid cells inside the ellipse; a Gau
   const Frame f = scan(wall_at(10.0f, 0.6f), world, lidar, 1).at(0);
   for (uint32_t c = 0; c < 4; ++c)  // the whole beam on one wall: reflectance x cos, whatever the profile
     CHECK(f.find("intensity")->at(c, 0) == doctest::Approx(0.6 * std::cos(azimuth(p, c))).epsilon(1e-4));
+}
+
+TEST_CASE("lidar: on a mesh with vertex normals the incidence is against the interpolated normal") {
+  // Vertex normals tilted 20 degrees: the face normal would read |d_x| instead.
+  const test::SmoothTriangle triangle(10.0, 20.0 * M_PI / 180.0);
+  Scene scene;
+  scene.add_instance(scene.add_mesh(triangle.mesh, "smooth"));
+  World world;
+  const BodyId still = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto lidar = std::make_shared<Lidar>("l", Mount{still, Pose{}}, SensorTiming{.rate = 10},
+                                       narrow(15, 9, 1.0, -0.4, 0.4));
+  const auto frames = scan(scene, world, lidar, 1);
+  REQUIRE(frames.size() == 1);
+  int checked = 0;
+  double largest_tilt_effect = 0;
+  for (const LidarPoint& pt : lidar_points(frames[0])) {
+    const Eigen::Vector3d p(pt.x, pt.y, pt.z), d = p.normalized();
+    const auto n = triangle.normal_at(p);
+    if (!n) continue;
+    CAPTURE(p.transpose());
+    CHECK(pt.intensity == doctest::Approx(std::abs(n->dot(d))).epsilon(1e-5));
+    largest_tilt_effect = std::max(largest_tilt_effect, std::abs(std::abs(n->dot(d)) - std::abs(d.x())));
+    ++checked;
+  }
+  CHECK(checked > 40);
+  CHECK(largest_tilt_effect > 0.05);  // the test can tell the two normals apart
 }
