@@ -291,31 +291,31 @@ SCL_INLINE DeviceMaterial scl_material(const SceneView* s, int tri) {
  * normalised): n_w = W^T n with W the world-to-object map for a static
  * instance (right for any affine map), or rotated by the pose at fraction f
  * of the window for a moving one when the ray is timed. */
-inline void scl_normal_to_world(const SceneView* s, int slot, int timed, float f, const float* n, float* out) {
+SCL_INLINE void scl_normal_to_world(const SceneView* s, int slot, int timed, float f, float nx, float ny, float nz,
+                                    float* out) {
   global const DeviceInstance* inst = s->instances + slot;
   if (timed && inst->motion != SCL_NO_HIT) {
     const PoseAt1 p = scl_pose_at1(s->motions[inst->motion], f);
-    out[0] = n[0], out[1] = n[1], out[2] = n[2];
+    out[0] = nx, out[1] = ny, out[2] = nz;
     scl_rotate1(p.qx, p.qy, p.qz, p.qw, &out[0], &out[1], &out[2]);
     return;
   }
   global const float* w = inst->world_to_object;
-  out[0] = w[0] * n[0] + w[4] * n[1] + w[8] * n[2];
-  out[1] = w[1] * n[0] + w[5] * n[1] + w[9] * n[2];
-  out[2] = w[2] * n[0] + w[6] * n[1] + w[10] * n[2];
+  out[0] = w[0] * nx + w[4] * ny + w[8] * nz;
+  out[1] = w[1] * nx + w[5] * ny + w[9] * nz;
+  out[2] = w[2] * nx + w[6] * ny + w[10] * nz;
 }
 
 /* Unit world normal at a hit on triangle tri (global BVH order) of a ray
  * (dx, dy, dz) fired at fraction f of the window (timed): of the object-space
  * normal `shading` (null: the face normal), on the side of the face normal
  * that faces the ray. */
-inline void scl_hit_normal(const SceneView* s, int tri, int slot, const float* shading, float dx, float dy,
-                           float dz, int timed, float f, float* out) {
+SCL_INLINE void scl_hit_normal(const SceneView* s, int tri, int slot, const float* shading, float dx, float dy,
+                               float dz, int timed, float f, float* out) {
   global const float* fn = s->tris[tri].n;
-  const float face_object[3] = {fn[0], fn[1], fn[2]};
   float face[3], n[3];
-  scl_normal_to_world(s, slot, timed, f, face_object, face);
-  if (shading) scl_normal_to_world(s, slot, timed, f, shading, n);
+  scl_normal_to_world(s, slot, timed, f, fn[0], fn[1], fn[2], face);
+  if (shading) scl_normal_to_world(s, slot, timed, f, shading[0], shading[1], shading[2], n);
   else n[0] = face[0], n[1] = face[1], n[2] = face[2];
   const float len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   const float sgn = (face[0] * dx + face[1] * dy + face[2] * dz) > 0.0f ? -1.0f : 1.0f;
@@ -326,7 +326,7 @@ inline void scl_hit_normal(const SceneView* s, int tri, int slot, const float* s
 }
 
 /* Unit geometric normal of a hit at the window's start, facing the ray. */
-inline void scl_world_normal(const SceneView* s, int tri, int slot, float dx, float dy, float dz, float* out) {
+SCL_INLINE void scl_world_normal(const SceneView* s, int tri, int slot, float dx, float dy, float dz, float* out) {
   scl_hit_normal(s, tri, slot, 0, dx, dy, dz, 0, 0.0f, out);
 }
 

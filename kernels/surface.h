@@ -72,8 +72,8 @@ inline void scl_surface_albedo(const SceneView* s, int tri, int slot, float u, f
 
 /* World unit normal of a hit (above) of the ray (dx, dy, dz), fired at
  * fraction f of the window when timed. */
-inline void scl_surface_normal(const SceneView* s, int tri, int slot, float u, float v, float dx, float dy, float dz,
-                               int timed, float f, float* out) {
+SCL_INLINE void scl_surface_normal(const SceneView* s, int tri, int slot, float u, float v, float dx, float dy,
+                                   float dz, int timed, float f, float* out) {
   const uint normal_base = s->shading[slot].normal_base;
   if (normal_base == SCL_NO_HIT) {
     scl_hit_normal(s, tri, slot, 0, dx, dy, dz, timed, f, out);
