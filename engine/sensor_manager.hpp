@@ -48,6 +48,9 @@ public:
   SensorId add_sensor(std::shared_ptr<Sensor> sensor);
   void attach_instance(InstanceId instance, BodyId body, const Pose& offset = {});
 
+  // Error (naming the body) if a tracked body's state from the WorldView is
+  // not finite or has a zero quaternion; nothing of that step is submitted,
+  // frames before it stay deliverable and the manager usable.
   void update();
   // Waits for every submitted frame and delivers those already due.
   void flush();

@@ -37,9 +37,9 @@ SCL_INLINE RayPacket scl_camera_rays(const float* m, const LensParams* lens, uin
 /* As scl_camera_rays, for a sensor moving over an exposure: lane l is fired
  * at fraction f[l] of it, from the pose interpolated there. Fills the lanes'
  * origins too (ox, oy, oz). */
-SCL_INLINE RayPacket scl_camera_rays_timed(const PoseWindow* pose, const LensParams* lens, uint tx, uint ty, uint sw, uint sh, float inv_s,
-                                           float max_range, const float* f, float* ox, float* oy, float* oz,
-                                           float* dx, float* dy, float* dz, float* tmax) {
+SCL_INLINE RayPacket scl_camera_rays_timed(const PoseWindow* pose, const LensParams* lens, uint tx, uint ty, uint sw,
+                                           uint sh, float inv_s, float max_range, const float* f, float* ox,
+                                           float* oy, float* oz, float* dx, float* dy, float* dz, float* tmax) {
   for (int l = 0; l < SCL_PACKET; ++l) {
     const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
     const float px = ((float)min(su, sw - 1) + 0.5f) * inv_s;
