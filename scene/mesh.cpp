@@ -32,6 +32,11 @@ void Mesh::validate(const std::string& where) const {
                     where);
   if (!normals.empty() && normals.size() != n)
     throw Error("normals array does not match the vertex count", where);
+  // Shading and lidar intensity interpolate these (kernels/surface.h): a NaN
+  // would turn every hit near that vertex into NaN.
+  for (size_t i = 0; i < normals.size(); ++i)
+    if (!normals[i].allFinite())
+      throw Error("normal of vertex " + std::to_string(i) + " is not finite (NaN or Inf)", where);
   if (!colors.empty() && colors.size() != n)
     throw Error("colors array does not match the vertex count", where);
   if (!texcoords.empty()) {

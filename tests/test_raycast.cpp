@@ -9,6 +9,7 @@
 
 #include "engine/error.hpp"
 #include "engine/raycaster.hpp"
+#include "scene/procedural.hpp"
 #include "tests/reference_raycast.hpp"
 #include "tests/support.hpp"
 
@@ -286,6 +287,16 @@ TEST_CASE("raycast: bad instances and packet widths are rejected with sensorcl::
   Mesh empty;
   CHECK_THROWS_AS(scene.add_mesh(empty, "empty"), Error);
   CHECK_THROWS_AS(RayCaster(test::device(), 3), Error);
+  // Vertex normals are shaded with (kernels/surface.h): a NaN one is bad input.
+  Mesh nan_normal = make_box({1, 1, 1});
+  nan_normal.normals[5].y() = std::nanf("");
+  try {
+    scene.add_mesh(nan_normal, "box.obj");
+    FAIL("a NaN vertex normal was accepted");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("box.obj") != std::string::npos);
+    CHECK(std::string(e.what()).find("normal of vertex 5") != std::string::npos);
+  }
 }
 
 TEST_SUITE("multi-device") {
