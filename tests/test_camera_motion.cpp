@@ -138,3 +138,40 @@ TEST_CASE("camera: a camera moving over a static scene blurs by its own motion")
   const double a = (2.625 - kW / 2.0) / kF, b = (12.625 - kH / 2.0) / kF;  // sub-sample (2, 2) of 4 x 4
   CHECK(depth.at(2, 12) == doctest::Approx(kDepth * std::sqrt(1 + a * a + b * b)).epsilon(1e-5));
 }
+
+TEST_CASE("camera: a wall turning during the exposure is shaded by its normal at each sample's moment") {
+  // The wall yaws by T = 0.25 rad about its centre on the optical axis, lit at
+  // 60 degrees: cos(incidence) = cos(60 deg + yaw(t)) falls from 0.50 to 0.28.
+  // Each pixel averages its 16 stratified sample times, so it reads the time
+  // mean of cos; at the window's start only it would read 0.5 everywhere.
+  const double window = 0.05, spin = 5.0, alpha = M_PI / 3, half = 0.5 * spin * window;
+  Scene scene;
+  scene.add_instance(scene.add_mesh(wall(), "wall"));
+  World world;
+  const BodyId still = world.add_kinematic(Pose{}, ConstantVelocity{});
+  const BodyId turner = world.add_kinematic(wall_pose(-20.0), ConstantVelocity{{0, 0, 0}, {0, 0, spin}});
+  CameraParams p = blur_params();
+  p.ambient = {0, 0, 0};
+  const Eigen::Vector3d to_light(-std::cos(alpha), std::sin(alpha), 0);
+  p.lights.push_back(Light::directional(-to_light, {1, 1, 1}));
+  auto cam = std::make_shared<Camera>("cam", Mount{still, Pose{}}, SensorTiming{.rate = 10, .window = window}, p);
+  const Frame f = test::render_frame(scene, world, cam, {{0, turner}});
+  const Channel& color = test::channel(f, "color");
+  // The time mean of cos(alpha + yaw) with the window's normalised-lerp yaw
+  // (kernels/pose.h): 2 atan2(f sin(T/2), 1 - f + f cos(T/2)).
+  const int steps = 100000;
+  double expected = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double s = (k + 0.5) / steps;
+    expected += std::cos(alpha + 2 * std::atan2(s * std::sin(half), 1 - s + s * std::cos(half))) / steps;
+  }
+  double mean = 0;
+  for (uint32_t v = 0; v < kH; ++v)
+    for (uint32_t u = 0; u < kW; ++u) {
+      // One sample per sixteenth of the window: within 1/32 of the slope 0.25.
+      CHECK(std::abs(color.at(u, v, 0) - expected) < 0.01);
+      mean += color.at(u, v, 0) / (kW * kH);
+    }
+  CHECK(mean == doctest::Approx(expected).epsilon(1e-3));
+  CHECK(std::abs(expected - 0.5) > 0.05);
+}
