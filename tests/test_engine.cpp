@@ -52,6 +52,16 @@ double centre_expected(double d) {
   return d * std::sqrt(1.0 + 2.0 * a * a);
 }
 
+// A user's physics (WorldView) with one body at rest and a clock the test sets.
+struct ClockWorld : WorldView {
+  double t = 0;
+  double time() const override { return t; }
+  size_t body_count() const override { return 1; }
+  bool has_body(BodyId b) const override { return b == 0; }
+  BodyState state(BodyId) const override { return {}; }
+  Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
+};
+
 // Runs the world for `seconds` in steps of dt, updating the manager each step.
 void run(World& world, SensorManager& manager, double seconds, double dt) {
   const int steps = static_cast<int>(std::round(seconds / dt));
@@ -325,14 +335,7 @@ TEST_CASE("engine: bad sensors, bodies and times are rejected with sensorcl::Err
   CHECK_THROWS_AS(manager.add_sensor(small_camera("late", body, {.rate = 10})), Error);
 
   // A user's physics whose clock goes backwards (a log replayed wrongly).
-  struct RewindingWorld : WorldView {
-    double t = 0;
-    double time() const override { return t; }
-    size_t body_count() const override { return 1; }
-    bool has_body(BodyId b) const override { return b == 0; }
-    BodyState state(BodyId) const override { return {}; }
-    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
-  } rewinding;
+  ClockWorld rewinding;
   SensorManager m2(scene, rewinding, test::devices());
   m2.add_sensor(small_camera("cam", 0, {.rate = 10}));
   rewinding.t = 0.5;
@@ -362,14 +365,7 @@ TEST_CASE("engine: a clock that jumps is rejected with an Error, frames already 
   CHECK(cam->output().delivered() == before);
 
   // A user's clock that jumps and comes back: the manager carries on.
-  struct JumpingWorld : WorldView {
-    double t = 0;
-    double time() const override { return t; }
-    size_t body_count() const override { return 1; }
-    bool has_body(BodyId b) const override { return b == 0; }
-    BodyState state(BodyId) const override { return {}; }
-    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
-  } jumping;
+  ClockWorld jumping;
   SensorManager m2(scene, jumping, test::devices(), {.seed = 1, .max_frames_per_update = 20});
   auto c2 = small_camera("cam", 0, {.rate = 10});
   m2.add_sensor(c2);
@@ -526,14 +522,10 @@ TEST_CASE("engine: a NaN or zero-quaternion mount is an Error naming the sensor"
 TEST_CASE("engine: a NaN position or zero quaternion from a WorldView is an Error naming the body at update()") {
   Scene scene = wall_scene();
   // A user's physics that hands out a broken state from time `bad_from` on.
-  struct FaultyWorld : WorldView {
-    double t = 0, bad_from = INFINITY;
+  struct FaultyWorld : ClockWorld {
+    double bad_from = INFINITY;
     BodyState broken;
-    double time() const override { return t; }
-    size_t body_count() const override { return 1; }
-    bool has_body(BodyId b) const override { return b == 0; }
     BodyState state(BodyId) const override { return t >= bad_from ? broken : BodyState{}; }
-    Eigen::Vector3d gravity() const override { return {0, 0, -9.81}; }
   };
   BodyState nan_position, zero_rotation;
   nan_position.pose.position.y() = std::nan("");
