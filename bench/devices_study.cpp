@@ -428,7 +428,7 @@ int run_devices(const StudyOptions& opt) {
   } catch (const Error&) {
     throw;
   } catch (const cl::Error& e) {
-    throw Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")", kStudy);
+    throw opencl_error("OpenCL error", e, kStudy);
   } catch (const std::exception& e) {
     throw Error(e.what(), kStudy);
   }

@@ -242,7 +242,7 @@ int child_main(const std::string& text, const StudyOptions& opt) {
   try {
     r = run_rig(spec, opt);
   } catch (const cl::Error& e) {
-    throw Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")", where);
+    throw opencl_error("OpenCL error", e, where);
   }
   auto n = [](double v) {
     std::ostringstream s;
@@ -623,7 +623,7 @@ int run_engine(const StudyOptions& opt) {
   } catch (const Error&) {
     throw;
   } catch (const cl::Error& e) {
-    throw Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")", "engine");
+    throw opencl_error("OpenCL error", e, "engine");
   } catch (const std::exception& e) {
     throw Error(e.what(), "engine");
   }

@@ -24,9 +24,7 @@ void DeviceScene::upload(cl::Buffer& buffer, size_t& capacity, const std::vector
     if (!data.empty())
       device_->queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
   } catch (const cl::Error& e) {
-    throw Error("scene upload of " + std::to_string(bytes) + " bytes failed (" +
-                    std::to_string(e.err()) + ")",
-                device_->label());
+    throw opencl_error("scene upload of " + std::to_string(bytes) + " bytes", e, device_->label());
   }
   uploaded_bytes_ += data.size() * sizeof(T);
 }

@@ -137,9 +137,7 @@ Device::Device(cl::Platform platform, cl::Device device, DeviceInfo info, int in
     context_ = cl::Context(device_, props);
     queue_ = cl::CommandQueue(context_, device_, CL_QUEUE_PROFILING_ENABLE);
   } catch (const cl::Error& e) {
-    throw Error(std::string("cannot create context/queue: ") + e.what() + " (" +
-                    std::to_string(e.err()) + ")",
-                label());
+    throw opencl_error("cannot create context/queue", e, label());
   }
 }
 
@@ -196,9 +194,8 @@ cl::Kernel Device::make_kernel(cl::Program& prog, std::string_view program_name,
   try {
     return cl::Kernel(prog, std::string(kernel_name).c_str());
   } catch (const cl::Error& e) {
-    throw Error("no kernel '" + std::string(kernel_name) + "' in program '" +
-                    std::string(program_name) + "' (" + std::to_string(e.err()) + ")",
-                label());
+    throw opencl_error("no kernel '" + std::string(kernel_name) + "' in program '" + std::string(program_name) + "'",
+                       e, label());
   }
 }
 
@@ -208,8 +205,7 @@ cl::Event Device::launch(std::string_view name, const cl::Kernel& kernel, const 
   try {
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event);
   } catch (const cl::Error& e) {
-    throw Error("launch of '" + std::string(name) + "' failed (" + std::to_string(e.err()) + ")",
-                label());
+    throw opencl_error("launch of '" + std::string(name) + "'", e, label());
   }
   std::lock_guard lock(mutex_);
   pending_.emplace_back(std::string(name), event);

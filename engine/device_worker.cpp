@@ -46,8 +46,7 @@ void DeviceWorker::fail(RenderTask& task, std::exception_ptr error) {
     std::rethrow_exception(error);
   } catch (const cl::Error& e) {
     task.result.set_exception(std::make_exception_ptr(
-        Error(std::string("OpenCL error in ") + e.what() + " (" + std::to_string(e.err()) + ")",
-              "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
+        opencl_error("OpenCL error", e, "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
   } catch (...) {
     task.result.set_exception(std::current_exception());
   }

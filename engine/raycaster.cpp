@@ -125,8 +125,7 @@ std::vector<Out> RayCaster::run(const DeviceScene& scene, const std::vector<Ray>
     else cast(scene, ray_buf, count, out_buf);
     device_->queue().enqueueReadBuffer(out_buf, CL_TRUE, 0, out.size() * sizeof(Out), out.data());
   } catch (const cl::Error& e) {
-    throw Error(std::string("ray cast failed: ") + e.what() + " (" + std::to_string(e.err()) + ")",
-                device_->label());
+    throw opencl_error("ray cast", e, device_->label());
   }
   if (!order.empty()) {
     std::vector<Out> back(out.size());
