@@ -132,6 +132,22 @@ void Lidar::validate() const {
   if (!(p.intensity_threshold >= 0) || !(p.falloff_range >= 0))
     throw Error("intensity threshold and falloff range must be >= 0", where);
   if (table_.empty()) throw Error("the beam shape leaves no sample ray", where);
+  check_frame_size(where);
+}
+
+// The kernels index sample rays and output floats with 32-bit ints, so a
+// frame beyond that is refused here, before any buffer is allocated, rather
+// than failing (or wrapping) on the device.
+void Lidar::check_frame_size(const std::string& where) const {
+  constexpr uint64_t kMaxIndex = (uint64_t(1) << 31) - 1;
+  const uint64_t samples = rays_per_frame();
+  const uint64_t point_floats = uint64_t(params_.columns) * params_.channels * returns_per_beam() * SCL_LIDAR_POINT_FLOATS;
+  if (samples > kMaxIndex || point_floats > kMaxIndex)
+    throw Error(std::to_string(samples) + " sample rays per frame (" + std::to_string(params_.columns) + " columns x " +
+                    std::to_string(params_.channels) + " channels x " + std::to_string(table_.size()) +
+                    " rays per beam) and " + std::to_string(point_floats) +
+                    " point values exceed what the kernels can index (2^31 - 1, 8 GiB of floats)",
+                where);
 }
 
 uint64_t Lidar::rays_per_frame() const { return uint64_t(params_.columns) * params_.channels * table_.size(); }

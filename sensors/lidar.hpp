@@ -104,6 +104,7 @@ private:
     float cos_daz, sin_daz, cos_del, sin_del, power, pad[3];
   };
   void build_sample_table();
+  void check_frame_size(const std::string& where) const;
 
   LidarParams params_;
   std::vector<SampleRay> table_;

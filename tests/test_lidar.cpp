@@ -274,6 +274,32 @@ TEST_CASE("lidar: impossible parameters are rejected with sensorcl::Error") {
   bad([](LidarParams& p) { p.elevations.pop_back(); });
 }
 
+TEST_CASE("lidar: a frame too large for the kernels (10^10 beams) is refused by name and size before allocating") {
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  Scene scene = wall_at(10);
+  LidarParams p = vlp16();
+  p.columns = 100000;
+  p.channels = 100000;
+  p.elevations.clear();
+  SensorManager m(scene, world, test::devices());
+  std::string message;
+  try {
+    m.add_sensor(std::make_shared<Lidar>("huge", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p));
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  CAPTURE(message);
+  CHECK(message.find("lidar 'huge'") != std::string::npos);
+  CHECK(message.find("10000000000 sample rays per frame") != std::string::npos);
+  // Just above and well below the limit of 2^31 - 1 values.
+  p.columns = 65536;
+  p.channels = 4096;  // 2^28 beams x 8 point floats = 2^31: refused too
+  CHECK_THROWS_AS(m.add_sensor(std::make_shared<Lidar>("big", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p)), Error);
+  p.channels = 256;  // 2^24 beams x 8 floats: fine (not rendered here)
+  CHECK_NOTHROW(m.add_sensor(std::make_shared<Lidar>("ok", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p)));
+}
+
 TEST_CASE("lidar: a rolling scan meets a moving instance at its pose of each column's moment") {
   const float d = 20.0f;
   Scene scene = wall_at(d);
