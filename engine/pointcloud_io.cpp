@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "engine/error.hpp"
+#include "engine/text_encoding.hpp"
 
 namespace sensorcl {
 namespace {
@@ -180,6 +181,7 @@ std::vector<LidarPoint> read_pcd(const std::filesystem::path& path) {
   if (!in) throw Error("cannot open for reading", where);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw Error("cannot read", where);
+  check_text_encoding(std::string_view(text).substr(0, text.find('\n')), where);  // the body may be binary
 
   // Header: "KEY values" lines up to and including DATA; '#' lines are comments.
   size_t pos = 0, line_no = 0;

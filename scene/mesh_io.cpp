@@ -36,6 +36,7 @@
 
 #include "engine/error.hpp"
 #include "engine/image_io.hpp"
+#include "engine/text_encoding.hpp"
 
 namespace sensorcl {
 namespace {
@@ -295,6 +296,7 @@ uint32_t obj_material(string_view name, ObjSurface& obj) {
 }
 
 Expected scan_obj(string_view data, const fs::path& file) {
+  check_text_encoding(data, file.string());
   Expected ex;
   size_t vertices = 0, colored = 0;
   uint32_t material = kNone;
@@ -423,6 +425,7 @@ void parse_ply_header_line(const std::vector<string_view>& t, size_t line, PlyHe
 }
 
 PlyHeader parse_ply_header(string_view data, const fs::path& file) {
+  check_text_encoding(data.substr(0, data.find('\n')), file.string());  // the body may be binary
   LineReader lines(data);
   string_view line;
   lines.next(line);
@@ -751,13 +754,40 @@ std::vector<string_view> next_off_line(LineReader& lines, const std::string& wha
 }
 
 // OpenMesh reads a COFF colour as the 1, 3 or 4 values after the numbers it needs (and
-// before any texture coordinates) and complains on stderr about more.
+// before any texture coordinates), ignores 2 and complains on stderr about more.
 void check_off_colour(size_t values, const OffLayout& layout, const std::string& name, size_t line,
                       const fs::path& file) {
-  if (layout.colors && values > 4)
+  if (layout.colors && (values == 2 || values > 4))
     fail(at_line(line) + name + " has " + std::to_string(values) +
              " colour values; a COFF colour has 1, 3 or 4",
          file);
+}
+
+// Colour and texture values must be numbers: OpenMesh's `>>` reads "25F" as 25 and "x" as
+// 0 without a word (and the stream's failure then spoils every later value).
+void check_off_values(const std::vector<string_view>& t, size_t first, const std::string& name, size_t line,
+                      const fs::path& file) {
+  float v = 0.0f;
+  for (size_t k = first; k < t.size(); ++k)
+    if (parse_real(t[k], v) != Number::ok)
+      fail(at_line(line) + name + " has a malformed colour or texture value " + quote(t[k]), file);
+}
+
+// After a vertex's position (and normal): its colour under COFF, then exactly two texture
+// coordinates under STOFF.
+void check_off_vertex_extras(const std::vector<string_view>& t, size_t needed, const OffLayout& layout,
+                             const std::string& name, size_t line, const fs::path& file) {
+  if (!layout.colors && !layout.texcoords) return;  // extra values are ignored by the reader
+  check_off_values(t, needed, name, line, file);
+  size_t colour_values = t.size() - needed;
+  if (layout.texcoords) {
+    if (colour_values < 2)
+      fail(at_line(line) + name + " has " + std::to_string(colour_values) +
+               " texture coordinate(s); an ST OFF vertex has 2",
+           file);
+    colour_values -= 2;
+  }
+  check_off_colour(colour_values, layout, name, line, file);
 }
 
 void check_off_vertex(LineReader& lines, const OffLayout& layout, size_t i, const fs::path& file) {
@@ -772,9 +802,7 @@ void check_off_vertex(LineReader& lines, const OffLayout& layout, size_t i, cons
     if (n == Number::non_finite && k < 3) fail(name + " is not finite (NaN or Inf)", file);
     if (n != Number::ok) fail(at_line(lines.number()) + "malformed number " + quote(t[k]), file);
   }
-  check_off_colour(
-      t.size() - needed - (layout.texcoords ? std::min<size_t>(2, t.size() - needed) : 0), layout,
-      name, lines.number(), file);
+  check_off_vertex_extras(t, needed, layout, name, lines.number(), file);
 }
 
 void check_off_face(LineReader& lines, const OffLayout& layout, size_t i, Expected& ex,
@@ -798,10 +826,12 @@ void check_off_face(LineReader& lines, const OffLayout& layout, size_t i, Expect
              " has values after its indices (face colours?); "
              "OpenMesh's reader reads those only under a COFF header and would misread the file",
          file);
+  check_off_values(t, t.size() - rest, name, lines.number(), file);
   check_off_colour(rest, layout, name, lines.number(), file);
 }
 
 Expected scan_off(string_view data, const fs::path& file) {
+  check_text_encoding(data, file.string());
   LineReader lines(data);
   string_view line;
   lines.next(line);
@@ -906,6 +936,7 @@ Expected scan_stl(std::string& data, const fs::path& file) {
     scan_stl_binary(data, (data.size() - 84) / 50, ex, file);
     ex.stl_binary = true;
   } else {
+    check_text_encoding(data, file.string());
     const size_t start = data.find_first_not_of(kSpace);
     if (start == std::string::npos || lower(string_view(data).substr(start, 5)) != "solid")
       fail("not an STL file: it does not start with 'solid' like ASCII STL, and " +
@@ -1384,6 +1415,7 @@ void finish_mtl(std::vector<MtlMaterial>& out) {
 // newmtl / Kd / map_Kd of one MTL file; every other statement is ignored.
 std::vector<MtlMaterial> read_mtl(const fs::path& file) {
   const std::string data = read_file(file);
+  check_text_encoding(data, file.string());
   std::vector<MtlMaterial> out;
   LineReader lines(data);
   string_view line;

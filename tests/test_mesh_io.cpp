@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "engine/error.hpp"
@@ -707,6 +708,79 @@ TEST_CASE("mesh io: meshes without faces are rejected") {
                    "no faces");
   check_load_error(write_file(dir / "empty_binary.stl", stl_binary({})), "no faces");
   check_load_error(write_file(dir / "empty.obj", ""), "no faces");
+}
+
+TEST_CASE("mesh io: malformed OFF colour and texture values are rejected with the line") {
+  TempDir dir;
+  const std::string verts_before = "COFF\n3 1 0\n0 0 0 255 0 0 255\n";
+  for (const std::string bad : {"1 0 0 25F 0 0 255", "1 0 0 x 0 0 255", "1 0 0 0 nan 0 255", "1 0 0 0 0"}) {
+    CAPTURE(bad);
+    check_load_error(write_file(dir / "c.off", verts_before + bad + "\n0 1 0 0 0 255 255\n3 0 1 2\n"), "line 4: ");
+  }
+  // A face colour too.
+  check_load_error(write_file(dir / "f.off", "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 10 2O 30\n"),
+                   "line 6: face 0 has a malformed colour or texture value '2O'");
+  // ST OFF: exactly two texture coordinates after the colour.
+  check_load_error(write_file(dir / "t.off", "STCOFF\n3 1 0\n0 0 0 255 0 0 0.5\n1 0 0 0 255 0 0 1\n"
+                                             "0 1 0 0 0 255 1 1\n3 0 1 2\n"),
+                   "line 3: vertex 0 has 2 colour values");
+  check_load_error(write_file(dir / "t1.off", "STOFF\n3 1 0\n0 0 0 0.5\n1 0 0 0 1\n0 1 0 1 1\n3 0 1 2\n"),
+                   "line 3: vertex 0 has 1 texture coordinate(s)");
+  check_load_error(write_file(dir / "tx.off", "STOFF\n3 1 0\n0 0 0 0.5 y\n1 0 0 0 1\n0 1 0 1 1\n3 0 1 2\n"),
+                   "line 3: vertex 0 has a malformed colour or texture value 'y'");
+  // Well-formed ones still load.
+  const Mesh ok = load_mesh(write_file(dir / "ok.off", "STCOFF\n3 1 0\n0 0 0 255 0 0 0.5 0\n1 0 0 0 255 0 0 1\n"
+                                                      "0 1 0 0 0 255 1 1\n3 0 1 2\n"));
+  check_triangles(ok, {{0, 1, 2}});
+  CHECK(ok.colors.size() == 3);
+}
+
+namespace {
+
+// `ascii` as UTF-16 or UTF-32 code units (ASCII only), optionally with a byte order mark.
+std::string widen(const std::string& ascii, int bytes_per_char, bool big_endian, bool bom) {
+  std::string out;
+  auto put = [&](uint32_t c) {
+    for (int k = 0; k < bytes_per_char; ++k) {
+      const int shift = 8 * (big_endian ? bytes_per_char - 1 - k : k);
+      out += static_cast<char>((c >> shift) & 0xFF);
+    }
+  };
+  if (bom) put(0xFEFF);
+  for (char c : ascii) put(static_cast<unsigned char>(c));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("mesh io: UTF-16 and UTF-32 files are named as such in every text format") {
+  TempDir dir;
+  const TestMesh t = nonmanifold();
+  const struct {
+    const char* file;
+    std::string text;
+  } kTexts[] = {{"m.obj", obj_text(t)}, {"m.off", off_text(t)}, {"m.ply", "ply\nformat ascii 1.0\nend_header\n"},
+                {"m.stl", "solid x\nendsolid x\n"}};
+  for (const auto& f : kTexts) {
+    for (const auto& [bytes, big, bom, name] : {std::tuple{2, false, true, "UTF-16LE"}, {2, true, true, "UTF-16BE"},
+                                                {2, false, false, "UTF-16LE"}, {2, true, false, "UTF-16BE"},
+                                                {4, false, true, "UTF-32LE"}, {4, true, false, "UTF-32BE"}}) {
+      CAPTURE(f.file);
+      CAPTURE(bom);
+      check_load_error(write_file(dir / f.file, widen(f.text, bytes, big, bom)),
+                       std::string("the file is ") + name + " text");
+    }
+  }
+  // The MTL file an OBJ names.
+  write_file(dir / "wide.mtl", widen("newmtl red\nKd 1 0 0\n", 2, false, true));
+  const fs::path obj = write_file(dir / "uses_mtl.obj", "mtllib wide.mtl\nusemtl red\n" + obj_text(t));
+  try {
+    load_mesh(obj);
+    FAIL("a UTF-16 MTL file was accepted");
+  } catch (const Error& e) {
+    CHECK(e.where() == (dir / "wide.mtl").string());
+    CHECK(e.reason().find("UTF-16LE") != std::string::npos);
+  }
 }
 
 TEST_CASE("mesh io: OpenMesh's console output stays off stderr and reaches the message") {
