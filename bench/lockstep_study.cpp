@@ -124,7 +124,7 @@ Result run_rig(const Rig& rig, DeviceSet& devices, double seconds, uint64_t seed
 int run_lockstep(const StudyOptions& opt) {
   DeviceSet devices = open_one_device(opt);  // the manager needs one; lockstep sensors never use it
 
-  const double seconds = opt.quick ? 2.0 : 20.0;
+  const double seconds = opt.sim(20.0, 2.0);
   const int reps = opt.quick ? 3 : 5;
   const Rig rigs[] = {{"bare", false, 0, false},
                       {"manager", true, 0, false},

@@ -2,6 +2,7 @@
 // each writes <study>.csv, <study>.png and <study>.md under --out.
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "bench/study.hpp"
 #include "engine/error.hpp"
@@ -42,16 +43,18 @@ int main(int argc, char** argv) {
   bench::StudyOptions opt;
   std::string study, out = opt.out.string();
   double sim_seconds = 0;
-  int64_t max_count = -1, max_pixels = -1;
+  uint64_t max_count = 0, max_pixels = 0;
   bool list = false;
   cl.positional("STUDY", "which study to run (see above)", &study, false);
   cl.option("--out", "DIR", "output directory (default out/bench)", &out);
   cl.flag("--quick", "a short run of every configuration class (seconds), for CI", &opt.quick);
   cl.option("--sim-seconds", "S", "simulated seconds per configuration (default: the study's, 10 for the report's)",
-            &sim_seconds);
-  cl.option("--max-count", "N", "run only sensor counts <= N", &max_count);
-  cl.option("--max-pixels", "N", "run only camera images of <= N pixels (samples included)", &max_pixels);
-  cl.option("--seed", "N", "seed of the procedural scene and the sensors' noise (default 1)", &opt.seed);
+            &sim_seconds, cli::Range{1e-3, 1e6});
+  const cli::Range<uint64_t> positive{1, std::numeric_limits<uint64_t>::max()};
+  cl.option("--max-count", "N", "run only sensor counts <= N", &max_count, positive);
+  cl.option("--max-pixels", "N", "run only camera images of <= N pixels (samples included)", &max_pixels, positive);
+  cl.option("--seed", "N", "seed of the procedural scene and the sensors' noise (default 1)", &opt.seed,
+            cli::kAnySeed);
   cl.option("--device-kind", "KIND", "any, cpu, gpu or accelerator (default any)", &opt.device_kind);
   cl.flag("--list", "print the study names, one per line, and exit", &list);
   cl.parse(argc, argv);
@@ -60,31 +63,26 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (study.empty()) cl.fail("missing argument STUDY (see --help)");
-  if (cl.given("--sim-seconds") && !(sim_seconds > 0 && std::isfinite(sim_seconds)))
-    cl.fail("--sim-seconds must be > 0");
-  if (cl.given("--max-count") && max_count <= 0) cl.fail("--max-count must be >= 1");
-  if (cl.given("--max-pixels") && max_pixels <= 0) cl.fail("--max-pixels must be >= 1");
+  cl.require("--device-kind", [&] { (void)parse_device_kind(opt.device_kind); });
   opt.sim_seconds = sim_seconds;
-  opt.max_count = max_count > 0 ? uint64_t(max_count) : 0;
-  opt.max_pixels = max_pixels > 0 ? uint64_t(max_pixels) : 0;
+  opt.max_count = max_count;
+  opt.max_pixels = max_pixels;
   opt.out = out;
   bool known = study == "all";
   for (const auto& s : kStudies) known |= study == s.name;
   if (!known) cl.fail("unknown study '" + study + "' (see --help)");
-  try {
-    std::filesystem::create_directories(opt.out);
-  } catch (const std::exception& e) {
-    cl.fail("cannot create --out directory: " + std::string(e.what()));
-  }
-  int rc = 0;
-  for (const auto& s : kStudies) {
-    if (study != s.name && study != "all") continue;
-    try {
-      rc |= s.run(opt);
-    } catch (const Error& e) {
-      std::cerr << "sensorcl-bench " << s.name << ": " << e.what() << "\n";
-      rc |= 1;
+  return cl.run([&] {
+    cli::output_directory(opt.out);
+    int rc = 0;
+    for (const auto& s : kStudies) {
+      if (study != s.name && study != "all") continue;
+      try {
+        rc |= s.run(opt);
+      } catch (const std::exception& e) {  // the next study may still run
+        std::cerr << "sensorcl-bench " << s.name << ": " << e.what() << "\n";
+        rc |= 1;
+      }
     }
-  }
-  return rc;
+    return rc;
+  });
 }

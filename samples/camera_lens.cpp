@@ -53,20 +53,20 @@ int main(int argc, char** argv) {
   uint32_t width = 1920, height = 1080, supersample = 1;
   double hfov = 1.408;
   cmd.option("--out", "DIR", "output directory, created if missing (default out/camera_lens)", &out_arg);
-  cmd.option("--width", "W", "image width (default 1920)", &width);
-  cmd.option("--height", "H", "image height (default 1080)", &height);
-  cmd.option("--hfov", "RAD", "horizontal FOV (default 1.408)", &hfov);
-  cmd.option("--supersample", "S", "samples per pixel each way (default 1)", &supersample);
+  const cli::Range<uint32_t> side{1, 8192};
+  cmd.option("--width", "W", "image width (default 1920)", &width, side);
+  cmd.option("--height", "H", "image height (default 1080)", &height, side);
+  cmd.option("--hfov", "RAD", "horizontal FOV, 0.01 to 3.1 (default 1.408)", &hfov, cli::Range{0.01, 3.1});
+  cmd.option("--supersample", "S", "samples per pixel each way (default 1)", &supersample, cli::Range<uint32_t>{1, 8});
   cmd.parse(argc, argv);
   if (out_arg.empty()) cmd.fail("--out needs a directory");
-  if (width < 1 || height < 1 || width > 8192 || height > 8192) cmd.fail("--width and --height must be 1..8192");
-  if (supersample < 1 || supersample > 8) cmd.fail("--supersample must be 1..8");
-  if (!(hfov > 0 && hfov < 3.1)) cmd.fail("--hfov must be in (0, 3.1) rad");
-  try {
-    const fs::path out = out_arg;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) throw Error("cannot create output directory: " + ec.message(), out.string());
+  // Both lenses must fit the image (the FOV lens cannot map a too tall image).
+  cmd.require("--width / --height / --hfov", [&] {
+    for (LensModel model : {LensModel::Pinhole, LensModel::FovLens})
+      (void)make_lens({.model = model, .hfov = hfov}, width, height);
+  });
+  return cmd.run([&] {
+    const fs::path out = cli::output_directory(out_arg);
     const Scene scene = grid_scene();
     World world;
     const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
@@ -106,9 +106,5 @@ int main(int argc, char** argv) {
     }
     std::printf("outputs in %s (pinhole.png, fov_lens.png)\n", out.string().c_str());
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::cerr << "camera_lens: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -113,22 +113,17 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   uint32_t width = 1024, height = 512, frames = 4, bins = 32;
   cmd.option("--out", "DIR", "output directory, created if missing (default out/camera_noise)", &out_arg);
-  cmd.option("--seed", "N", "noise seed (default 1)", &seed);
-  cmd.option("--width", "W", "image width (default 1024)", &width);
-  cmd.option("--height", "H", "image height (default 512)", &height);
-  cmd.option("--frames", "N", "frames, each with its own noise (default 4)", &frames);
-  cmd.option("--bins", "N", "intensity bins (default 32)", &bins);
+  cmd.option("--seed", "N", "noise seed (default 1)", &seed, cli::kAnySeed);
+  const cli::Range<uint32_t> side{2, 16384};
+  cmd.option("--width", "W", "image width (default 1024)", &width, side);
+  cmd.option("--height", "H", "image height (default 512)", &height, side);
+  cmd.option("--frames", "N", "frames, each with its own noise (default 4)", &frames, cli::Range<uint32_t>{1, 1000});
+  cmd.option("--bins", "N", "intensity bins (default 32)", &bins, cli::Range<uint32_t>{2, 1000});
   cmd.parse(argc, argv);
   if (out_arg.empty()) cmd.fail("--out needs a directory");
-  if (width < 2 || height < 2 || width > 16384 || height > 16384) cmd.fail("--width and --height must be 2..16384");
-  if (frames < 1 || frames > 1000) cmd.fail("--frames must be 1..1000");
-  if (bins < 2 || bins > 1000) cmd.fail("--bins must be 2..1000");
 
-  try {
-    const fs::path out = out_arg;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) throw Error("cannot create output directory: " + ec.message(), out.string());
+  return cmd.run([&] {
+    const fs::path out = cli::output_directory(out_arg);
 
     DeviceSet devices = DeviceSet::open();
     Device& dev = devices[0];
@@ -209,9 +204,5 @@ int main(int argc, char** argv) {
     std::printf("outputs in %s (clean.png, awgn.png, pixel_dependent.png, fit.csv, fit.gp%s)\n", out.string().c_str(),
                 plot::have_gnuplot() ? ", fit.png" : "");
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::cerr << "camera_noise: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -12,7 +12,6 @@
 // DIR/range_clamped.csv (frame, min and max range after the clamp).
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "engine/error.hpp"
@@ -102,12 +101,11 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   double seconds = 2.0;
   cl.option("--out", "DIR", "output directory (default out/custom_sensor)", &out);
-  cl.option("--seed", "N", "noise seed (default 1)", &seed);
-  cl.option("--seconds", "S", "simulated seconds (default 2)", &seconds);
+  cl.option("--seed", "N", "noise seed (default 1)", &seed, cli::kAnySeed);
+  cl.option("--seconds", "S", "simulated seconds, 0.01 to 3600 (default 2)", &seconds, cli::Range{0.01, 3600.0});
   cl.parse(argc, argv);
-  if (!(seconds > 0)) cl.fail("--seconds must be > 0");
-  try {
-    std::filesystem::create_directories(out);
+  return cl.run([&] {
+    cli::output_directory(out);
     Scene scene;
     const ReferenceSceneInfo info = build_reference_scene(scene, 1);
     World world;
@@ -129,18 +127,19 @@ int main(int argc, char** argv) {
     cam->add_filter(std::make_shared<RangeClamp>(30.0f));
     manager.add_sensor(cam);
 
-    for (int i = 0, n = int(std::round(seconds / 0.01)); i < n; ++i) {
+    for (long i = 0, n = std::lround(seconds / 0.01); i < n; ++i) {
       world.step(0.01);
       manager.update();
     }
     manager.flush();
 
-    std::ofstream speed(std::filesystem::path(out) / "speed.csv");
+    cli::OutputFile speed(std::filesystem::path(out) / "speed.csv");
     speed << "t_start,t_end,speed_true,speed_noisy\n";
     while (auto f = speedo->output().pop())
       speed << f->start << ',' << f->end << ',' << f->find("speed_true")->values[0] << ','
             << f->find("speed")->values[0] << '\n';
-    std::ofstream ranges(std::filesystem::path(out) / "range_clamped.csv");
+    speed.close();
+    cli::OutputFile ranges(std::filesystem::path(out) / "range_clamped.csv");
     ranges << "frame,min_range_m,max_range_m\n";
     size_t frames = 0;
     while (auto f = cam->output().pop()) {
@@ -149,11 +148,9 @@ int main(int argc, char** argv) {
              << *std::max_element(v.begin(), v.end()) << '\n';
       ++frames;
     }
+    ranges.close();
     std::cout << "custom_sensor: " << frames << " clamped depth frames and " << speedo->output().delivered()
               << " speedometer frames written to " << out << "\n";
     return 0;
-  } catch (const Error& e) {
-    std::cerr << "custom_sensor: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -60,16 +60,13 @@ int main(int argc, char** argv) {
                        "frame, SI units), DIR/allan.csv (overlapping Allan deviations), and with gnuplot\n"
                        "DIR/timeseries.png (accel_z, gyro_z) and DIR/allan.png (log-log, with the model).");
   cmd.option("--out", "DIR", "output directory, created if missing (default out/imu_stationary)", &out_arg);
-  cmd.option("--seed", "N", "noise seed (default 1)", &seed);
-  cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 180)", &seconds);
+  cmd.option("--seed", "N", "noise seed (default 1)", &seed, cli::kAnySeed);
+  cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 180)", &seconds,
+             cli::Range{0.04, 86400.0});
   cmd.parse(argc, argv);
-  if (!(seconds >= 0.04 && seconds <= 86400)) cmd.fail("--seconds must be between 0.04 and 86400");
 
-  try {
-    const fs::path out = out_arg;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) throw Error("cannot create output directory: " + ec.message(), out.string());
+  return cmd.run([&] {
+    const fs::path out = cli::output_directory(out_arg);
 
     World world;
     const BodyId table = world.add_kinematic(Pose{}, ConstantVelocity{});
@@ -86,8 +83,7 @@ int main(int argc, char** argv) {
 
     std::vector<double> columns[6];
     const fs::path csv_path = out / "imu.csv";
-    std::ofstream csv(csv_path, std::ios::binary | std::ios::trunc);
-    if (!csv) throw Error("cannot open for writing", csv_path.string());
+    cli::OutputFile csv(csv_path);
     csv << "t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z\n";
     imu->output().set_history(1);
     imu->output().on_frame([&](const Frame& f) {
@@ -110,7 +106,6 @@ int main(int argc, char** argv) {
     }
     manager.flush();
     csv.close();
-    if (!csv) throw Error("cannot write", csv_path.string());
 
     const size_t n = columns[0].size();
     const double tau0 = 1.0 / kRate;
@@ -181,9 +176,5 @@ int main(int argc, char** argv) {
     }
     std::printf("outputs in %s (imu.csv, allan.csv, timeseries.gp, allan.gp)\n", out.string().c_str());
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::cerr << "imu_stationary: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -180,11 +180,8 @@ int main(int argc, char** argv) {
   cmd.parse(argc, argv);
   if (out_arg.empty()) cmd.fail("--out needs a directory");
 
-  try {
-    const fs::path out = out_arg;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) throw Error("cannot create output directory: " + ec.message(), out.string());
+  return cmd.run([&] {
+    const fs::path out = cli::output_directory(out_arg);
 
     DeviceSet devices = DeviceSet::open();
     std::printf("lidar_walls: near wall 50 m, far wall 60 m, 3 mrad beam, strongest return; "
@@ -222,9 +219,5 @@ int main(int argc, char** argv) {
     }
     std::printf("outputs in %s (lidar_walls.csv, lidar_walls.gp)\n", out.string().c_str());
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::cerr << "lidar_walls: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -76,9 +76,9 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -117,6 +117,7 @@ constexpr double kMaxRange = 200.0;    // m
 constexpr uint64_t kPreviewEvery = 10;  // a PNG for every 10th frame
 constexpr int kMaxSide = 16384;
 constexpr double kMaxSeconds = 86400.0;
+constexpr int kMaxDevices = 1024;
 constexpr double kGpsHeight = 1.5;  // m, antenna above the car origin
 constexpr double kImuHeight = 1.0;  // m
 const SensorTiming kGpsTiming{.rate = 10.0, .lag = 0.1};
@@ -148,6 +149,21 @@ const CameraSpec kCameras[] = {
     {"left", kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
     {"right", -kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
 };
+
+// printf into a std::string (plan.txt's lines).
+template <class... Args>
+std::string format(const char* fmt, Args... args) {
+  char line[512];
+  std::snprintf(line, sizeof line, fmt, args...);
+  return line;
+}
+
+// plan.txt's line of one sensor: its id, name and timing, then `detail`.
+std::string sensor_line(const Sensor& s, const std::string& detail) {
+  const SensorTiming& t = s.timing();
+  return format("  %u %s: %g Hz, window %g s, lag %g s, %s\n", s.id(), s.name().c_str(), t.rate, t.window, t.lag,
+                detail.c_str());
+}
 
 std::string frame_stem(uint64_t k) {
   char name[32];
@@ -196,9 +212,7 @@ void prepare_sensor_dir(const fs::path& dir) {
 // Writes each delivered frame and its manifest row, in delivery order.
 class Recorder {
 public:
-  explicit Recorder(fs::path dir) : dir_(std::move(dir)), manifest_path_(dir_ / "manifest.csv") {
-    manifest_.open(manifest_path_, std::ios::binary | std::ios::trunc);
-    if (!manifest_) throw Error("cannot open for writing", manifest_path_.string());
+  explicit Recorder(fs::path dir) : dir_(std::move(dir)), manifest_(dir_ / "manifest.csv") {
     manifest_ << "sensor,frame,start_s,end_s,available_s,file\n";
   }
 
@@ -234,10 +248,7 @@ public:
     row(sensor, frame, file);
   }
 
-  void close() {
-    manifest_.close();
-    if (!manifest_) throw Error("cannot write", manifest_path_.string());
-  }
+  void close() { manifest_.close(); }
 
 private:
   // The frame's manifest row; `file` relative to the output directory.
@@ -245,51 +256,28 @@ private:
     char times[128];
     std::snprintf(times, sizeof times, "%.6f,%.6f,%.6f", frame.start, frame.end, frame.available);
     manifest_ << sensor << ',' << frame.sequence << ',' << times << ',' << file << '\n';
-    if (!manifest_) throw Error("cannot write", manifest_path_.string());
   }
 
-  fs::path dir_, manifest_path_;
-  std::ofstream manifest_;
+  fs::path dir_;
+  cli::OutputFile manifest_;
 };
 
-// A CSV written row by row as frames are delivered.
-class CsvWriter {
-public:
-  CsvWriter(fs::path path, const char* header) : path_(std::move(path)) {
-    out_.open(path_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw Error("cannot open for writing", path_.string());
-    out_ << header << '\n';
-  }
-  void row(const char* line) {
-    out_ << line;
-    if (!out_) throw Error("cannot write", path_.string());
-  }
-  void close() {
-    out_.close();
-    if (!out_) throw Error("cannot write", path_.string());
-  }
-
-private:
-  fs::path path_;
-  std::ofstream out_;
-};
-
-void write_gps_row(CsvWriter& csv, const Frame& f) {
+void write_gps_row(cli::OutputFile& csv, const Frame& f) {
   const Channel* enu = f.find("enu");
   char line[256];
   std::snprintf(line, sizeof line, "%llu,%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f\n",
                 static_cast<unsigned long long>(f.sequence), gps_value(f, "time"), gps_value(f, "latitude"),
                 gps_value(f, "longitude"), gps_value(f, "altitude"), enu->values[0], enu->values[1], enu->values[2]);
-  csv.row(line);
+  csv << line;
 }
 
-void write_imu_row(CsvWriter& csv, const Frame& f) {
+void write_imu_row(cli::OutputFile& csv, const Frame& f) {
   const auto& a = f.find("accel")->values;
   const auto& g = f.find("gyro")->values;
   char line[256];
   std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.start, a[0], a[1], a[2], g[0], g[1],
                 g[2]);
-  csv.row(line);
+  csv << line;
 }
 
 }  // namespace
@@ -316,35 +304,26 @@ int main(int argc, char** argv) {
       "DIR/imu.csv (t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z; sensor frame, SI), and prints\n"
       "a summary. Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
   cmd.option("--out", "DIR", "output directory, created if missing (default out/quickstart)", &out_arg);
-  cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 3)", &seconds);
-  cmd.option("--seed", "N", "reference scene and sensor noise seed (default 1)", &seed);
-  cmd.option("--devices", "N", "use the first N OpenCL devices; error if fewer exist (default: all)", &devices_arg);
-  cmd.option("--width", "W", "depth camera image width in pixels (default 320)", &width);
-  cmd.option("--height", "H", "depth camera image height in pixels (default 180)", &height);
-  cmd.option("--hood-width", "W", "hood camera image width in pixels (default 160)", &hood_width);
-  cmd.option("--hood-height", "H", "hood camera image height in pixels (default 90)", &hood_height);
+  cmd.option("--seconds", "S", "simulated seconds, rounded to 0.01 s steps (default 3)", &seconds,
+             cli::Range{kStep, kMaxSeconds});
+  cmd.option("--seed", "N", "reference scene and sensor noise seed (default 1)", &seed, cli::kAnySeed);
+  cmd.option("--devices", "N", "use the first N OpenCL devices; error if fewer exist (default: all)", &devices_arg,
+             cli::Range{0, kMaxDevices});
+  const cli::Range<int> side{1, kMaxSide}, hood_side{1, kMaxHoodSide};
+  cmd.option("--width", "W", "depth camera image width in pixels (default 320)", &width, side);
+  cmd.option("--height", "H", "depth camera image height in pixels (default 180)", &height, side);
+  cmd.option("--hood-width", "W", "hood camera image width in pixels (default 160)", &hood_width, hood_side);
+  cmd.option("--hood-height", "H", "hood camera image height in pixels (default 90)", &hood_height, hood_side);
   cmd.parse(argc, argv);
-  if (width < 1 || width > kMaxSide || height < 1 || height > kMaxSide)
-    cmd.fail("--width and --height must be between 1 and " + std::to_string(kMaxSide));
-  if (hood_width < 1 || hood_width > kMaxHoodSide || hood_height < 1 || hood_height > kMaxHoodSide)
-    cmd.fail("--hood-width and --hood-height must be between 1 and " + std::to_string(kMaxHoodSide));
   const LensConfig hood_lens{.model = LensModel::FovLens, .hfov = kHoodHfov};
-  try {
+  cmd.require("--hood-width / --hood-height", [&] {  // too tall for the FOV lens
     (void)make_lens(hood_lens, static_cast<uint32_t>(hood_width), static_cast<uint32_t>(hood_height));
-  } catch (const Error& e) {
-    cmd.fail(std::string("--hood-width / --hood-height: ") + e.what());  // too tall for the FOV lens
-  }
-  if (!(seconds >= kStep / 2 && seconds <= kMaxSeconds))
-    cmd.fail("--seconds must be between 0.01 and " + std::to_string(static_cast<int>(kMaxSeconds)));
-  if (devices_arg < 0) cmd.fail("--devices must be >= 1 (0 or absent: all)");
+  });
   const auto steps = static_cast<long long>(std::llround(seconds / kStep));
 
-  try {
+  return cmd.run([&] {
     const auto t_start = std::chrono::steady_clock::now();
-    const fs::path out_dir = out_arg;
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    if (ec) throw Error("cannot create output directory: " + ec.message(), out_dir.string());
+    const fs::path out_dir = cli::output_directory(out_arg);
 
     DeviceSelector selector;
     selector.max_devices = static_cast<unsigned>(devices_arg);
@@ -372,6 +351,7 @@ int main(int argc, char** argv) {
     Recorder recorder(out_dir);  // outlives the manager, whose callbacks use it
     SensorManager manager(scene, world, devices, {.seed = seed});
     std::vector<std::shared_ptr<DepthCamera>> cameras;
+    std::map<SensorId, std::string> details;  // what plan.txt says of each sensor beyond its timing
     for (const CameraSpec& spec : kCameras) {
       Pose mount;
       mount.position = {0.0, 0.0, kMountHeight};
@@ -387,12 +367,14 @@ int main(int argc, char** argv) {
       camera->output().set_history(1);
       camera->output().on_frame(
           [&recorder, name = std::string(spec.name)](const Frame& frame) { recorder.write(name, frame); });
-      manager.add_sensor(camera);
+      details[manager.add_sensor(camera)] = format("depth camera, yaw %g deg", spec.yaw * 180.0 / kPi);
       cameras.push_back(std::move(camera));
     }
     // GPS and IMU after the cameras, so the cameras keep their ids (and noise).
-    CsvWriter gps_csv(out_dir / "gps.csv", "frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m");
-    CsvWriter imu_csv(out_dir / "imu.csv", "t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z");
+    cli::OutputFile gps_csv(out_dir / "gps.csv");
+    gps_csv << "frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m\n";
+    cli::OutputFile imu_csv(out_dir / "imu.csv");
+    imu_csv << "t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z\n";
     GpsParams gps_params;
     gps_params.noise.noise_stddev = {0.5, 0.5, 1.0};
     Pose gps_mount;
@@ -411,8 +393,8 @@ int main(int argc, char** argv) {
       s->output().set_history(1);
     gps->output().on_frame([&gps_csv](const Frame& f) { write_gps_row(gps_csv, f); });
     imu->output().on_frame([&imu_csv](const Frame& f) { write_imu_row(imu_csv, f); });
-    manager.add_sensor(gps);
-    manager.add_sensor(imu);
+    for (const auto& s : {std::shared_ptr<Sensor>(gps), std::shared_ptr<Sensor>(imu)})
+      details[manager.add_sensor(s)] = format("lockstep (host), %.1f m above the car", s->mount().pose.position.z());
     // An HDL-32E on the roof, 9 sample rays per beam, dual returns, its scan
     // rolling over the whole revolution (window = period).
     LidarParams lidar_params = hdl32e();
@@ -424,7 +406,9 @@ int main(int argc, char** argv) {
     prepare_sensor_dir(out_dir / "lidar");
     lidar->output().set_history(1);
     lidar->output().on_frame([&recorder](const Frame& frame) { recorder.write_cloud("lidar", frame); });
-    manager.add_sensor(lidar);
+    details[manager.add_sensor(lidar)] =
+        format("lidar HDL-32E, %u sample rays per beam, dual returns, %.1f m above the car",
+               (2 * lidar_params.sample_radius - 1) * (2 * lidar_params.sample_radius - 1), kLidarHeight);
     // The hood camera, with report Figure 2.3's chain (BoxDownsample comes
     // first, from the supersampling).
     CameraParams hood_params;
@@ -446,7 +430,11 @@ int main(int argc, char** argv) {
     prepare_sensor_dir(out_dir / "hood");
     hood->output().set_history(1);
     hood->output().on_frame([&recorder](const Frame& frame) { recorder.write_image("hood", frame); });
-    manager.add_sensor(hood);
+    details[manager.add_sensor(hood)] =
+        format("shaded camera %u x %u px, %s lens hfov %g rad, supersample %u, %.1f m ahead and %.1f m above the car "
+               "origin, looking forward",
+               hood_params.width, hood_params.height, std::string(lens_model_name(hood_lens.model)).c_str(), kHoodHfov,
+               kHoodSupersample, kHoodForward, kHoodHeight);
     const double setup_seconds = seconds_since(t_start);
 
     const auto t_sim = std::chrono::steady_clock::now();
@@ -465,45 +453,21 @@ int main(int argc, char** argv) {
     const auto report = manager.report();
     {
       const fs::path plan_path = out_dir / "plan.txt";
-      std::ofstream plan(plan_path, std::ios::binary | std::ios::trunc);
-      char line[256];
-      std::snprintf(line, sizeof line, "quickstart: seed %llu, %lld steps of %.2f s (%.2f s simulated), %d x %d px\n",
-                    static_cast<unsigned long long>(seed), steps, kStep, simulated, width, height);
-      plan << line;
-      std::snprintf(line, sizeof line,
-                    "car: start (%.3f, %.3f, %.3f) m, heading %.1f deg, %.1f m/s, steering %.4f rad "
-                    "(circle radius %.1f m)\n",
-                    start.position.x(), start.position.y(), start.position.z(),
-                    std::fmod(start_angle + kPi / 2, 2 * kPi) * 180.0 / kPi, kSpeed, steering, kCircleRadius);
-      plan << line << "\nsensors (id name: rate, window, lag, yaw):\n";
-      for (size_t i = 0; i < cameras.size(); ++i) {
-        const auto& t = cameras[i]->timing();
-        std::snprintf(line, sizeof line, "  %u %s: %g Hz, window %g s, lag %g s, yaw %g deg\n", cameras[i]->id(),
-                      cameras[i]->name().c_str(), t.rate, t.window, t.lag, kCameras[i].yaw * 180.0 / kPi);
-        plan << line;
-      }
-      for (const Sensor* s : {static_cast<const Sensor*>(gps.get()), static_cast<const Sensor*>(imu.get())}) {
-        const auto& t = s->timing();
-        std::snprintf(line, sizeof line, "  %u %s: %g Hz, window %g s, lag %g s, lockstep (host), %.1f m above the car\n",
-                      s->id(), s->name().c_str(), t.rate, t.window, t.lag, s->mount().pose.position.z());
-        plan << line;
-      }
-      {
-        const auto& t = hood->timing();
-        std::snprintf(line, sizeof line,
-                      "  %u %s: %g Hz, window %g s, lag %g s, shaded camera %u x %u px, %s lens hfov %g rad, "
-                      "supersample %u, %.1f m ahead and %.1f m above the car origin, looking forward\n",
-                      hood->id(), hood->name().c_str(), t.rate, t.window, t.lag, hood_params.width,
-                      hood_params.height, std::string(lens_model_name(hood_lens.model)).c_str(), kHoodHfov,
-                      kHoodSupersample, kHoodForward, kHoodHeight);
-        plan << line;
-      }
+      cli::OutputFile plan(plan_path);
+      plan << format("quickstart: seed %llu, %lld steps of %.2f s (%.2f s simulated), %d x %d px\n",
+                     static_cast<unsigned long long>(seed), steps, kStep, simulated, width, height);
+      plan << format("car: start (%.3f, %.3f, %.3f) m, heading %.1f deg, %.1f m/s, steering %.4f rad "
+                     "(circle radius %.1f m)\n",
+                     start.position.x(), start.position.y(), start.position.z(),
+                     std::fmod(start_angle + kPi / 2, 2 * kPi) * 180.0 / kPi, kSpeed, steering, kCircleRadius);
+      plan << "\nsensors (id name: rate, window, lag, what and where):\n";
+      // Every sensor of the manager, so none can be left out of the list.
+      for (SensorId id = 0; id < manager.sensor_count(); ++id) plan << sensor_line(manager.sensor(id), details[id]);
       plan << "\nplan:\n" << manager.plan().describe() << "\nreport:\n";
       for (const auto& r : report)
         plan << r.device << ": " << r.frames_rendered << " frames rendered, " << r.scene_updates
              << " scene updates\n";
       plan.close();
-      if (!plan) throw Error("cannot write", plan_path.string());
     }
 
     const double total_seconds = seconds_since(t_start);
@@ -534,9 +498,5 @@ int main(int argc, char** argv) {
                 "gps.csv, imu.csv)\n",
                 out_dir.string().c_str());
     return 0;
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::cerr << "quickstart: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

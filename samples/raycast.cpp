@@ -20,6 +20,7 @@
 #include "engine/device_set.hpp"
 #include "engine/error.hpp"
 #include "engine/raycaster.hpp"
+#include "engine/text_encoding.hpp"
 #include "samples/cli.hpp"
 #include "scene/mesh_io.hpp"
 #include "scene/scene.hpp"
@@ -63,9 +64,20 @@ bool parse_float(std::string_view text, float& value) {
   return ec == std::errc() && end == text.data() + text.size();
 }
 
+// The stream's first bytes, leaving it at its start.
+std::string read_head(std::ifstream& in) {
+  std::string head(64, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  in.clear();
+  in.seekg(0);
+  return head;
+}
+
 std::vector<Ray> read_rays(const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw Error(fs::exists(path) ? "cannot open ray file" : "ray file not found", path.string());
+  check_text_encoding(read_head(in), path.string());
   std::vector<Ray> rays;
   std::string line;
   size_t number = 0;
@@ -98,6 +110,17 @@ void write_hits(std::FILE* out, const std::vector<Hit>& hits) {
   }
 }
 
+// An index past the devices of `kind` is a usage error; no device at all is
+// a runtime error, reported when the devices are opened.
+void check_device_index(DeviceKind kind, int index) {
+  size_t matching = 0;
+  for (const DeviceInfo& d : DeviceSet::enumerate()) matching += kind == DeviceKind::Any || d.kind == kind;
+  if (matching > 0 && static_cast<size_t>(index) >= matching)
+    throw Error(std::to_string(index) + " requested but only " + std::to_string(matching) + " device(s) of kind '" +
+                    to_string(kind) + "' exist (indices from 0)",
+                "");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -107,14 +130,15 @@ int main(int argc, char** argv) {
   cmd.positional("MESH", "mesh file (OBJ, PLY, STL, OFF)", &mesh_arg);
   cmd.positional("RAYS", "ray file (text, \"ox oy oz dx dy dz\" per line)", &rays_arg);
   cmd.option("--out", "DIR", "write DIR/hits.txt instead of stdout (DIR is created)", &out_dir);
-  cmd.option("--device-kind", "KIND", "cpu, gpu or any (default any)", &kind_arg);
-  cmd.option("--device", "N", "index among the devices of that kind (default 0)", &device_index);
+  cmd.option("--device-kind", "KIND", "any, cpu, gpu or accelerator (default any)", &kind_arg);
+  cmd.option("--device", "N", "index among the devices of that kind (default 0)", &device_index,
+             cli::Range{0, 1 << 20});
   cmd.parse(argc, argv);
-  if (kind_arg != "cpu" && kind_arg != "gpu" && kind_arg != "any")
-    cmd.fail("--device-kind must be cpu, gpu or any, got '" + kind_arg + "'");
-  if (device_index < 0) cmd.fail("--device must be >= 0");
+  DeviceKind kind = DeviceKind::Any;
+  cmd.require("--device-kind", [&] { kind = parse_device_kind(kind_arg); });
+  cmd.require("--device", [&] { check_device_index(kind, device_index); });
 
-  try {
+  return cmd.run([&] {
     const fs::path mesh_path = mesh_arg, rays_path = rays_arg;
     if (!fs::exists(mesh_path)) throw Error("mesh file not found", mesh_path.string());
     Mesh mesh = load_mesh(mesh_path);
@@ -123,7 +147,7 @@ int main(int argc, char** argv) {
     Scene scene;
     scene.add_instance(scene.add_mesh(std::move(mesh), mesh_path.filename().string()));
 
-    DeviceSet devices = DeviceSet::open({.kind = parse_device_kind(kind_arg), .indices = {device_index}});
+    DeviceSet devices = DeviceSet::open({.kind = kind, .indices = {device_index}});
     Device& device = devices[0];
     DeviceScene device_scene(device);
     device_scene.sync(scene);
@@ -134,11 +158,7 @@ int main(int argc, char** argv) {
       write_hits(stdout, hits);
       if (std::fflush(stdout) != 0) throw Error("write error", "stdout");
     } else {
-      const fs::path dir = out_dir;
-      std::error_code ec;
-      fs::create_directories(dir, ec);
-      if (ec) throw Error("cannot create output directory: " + ec.message(), dir.string());
-      const fs::path file = dir / "hits.txt";
+      const fs::path file = cli::output_directory(out_dir) / "hits.txt";
       std::FILE* out = std::fopen(file.string().c_str(), "w");
       if (!out) throw Error("cannot open for writing", file.string());
       write_hits(out, hits);
@@ -146,8 +166,5 @@ int main(int argc, char** argv) {
       if (std::fclose(out) != 0 || failed) throw Error("write error", file.string());
     }
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "raycast: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/error.hpp"
 #include "samples/cli.hpp"
 #include "scene/mesh_io.hpp"
 #include "scene/procedural.hpp"
@@ -16,10 +15,10 @@ int main(int argc, char** argv) {
   std::string out = "out/reference_scene";
   uint64_t seed = 1;
   cl.option("--out", "DIR", "output directory (default out/reference_scene)", &out);
-  cl.option("--seed", "N", "scene seed (default 1)", &seed);
+  cl.option("--seed", "N", "scene seed (default 1)", &seed, cli::kAnySeed);
   cl.parse(argc, argv);
-  try {
-    std::filesystem::create_directories(out);
+  return cl.run([&] {
+    cli::output_directory(out);
     Scene scene;
     const ReferenceSceneInfo info = build_reference_scene(scene, seed);
     const Mesh flat = scene.flatten();
@@ -29,8 +28,5 @@ int main(int argc, char** argv) {
               << " terrain, " << info.tree_triangles << " trees), " << info.instance_count << " instances -> "
               << file.string() << "\n";
     return 0;
-  } catch (const Error& e) {
-    std::cerr << "reference_scene: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

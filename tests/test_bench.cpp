@@ -71,7 +71,8 @@ TEST_CASE("bench: every study's quick run writes its CSV, plot and summary") {
 TEST_CASE("bench: usage errors exit 2 with a one-line reason") {
   TempDir dir("bench-usage");
   for (const std::string args : {"no-such-study", "lidar --sim-seconds 0", "lidar --sim-seconds -1",
-                                  "lidar --max-count 0", "lidar --max-pixels 0", "lidar --bogus", ""}) {
+                                  "lidar --max-count 0", "lidar --max-pixels 0", "lidar --bogus", "",
+                                  "lidar --device-kind foo", "lidar --seed -1", "lidar --sim-seconds nan"}) {
     const auto r = run_process(dir, bench() + " " + args + " --out out");
     INFO("args: " << args << " stderr: " << r.err);
     CHECK(r.code == 2);
@@ -79,4 +80,20 @@ TEST_CASE("bench: usage errors exit 2 with a one-line reason") {
     CHECK(r.err.rfind("sensorcl-bench: ", 0) == 0);
   }
   CHECK(run_process(dir, bench() + " --help").code == 0);
+}
+
+TEST_CASE("bench: the lockstep study runs --sim-seconds, not its own default") {
+  TempDir dir("bench-lockstep");
+  const auto r = run_process(dir, bench() + " lockstep --quick --sim-seconds 0.05 --out out");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto csv = lines_of(slurp(dir.path / "out/lockstep.csv"));
+  REQUIRE(csv.size() >= 2);
+  const auto header = split_csv(csv[0]);
+  const size_t sim = size_t(std::find(header.begin(), header.end(), "sim_seconds") - header.begin());
+  REQUIRE(sim < header.size());
+  for (size_t i = 1; i < csv.size(); ++i) {
+    CAPTURE(csv[i]);
+    CHECK(std::stod(split_csv(csv[i])[sim]) == doctest::Approx(0.05).epsilon(1e-6));
+  }
 }

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -175,6 +176,31 @@ std::map<std::string, std::string> output_files(const fs::path& out) {
 }
 
 std::string quickstart(const std::string& args) { return quote(tool("quickstart")) + " " + args; }
+
+// plan.txt's sensor list ("  <id> <name>: ..." lines after "sensors (")
+// names exactly `names`, and every id its plan's groups schedule is listed.
+void check_plan_lists_every_sensor(const std::string& plan, std::set<std::string> names) {
+  std::set<std::string> listed_names, listed_ids, scheduled_ids;
+  bool in_list = false;
+  for (const auto& line : lines_of(plan)) {
+    if (line.rfind("sensors (", 0) == 0) in_list = true;
+    else if (line.empty()) in_list = false;
+    else if (in_list) {
+      std::istringstream in(line);
+      std::string id, name;
+      in >> id >> name;
+      listed_ids.insert(id);
+      listed_names.insert(name.substr(0, name.find(':')));
+    }
+    for (size_t at = line.find(": sensors"); at != std::string::npos; at = line.find(": sensors", at + 1)) {
+      std::istringstream in(line.substr(at + 9, line.find(']', at) - at - 9));
+      for (std::string id; in >> id;) scheduled_ids.insert(id);
+    }
+  }
+  CHECK(listed_names == names);
+  REQUIRE(!scheduled_ids.empty());
+  for (const auto& id : scheduled_ids) CHECK_MESSAGE(listed_ids.count(id), "sensor " << id << " is not listed");
+}
 
 // quickstart's hood camera, as its header and --help document it: 30 Hz,
 // no window or lag; the default sky (0.5, 0.7, 1.0) (sensors/camera.hpp);
@@ -597,6 +623,7 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
     rendered += std::stoull(line.substr(colon + 2, at - colon - 2));
   }
   CHECK(rendered == rows.size());
+  check_plan_lists_every_sensor(plan, {"front", "rear", "left", "right", "gps", "imu", "lidar", "hood"});
 }
 
 TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identical files, another seed not") {
@@ -690,4 +717,119 @@ TEST_CASE("tools: quickstart exits 1 with one line when --devices asks for more 
     CHECK(r.code == 2);
     CHECK(one_line(r.err));
   }
+}
+
+namespace {
+
+// Every tool with arguments for a short run that writes under --out.
+struct ToolRun {
+  const char* name;
+  const char* args;  // before "--out DIR"
+};
+const ToolRun kShortRuns[] = {
+    {"raycast", "cube.obj rays.txt"},
+    {"quickstart", "--seconds 0.05 --width 8 --height 8 --hood-width 16 --hood-height 9"},
+    {"reference_scene", ""},
+    {"custom_sensor", "--seconds 0.2"},
+    {"imu_stationary", "--seconds 0.04"},
+    {"camera_lens", "--width 32 --height 18"},
+    {"camera_noise", "--width 32 --height 32 --frames 1 --bins 4"},
+    {"lidar_walls", ""},
+    {"sensorcl-bench", "lockstep --quick --sim-seconds 0.01"},
+};
+
+}  // namespace
+
+TEST_CASE("tools: an --out that cannot be written gives exit 1 and one line naming it, for every tool") {
+  TempDir dir;
+  spit(dir / "cube.obj", kCubeObj);
+  spit(dir / "rays.txt", kCubeRays);
+  spit(dir / "a_file", "not a directory\n");
+  // Tests run as root, which a read-only mode does not stop: a path under a
+  // regular file cannot be created, and /proc/self is a directory in which
+  // no file can be created.
+  for (const std::string out : {"a_file/out", "/proc/self"}) {
+    for (const ToolRun& t : kShortRuns) {
+      CAPTURE(out);
+      CAPTURE(t.name);
+      const Run r = run(dir, quote(tool(t.name)) + " " + t.args + " --out " + quote(out));
+      INFO(r.out);
+      CHECK(r.code == 1);
+      CHECK(one_line(r.err));
+      CHECK(r.err.find(out) != std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("tools: a write that fails (disk full) is an error, not a silent success") {
+  TempDir dir;
+  fs::create_directories(dir / "out");
+  fs::create_symlink("/dev/full", dir / "out/speed.csv");
+  const Run r = run(dir, quote(tool("custom_sensor")) + " --seconds 0.2 --out out");
+  CHECK(r.code == 1);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("speed.csv") != std::string::npos);
+  CHECK(r.out.find("written") == std::string::npos);
+}
+
+TEST_CASE("tools: every numeric option rejects NaN, infinities, negatives and huge values (exit 2, one line)") {
+  TempDir dir;
+  const struct {
+    const char* tool;
+    const char* prefix;  // arguments the tool needs before the option
+    std::vector<const char*> options;
+  } kNumeric[] = {
+      {"camera_lens", "", {"--width", "--height", "--hfov", "--supersample"}},
+      {"camera_noise", "", {"--seed", "--width", "--height", "--frames", "--bins"}},
+      {"custom_sensor", "", {"--seed", "--seconds"}},
+      {"imu_stationary", "", {"--seed", "--seconds"}},
+      {"quickstart", "", {"--seconds", "--seed", "--devices", "--width", "--height", "--hood-width", "--hood-height"}},
+      {"raycast", "a.obj rays.txt", {"--device"}},
+      {"reference_scene", "", {"--seed"}},
+      {"sensorcl-bench", "lidar", {"--sim-seconds", "--max-count", "--max-pixels", "--seed"}},
+  };
+  for (const auto& t : kNumeric) {
+    for (const char* option : t.options) {
+      for (const char* value : {"nan", "inf", "-inf", "-1", "1e300", "18446744073709551616", "3x", ""}) {
+        CAPTURE(t.tool);
+        CAPTURE(option);
+        CAPTURE(value);
+        const Run r = run(dir, quote(tool(t.tool)) + " " + t.prefix + " " + option + " " + quote(std::string(value)) +
+                                   " --out out");
+        CHECK(r.code == 2);
+        CHECK(one_line(r.err));
+        CHECK(r.err.find(option) != std::string::npos);
+      }
+    }
+  }
+  CHECK(!fs::exists(dir / "out"));
+}
+
+TEST_CASE("tools: --seed -1 is rejected, not wrapped to 2^64 - 1; the largest seed is taken") {
+  TempDir dir;
+  const Run r = run(dir, quote(tool("reference_scene")) + " --seed -1 --out out");
+  CHECK(r.code == 2);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("--seed") != std::string::npos);
+  CHECK(!fs::exists(dir / "out"));
+  const Run max = run(dir, quote(tool("reference_scene")) + " --seed 18446744073709551615 --out out");
+  INFO(max.err);
+  CHECK(max.code == 0);
+}
+
+TEST_CASE("tools: impossible device choices and lenses are usage errors (exit 2, one line)") {
+  TempDir dir;
+  spit(dir / "cube.obj", kCubeObj);
+  spit(dir / "rays.txt", kCubeRays);
+  for (const std::string& cmd :
+       {quote(tool("raycast")) + " cube.obj rays.txt --device 99", quote(tool("raycast")) + " cube.obj rays.txt --device-kind foo",
+        quote(tool("sensorcl-bench")) + " lockstep --device-kind foo --out out",
+        quote(tool("camera_lens")) + " --width 100 --height 8000 --out out",
+        quote(tool("camera_lens")) + " --hfov 3.0 --width 1000 --height 1000 --out out"}) {
+    CAPTURE(cmd);
+    const Run r = run(dir, cmd);
+    CHECK(r.code == 2);
+    CHECK(one_line(r.err));
+  }
+  CHECK(!fs::exists(dir / "out"));
 }
