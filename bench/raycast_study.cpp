@@ -247,7 +247,9 @@ int run_raycast(const StudyOptions& opt) {
   const EmbreeScene flat(scene, true), instanced(scene, false);
 #endif
   RayCaster packet8(dev, 8), packet1(dev, 1);
-  for (const auto& [name, rays] : sets) {
+  for (const auto& set : sets) {  // no structured binding: clang before 16 cannot capture one in a lambda
+    const std::string& name = set.first;
+    const std::vector<Ray>& rays = set.second;
     // Every engine traces the same rays; rounds interleave the engines so
     // that a disturbance of the shared machine hits all of them alike, and
     // the best round of each is kept.

@@ -30,6 +30,9 @@ template <class T>
 struct Range {
   T min, max;
 };
+// Spelled out for compilers without aggregate deduction (clang < 17).
+template <class T>
+Range(T, T) -> Range<T>;
 // Seeds take any 64-bit value, but not "-1" (which would wrap to 2^64 - 1).
 inline constexpr Range<uint64_t> kAnySeed{0, std::numeric_limits<uint64_t>::max()};
 

@@ -56,7 +56,9 @@ using test::stats;
 }  // namespace
 
 TEST_CASE("gps: at the origin it reports the reference point exactly") {
-  for (const auto& [lat, lon, h] : {std::tuple{42.283, -71.35, 0.0}, {-33.9, 151.2, 55.0}, {89.9, 10.0, -20.0}}) {
+  for (const auto& point : {std::tuple{42.283, -71.35, 0.0}, {-33.9, 151.2, 55.0}, {89.9, 10.0, -20.0}}) {
+    // Not a structured binding: clang before 16 cannot name one in CAPTURE's lambda.
+    const double lat = std::get<0>(point), lon = std::get<1>(point), h = std::get<2>(point);
     GpsParams p;
     p.latitude = lat;
     p.longitude = lon;

@@ -188,7 +188,8 @@ void check_error_names(const fs::path& path, F&& f) {
 TEST_CASE("image io: EXR round-trips 1-, 3- and 4-component channels bit for bit, +inf and NaN included") {
   TempDir dir;
   for (uint32_t components : {1u, 3u, 4u}) {
-    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {7, 3}, {1, 50}}) {
+    for (const auto& size : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {7, 3}, {1, 50}}) {
+      const uint32_t w = size.first, h = size.second;  // clang before 16 cannot CAPTURE a structured binding
       CAPTURE(components);
       CAPTURE(w);
       CAPTURE(h);
@@ -219,7 +220,9 @@ TEST_CASE("image io: EXR files have the documented layout: Y, RGB, RGBA or C0..C
       {5, {"C0", "C1", "C2", "C3", "C4"}},
       {11, {"C0", "C1", "C10", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9"}},
   };
-  for (const auto& [components, names] : cases) {
+  for (const auto& entry : cases) {
+    const auto& [count, names] = entry;
+    const uint32_t components = count;  // clang before 16 cannot CAPTURE a structured binding
     CAPTURE(components);
     const Channel c = test_channel("points", 5, 2, components);
     const fs::path file = dir / cat({"n", std::to_string(components), ".exr"});
@@ -269,7 +272,8 @@ TEST_CASE("image io: PNG round-trips gray, gray+alpha, RGB and RGBA, 8 bits, thr
   TempDir dir;
   const uint32_t formats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB, PNG_FORMAT_RGBA};
   for (uint32_t channels = 1; channels <= 4; ++channels) {
-    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {5, 7}}) {
+    for (const auto& size : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {5, 7}}) {
+      const uint32_t w = size.first, h = size.second;  // clang before 16 cannot CAPTURE a structured binding
       CAPTURE(channels);
       CAPTURE(w);
       CAPTURE(h);

@@ -51,7 +51,9 @@ TEST_CASE("samples: lidar_walls reproduces report Figure 4.5 (1, 9, 81 samples, 
   }
   REQUIRE(by_samples.size() == 3);
   std::map<int, double> switches;
-  for (const auto& [samples, rows] : by_samples) {
+  for (const auto& entry : by_samples) {
+    const int samples = entry.first;  // clang before 16 cannot CAPTURE a structured binding
+    const std::vector<Row>& rows = entry.second;
     CAPTURE(samples);
     REQUIRE(rows.size() == 97);  // -0.12 .. +0.12 m in steps of 0.0025 m
     double min_intensity = INFINITY, switch_at = NAN;

@@ -766,7 +766,8 @@ TEST_CASE("mesh io: UTF-16 and UTF-32 files are named as such in every text form
                                                 {2, false, false, "UTF-16LE"}, {2, true, false, "UTF-16BE"},
                                                 {4, false, true, "UTF-32LE"}, {4, true, false, "UTF-32BE"}}) {
       CAPTURE(f.file);
-      CAPTURE(bom);
+      const bool with_bom = bom;  // clang before 16 cannot name a structured binding in CAPTURE's lambda
+      CAPTURE(with_bom);
       check_load_error(write_file(dir / f.file, widen(f.text, bytes, big, bom)),
                        std::string("the file is ") + name + " text");
     }

@@ -643,8 +643,10 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3), hood PNGs (k / 30 <= 0.3).
   CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3 + 10);
   CHECK(fa.count("hood/000009.png") == 1);
-  for (const auto& [name, bytes] : fa) {
-    CAPTURE(name);
+  for (const auto& entry : fa) {
+    const auto& [name, bytes] = entry;
+    const std::string& file = name;  // clang before 16 cannot CAPTURE a structured binding
+    CAPTURE(file);
     REQUIRE(fb.count(name));
     CHECK(bytes == fb[name]);
   }
@@ -665,8 +667,10 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
     REQUIRE(two.code == 0);
     CHECK(two.out.find("devices used: 2") != std::string::npos);
     auto f2 = output_files(dir / "two");
-    for (const auto& [name, bytes] : fa) {
-      CAPTURE(name);
+    for (const auto& entry : fa) {
+      const auto& [name, bytes] = entry;
+      const std::string& file = name;  // clang before 16 cannot CAPTURE a structured binding
+      CAPTURE(file);
       if (name == "plan.txt") continue;  // the schedule differs
       CHECK(bytes == f2[name]);
     }
