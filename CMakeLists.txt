@@ -16,6 +16,18 @@ if(SENSORCL_WERROR)
   list(APPEND SENSORCL_WARNINGS -Werror)
 endif()
 
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): everything is built with
+# coverage instrumentation, ASan and UBSan; only the harnesses link libFuzzer.
+option(SENSORCL_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
+if(SENSORCL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SENSORCL_FUZZ=ON needs clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # OpenCL 1.2 entry points are enough; the C++ bindings target it too so that
 # any ICD (PoCL, NVIDIA, AMD, Intel) works.
 add_compile_definitions(CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
@@ -86,7 +98,11 @@ endif()
 enable_testing()
 file(GLOB SENSORCL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
 sensorcl_executable(sensorcl-tests ${SENSORCL_TEST_SOURCES})
-target_link_libraries(sensorcl-tests PRIVATE doctest::doctest PNG::PNG)
+target_link_libraries(sensorcl-tests PRIVATE doctest::doctest PNG::PNG JPEG::JPEG)
 target_compile_definitions(sensorcl-tests PRIVATE
   SENSORCL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" SENSORCL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(${CMAKE_SOURCE_DIR}/cmake/tests.cmake)
+
+if(SENSORCL_FUZZ)
+  include(${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz.cmake)
+endif()

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Fuzzes every file reader: builds the libFuzzer harnesses of tests/fuzz with
+# clang (-fsanitize=fuzzer,address,undefined; SENSORCL_FUZZ=ON) into
+# build-fuzz/, writes the seed corpus (fuzz_corpus, from the library's own
+# writers) and runs each harness for SECONDS (default 30). Any crash, sanitizer
+# report, exception other than sensorcl::Error, timeout (10 s per input) or
+# memory blow-up (2 GB) fails the script; the input that did it is left in
+# build-fuzz/artifacts/. The working corpus (build-fuzz/corpus/<harness>/)
+# grows across runs.
+#
+# Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]   harnesses: obj ply stl off texture pcd exr
+# JOBS=N sets build parallelism (default 2).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build="$root/build-fuzz"
+seconds=${1:-30}
+shift || true
+harnesses=("$@")
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off texture pcd exr)
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSENSORCL_FUZZ=ON \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" >/dev/null
+targets=(fuzz_corpus)
+for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
+cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
+
+rm -rf "$build/seeds"
+"$build/bin/fuzz_corpus" "$build/seeds"
+mkdir -p "$build/artifacts"
+symbolizer=$(ls /usr/lib/llvm-*/bin/llvm-symbolizer 2>/dev/null | sort -V | tail -n 1 || true)
+[ -n "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+failed=()
+for h in "${harnesses[@]}"; do
+  mkdir -p "$build/corpus/$h"
+  log="$build/fuzz_$h.log"
+  echo "fuzz: $h for ${seconds} s"
+  if ! "$build/bin/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$build/artifacts/$h-" "$build/corpus/$h" "$build/seeds/$h" >"$log" 2>&1; then
+    echo "fuzz: $h FAILED; the end of $log:"
+    tail -n 40 "$log"
+    failed+=("$h")
+  else
+    grep -E "stat::number_of_executed_units|stat::new_units_added" "$log" | sed "s/^/  /" || true
+  fi
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: crashes in: ${failed[*]} (inputs in $build/artifacts/)"
+  exit 1
+fi
+echo "fuzz: no crash in ${harnesses[*]}"
