@@ -103,10 +103,51 @@ void write_exr(const std::filesystem::path& path, const Channel& channel) {
   }
 }
 
+
+namespace {
+
+std::vector<uint8_t> read_bytes(const std::filesystem::path& path);
+
+// OpenEXR allocates each header attribute's declared size before reading it,
+// so a corrupt size in a small file asks for gigabytes. The header is
+// "v/1\x01" magic, a 4-byte version, then attributes "name\0type\0" + int32
+// size + value, ended by an empty name; each size of the first header is
+// checked against the bytes that remain. Anything else is left to OpenEXR.
+void check_exr_attribute_sizes(std::string_view bytes, const std::string& where) {
+  if (bytes.substr(0, 4) != std::string_view("\x76\x2f\x31\x01", 4)) return;
+  size_t pos = 8;
+  auto cstring = [&]() -> std::string {
+    const size_t end = bytes.find('\0', pos);
+    if (end == std::string::npos) throw Error("OpenEXR header is truncated", where);
+    std::string s(bytes.substr(pos, end - pos));
+    pos = end + 1;
+    return s;
+  };
+  while (pos < bytes.size()) {
+    const std::string name = cstring();
+    if (name.empty()) return;  // end of the (first) header
+    cstring();                 // type
+    if (bytes.size() - pos < 4) throw Error("OpenEXR header is truncated", where);
+    int32_t size = 0;
+    std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as the host
+    pos += 4;
+    if (size < 0 || size_t(size) > bytes.size() - pos)
+      throw Error("OpenEXR header attribute '" + name + "' declares " + std::to_string(size) + " bytes, but only " +
+                      std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
+                  where);
+    pos += size_t(size);
+  }
+  throw Error("OpenEXR header is truncated", where);
+}
+
+}  // namespace
+
 Channel read_exr(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error("no such file", where);
+  const std::vector<uint8_t> bytes = read_bytes(path);
+  check_exr_attribute_sizes(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), where);
   try {
     Imf::InputFile file(where.c_str());
     const Imf::Header& header = file.header();
@@ -199,6 +240,16 @@ Rgb8Image decode_png(const std::vector<uint8_t>& bytes, const std::string& where
     png_image_free(&image);
     throw Error("PNG of " + std::to_string(image.width) + " x " + std::to_string(image.height) + " px is too large or empty", where);
   }
+  // Deflate expands at most 1032:1 and a pixel takes at least 1 bit, so a
+  // file cannot hold more pixels than this: refuse before allocating them.
+  const size_t max_pixels = bytes.size() * 1032 * 8;
+  if (n > max_pixels) {
+    png_image_free(&image);
+    throw Error("PNG header declares " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                    " px, more than its " + std::to_string(bytes.size()) +
+                    " bytes can hold (deflate expands at most 1032:1): truncated or corrupt",
+                where);
+  }
   std::vector<uint8_t> rgba(n * 4);
   if (!png_image_finish_read(&image, nullptr, rgba.data(), 0, nullptr)) {
     const std::string message = image.message;
@@ -224,7 +275,11 @@ void jpeg_fail(j_common_ptr info) {
   std::longjmp(err->jump, 1);
 }
 
-void jpeg_quiet(j_common_ptr, int) {}
+// libjpeg reports corrupt or missing data as a warning (level -1) and goes
+// on with grey pixels; a truncated or corrupt file is an error here.
+void jpeg_warning_fails(j_common_ptr info, int level) {
+  if (level < 0) jpeg_fail(info);
+}
 
 // Plain C-style decoding between setjmp and longjmp: no object with a
 // destructor lives in this frame.
@@ -233,7 +288,7 @@ bool decode_jpeg_c(const uint8_t* data, size_t size, uint8_t** pixels, uint32_t*
   jpeg_decompress_struct info;
   info.err = jpeg_std_error(&err->mgr);
   err->mgr.error_exit = jpeg_fail;
-  err->mgr.emit_message = jpeg_quiet;
+  err->mgr.emit_message = jpeg_warning_fails;
   err->message[0] = 0;
   *pixels = nullptr;
   if (setjmp(err->jump)) {
@@ -253,14 +308,23 @@ bool decode_jpeg_c(const uint8_t* data, size_t size, uint8_t** pixels, uint32_t*
     jpeg_destroy_decompress(&info);
     return false;
   }
+  // The buffer grows with the rows decoded, so a header that declares more
+  // rows than the data holds fails before its whole size is allocated.
   const size_t stride = size_t(info.output_width) * 3;
-  *pixels = static_cast<uint8_t*>(std::malloc(stride * info.output_height));
-  if (!*pixels) {
-    std::snprintf(err->message, sizeof err->message, "out of memory");
-    jpeg_destroy_decompress(&info);
-    return false;
-  }
+  size_t rows_allocated = 0;
   while (info.output_scanline < info.output_height) {
+    if (info.output_scanline == rows_allocated) {
+      rows_allocated = std::min<size_t>(info.output_height, std::max<size_t>(16, 2 * rows_allocated));
+      auto* grown = static_cast<uint8_t*>(std::realloc(*pixels, stride * rows_allocated));
+      if (!grown) {
+        std::snprintf(err->message, sizeof err->message, "out of memory");
+        jpeg_destroy_decompress(&info);
+        std::free(*pixels);
+        *pixels = nullptr;
+        return false;
+      }
+      *pixels = grown;
+    }
     JSAMPROW row = *pixels + size_t(info.output_scanline) * stride;
     jpeg_read_scanlines(&info, &row, 1);
   }

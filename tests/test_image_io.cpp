@@ -22,6 +22,7 @@
 
 #include "engine/error.hpp"
 #include "engine/image_io.hpp"
+#include "tests/jpeg_encode.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
@@ -327,4 +328,98 @@ TEST_CASE("image io: range_to_gray8 maps near bright, far dim, no return black")
   CHECK_THROWS_AS(range_to_gray8(range, nan), Error);
   CHECK_THROWS_AS(range_to_gray8(Channel{"rgb", 1, 1, 3, {1, 2, 3}}, 10.0f), Error);
   CHECK_THROWS_AS(range_to_gray8(Channel{"range", 2, 2, 1, {1, 2, 3}}, 10.0f), Error);
+}
+
+namespace {
+
+// The process's peak resident memory (VmHWM) in MB since reset_peak_memory().
+void reset_peak_memory() { std::ofstream("/proc/self/clear_refs") << "5"; }
+double peak_memory_mb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1;
+}
+
+uint32_t crc32(const std::string& bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) {
+    crc ^= b;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void put_be32(std::string& s, size_t at, uint32_t v) {
+  for (int k = 0; k < 4; ++k) s[at + k] = static_cast<char>(v >> (24 - 8 * k));
+}
+
+std::string gradient_jpeg(uint32_t w, uint32_t h) {
+  std::vector<uint8_t> pixels(size_t(w) * h * 3);
+  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(i * 7);
+  return test::encode_jpeg(pixels, w, h, 3);
+}
+
+}  // namespace
+
+TEST_CASE("image io: a truncated JPEG is an error, not an image completed in grey (fuzzer)") {
+  TempDir dir;
+  const std::string whole = gradient_jpeg(64, 64);
+  std::ofstream(dir / "whole.jpg", std::ios::binary) << whole;
+  CHECK(read_rgb8(dir / "whole.jpg").height == 64);
+  std::ofstream(dir / "cut.jpg", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  check_error_names(dir / "cut.jpg", [&] { read_rgb8(dir / "cut.jpg"); });
+}
+
+TEST_CASE("image io: a JPEG header declaring more rows than its data holds fails without allocating them (fuzzer)") {
+  TempDir dir;
+  std::string bytes = gradient_jpeg(16, 16);
+  const size_t sof = bytes.find("\xFF\xC0");  // baseline frame header: FF C0, length, precision, height, width
+  REQUIRE(sof != std::string::npos);
+  bytes[sof + 5] = static_cast<char>(60000 >> 8);
+  bytes[sof + 6] = static_cast<char>(60000 & 0xFF);
+  std::ofstream(dir / "tall.jpg", std::ios::binary) << bytes;
+  check_error_names(dir / "tall.jpg", [&] { read_rgb8(dir / "tall.jpg"); });
+}
+
+TEST_CASE("image io: a PNG header declaring more pixels than the file can hold is refused before decoding (fuzzer)") {
+  TempDir dir;
+  write_png(dir / "small.png", {1, 2, 3, 4}, 2, 2, 1);
+  std::string bytes = slurp(dir / "small.png");
+  // IHDR: length at 8, "IHDR" at 12, width at 16, height at 20, CRC of type and data at 29.
+  REQUIRE(bytes.substr(12, 4) == "IHDR");
+  put_be32(bytes, 16, 2000);
+  put_be32(bytes, 20, 2000);
+  put_be32(bytes, 29, crc32(bytes.substr(12, 17)));
+  std::ofstream(dir / "huge.png", std::ios::binary) << bytes;
+  try {
+    read_rgb8(dir / "huge.png");
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.where() == (dir / "huge.png").string());
+    CHECK_MESSAGE(e.reason().find("2000 x 2000 px, more than its") != std::string::npos, e.what());
+  }
+}
+
+TEST_CASE("image io: an EXR header attribute declaring more bytes than the file has is refused before OpenEXR allocates them (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("sensorclChannel\0string\0", 23);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  const int32_t size = 200000000;  // OpenEXR 3.1 would allocate 200 MB for it
+  std::memcpy(&bytes[at + key.size()], &size, 4);
+  std::ofstream(dir / "huge.exr", std::ios::binary) << bytes;
+  reset_peak_memory();
+  const double before = peak_memory_mb();
+  try {
+    read_exr(dir / "huge.exr");
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.where() == (dir / "huge.exr").string());
+    CHECK_MESSAGE(e.reason().find("attribute 'sensorclChannel' declares 200000000 bytes") != std::string::npos,
+                  e.what());
+  }
+  CHECK(peak_memory_mb() - before < 100);
 }
