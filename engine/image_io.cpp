@@ -108,6 +108,20 @@ namespace {
 
 std::vector<uint8_t> read_bytes(const std::filesystem::path& path);
 
+// OpenEXR reads a channel list up to its empty name whatever the attribute's
+// size says, and so reads the rest of the header out of step: the list must be
+// entries "name\0" + 16 bytes, its empty name being its last byte.
+void check_exr_channel_list(std::string_view list, const std::string& where) {
+  size_t pos = 0;
+  while (pos < list.size() && list[pos] != '\0') {
+    const size_t end = list.find('\0', pos);
+    if (end == std::string_view::npos || list.size() - end - 1 < 16) break;
+    pos = end + 1 + 16;
+  }
+  if (pos + 1 != list.size())
+    throw Error("OpenEXR channel list does not end where its attribute size says: truncated or corrupt", where);
+}
+
 // OpenEXR allocates each header attribute's declared size before reading it,
 // so a corrupt size in a small file asks for gigabytes. The header is
 // "v/1\x01" magic, a 4-byte version, then attributes "name\0type\0" + int32
@@ -135,6 +149,7 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
       throw Error("OpenEXR header attribute '" + name + "' declares " + std::to_string(size) + " bytes, but only " +
                       std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
                   where);
+    if (name == "channels") check_exr_channel_list(bytes.substr(pos, size_t(size)), where);
     pos += size_t(size);
   }
   throw Error("OpenEXR header is truncated", where);

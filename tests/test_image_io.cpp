@@ -423,3 +423,25 @@ TEST_CASE("image io: an EXR header attribute declaring more bytes than the file 
   }
   CHECK(peak_memory_mb() - before < 100);
 }
+
+TEST_CASE("image io: an EXR channel list that does not end at its declared size is refused (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("channels\0chlist\0", 16);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  // The list is "Y\0" + 16 bytes + "\0" (19 bytes): claim 18, so OpenEXR reads its end
+  // marker as the next attribute's name and goes on out of step with the header.
+  const int32_t size = 18;
+  std::memcpy(&bytes[at + key.size()], &size, 4);
+  std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
+  try {
+    read_exr(dir / "bad.exr");
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.where() == (dir / "bad.exr").string());
+    CHECK_MESSAGE(e.reason().find("channel list does not end where its attribute size says") != std::string::npos,
+                  e.what());
+  }
+}
