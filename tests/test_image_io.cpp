@@ -174,13 +174,14 @@ PngImage read_png(const fs::path& path) {
 }
 
 template <class F>
-void check_error_names(const fs::path& path, F&& f) {
+void check_error_names(const fs::path& path, F&& f, const std::string& reason = "") {
   try {
     f();
     FAIL("no sensorcl::Error thrown for " << path);
   } catch (const Error& e) {
     CHECK(e.where() == path.string());
     CHECK(std::string(e.what()).find(path.string()) != std::string::npos);
+    CHECK_MESSAGE(e.reason().find(reason) != std::string::npos, e.what());
   }
 }
 
@@ -392,13 +393,8 @@ TEST_CASE("image io: a PNG header declaring more pixels than the file can hold i
   put_be32(bytes, 20, 2000);
   put_be32(bytes, 29, crc32(bytes.substr(12, 17)));
   std::ofstream(dir / "huge.png", std::ios::binary) << bytes;
-  try {
-    read_rgb8(dir / "huge.png");
-    FAIL("no error");
-  } catch (const Error& e) {
-    CHECK(e.where() == (dir / "huge.png").string());
-    CHECK_MESSAGE(e.reason().find("2000 x 2000 px, more than its") != std::string::npos, e.what());
-  }
+  check_error_names(dir / "huge.png", [&] { read_rgb8(dir / "huge.png"); },
+                    "2000 x 2000 px, more than its");
 }
 
 TEST_CASE("image io: an EXR header attribute declaring more bytes than the file has is refused before OpenEXR allocates them (fuzzer)") {
@@ -413,14 +409,8 @@ TEST_CASE("image io: an EXR header attribute declaring more bytes than the file 
   std::ofstream(dir / "huge.exr", std::ios::binary) << bytes;
   reset_peak_memory();
   const double before = peak_memory_mb();
-  try {
-    read_exr(dir / "huge.exr");
-    FAIL("no error");
-  } catch (const Error& e) {
-    CHECK(e.where() == (dir / "huge.exr").string());
-    CHECK_MESSAGE(e.reason().find("attribute 'sensorclChannel' declares 200000000 bytes") != std::string::npos,
-                  e.what());
-  }
+  check_error_names(dir / "huge.exr", [&] { read_exr(dir / "huge.exr"); },
+                    "attribute 'sensorclChannel' declares 200000000 bytes");
   CHECK(peak_memory_mb() - before < 100);
 }
 
@@ -436,12 +426,6 @@ TEST_CASE("image io: an EXR channel list that does not end at its declared size 
   const int32_t size = 18;
   std::memcpy(&bytes[at + key.size()], &size, 4);
   std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
-  try {
-    read_exr(dir / "bad.exr");
-    FAIL("no error");
-  } catch (const Error& e) {
-    CHECK(e.where() == (dir / "bad.exr").string());
-    CHECK_MESSAGE(e.reason().find("channel list does not end where its attribute size says") != std::string::npos,
-                  e.what());
-  }
+  check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
+                    "channel list does not end where its attribute size says");
 }
