@@ -155,6 +155,35 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
   throw Error("OpenEXR header is truncated", where);
 }
 
+// Reads the pixels in strips of about 16 MB, the values growing strip by
+// strip: a header declaring a huge data window over a short file fails at
+// its first missing strip instead of allocating the whole window first.
+void read_exr_rows(Imf::InputFile& file, const std::vector<std::string>& names, Channel& out,
+                   const std::string& where) {
+  constexpr size_t kMaxRowValues = size_t(1) << 24, kStripValues = size_t(1) << 22;
+  const size_t row_values = size_t(out.width) * out.components;
+  if (row_values > kMaxRowValues)
+    throw Error("OpenEXR rows of " + std::to_string(out.width) + " px x " + std::to_string(out.components) +
+                    " channels exceed the reader's limit of " + std::to_string(kMaxRowValues) + " values",
+                where);
+  const Imath::Box2i window = file.header().dataWindow();
+  const int64_t strip_rows = int64_t(std::max<size_t>(1, kStripValues / row_values));
+  const size_t x_stride = sizeof(float) * out.components, y_stride = x_stride * out.width;
+  for (int64_t y0 = window.min.y; y0 <= window.max.y; y0 += strip_rows) {
+    const int64_t y1 = std::min<int64_t>(window.max.y, y0 + strip_rows - 1);
+    const size_t first = out.values.size();
+    out.values.resize(first + size_t(y1 - y0 + 1) * row_values, 0.0f);
+    const Imath::Box2i strip(Imath::V2i(window.min.x, static_cast<int>(y0)),
+                             Imath::V2i(window.max.x, static_cast<int>(y1)));
+    Imf::FrameBuffer buffer;
+    for (uint32_t c = 0; c < out.components; ++c)
+      buffer.insert(names[c],
+                    Imf::Slice::Make(Imf::FLOAT, out.values.data() + first + c, strip, x_stride, y_stride));
+    file.setFrameBuffer(buffer);
+    file.readPixels(static_cast<int>(y0), static_cast<int>(y1));
+  }
+}
+
 }  // namespace
 
 Channel read_exr(const std::filesystem::path& path) {
@@ -180,14 +209,7 @@ Channel read_exr(const std::filesystem::path& path) {
     out.width = static_cast<uint32_t>(width);
     out.height = static_cast<uint32_t>(height);
     out.components = static_cast<uint32_t>(names.size());
-    out.values.assign(size_t(width) * size_t(height) * out.components, 0.0f);
-
-    Imf::FrameBuffer buffer;
-    const size_t x_stride = sizeof(float) * out.components, y_stride = x_stride * size_t(width);
-    for (uint32_t c = 0; c < out.components; ++c)
-      buffer.insert(names[c], Imf::Slice::Make(Imf::FLOAT, out.values.data() + c, window, x_stride, y_stride));
-    file.setFrameBuffer(buffer);
-    file.readPixels(window.min.y, window.max.y);
+    read_exr_rows(file, names, out, where);
     return out;
   } catch (const Error&) {
     throw;

@@ -429,3 +429,19 @@ TEST_CASE("image io: an EXR channel list that does not end at its declared size 
   check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
                     "channel list does not end where its attribute size says");
 }
+
+TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("dataWindow\0box2i\0", 17);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  const int32_t xmax = 9999999;  // 10^7 x 4 px: 160 MB of floats for a file of a few hundred bytes
+  std::memcpy(&bytes[at + key.size() + 4 + 8], &xmax, 4);
+  std::ofstream(dir / "wide.exr", std::ios::binary) << bytes;
+  reset_peak_memory();
+  const double before = peak_memory_mb();
+  check_error_names(dir / "wide.exr", [&] { read_exr(dir / "wide.exr"); });
+  CHECK(peak_memory_mb() - before < 100);
+}
