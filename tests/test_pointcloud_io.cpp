@@ -324,3 +324,18 @@ TEST_CASE("pointcloud io: errors name the file") {
     CHECK(e.reason().find("65535") != std::string::npos);
   }
 }
+
+TEST_CASE("pointcloud io: a PCD saved as UTF-16 is named as such") {
+  test::TempDir dir("pcio-utf16");
+  write_pcd(dir / "a.pcd", sample_points(), false);
+  std::string wide = "\xFF\xFE";  // UTF-16LE: byte order mark, then each ASCII byte and a NUL
+  for (char c : slurp(dir / "a.pcd")) wide += std::string{c, '\0'};
+  std::ofstream(dir / "wide.pcd", std::ios::binary) << wide;
+  try {
+    read_pcd(dir / "wide.pcd");
+    FAIL("a UTF-16 PCD was read");
+  } catch (const Error& e) {
+    CHECK(e.where() == (dir / "wide.pcd").string());
+    CHECK(e.reason().find("UTF-16LE") != std::string::npos);
+  }
+}

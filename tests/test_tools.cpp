@@ -404,6 +404,15 @@ TEST_CASE("tools: raycast errors name the missing file or the malformed line, ex
     CHECK(r.code == 1);
     CHECK(r.err.find("no_such_rays.txt") != std::string::npos);
   }
+  SUBCASE("a ray file saved as UTF-16") {
+    std::string wide;
+    for (char c : std::string(kCubeRays)) wide += std::string{'\0', c};  // UTF-16BE without a byte order mark
+    spit(dir / "wide.txt", wide);
+    const Run r = run(dir, quote(tool("raycast")) + " cube.obj wide.txt");
+    CHECK(r.code == 1);
+    CHECK(one_line(r.err));
+    CHECK(r.err.find("wide.txt: the file is UTF-16BE text") != std::string::npos);
+  }
   // Line 4 is bad in each (comment and blank lines count).
   const std::string good = "# header\n0 0 5 0 0 -1\n\n";
   for (const std::string bad : {"1 2 3 4 5\n", "1 2 3 4 5 6 7\n", "1 2 three 0 0 1\n", "0 0 0 0 0 0\n",
