@@ -22,6 +22,7 @@
 
 #include "engine/error.hpp"
 #include "engine/image_io.hpp"
+#include "tests/jpeg_encode.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
@@ -173,13 +174,14 @@ PngImage read_png(const fs::path& path) {
 }
 
 template <class F>
-void check_error_names(const fs::path& path, F&& f) {
+void check_error_names(const fs::path& path, F&& f, const std::string& reason = "") {
   try {
     f();
     FAIL("no sensorcl::Error thrown for " << path);
   } catch (const Error& e) {
     CHECK(e.where() == path.string());
     CHECK(std::string(e.what()).find(path.string()) != std::string::npos);
+    CHECK_MESSAGE(e.reason().find(reason) != std::string::npos, e.what());
   }
 }
 
@@ -188,7 +190,8 @@ void check_error_names(const fs::path& path, F&& f) {
 TEST_CASE("image io: EXR round-trips 1-, 3- and 4-component channels bit for bit, +inf and NaN included") {
   TempDir dir;
   for (uint32_t components : {1u, 3u, 4u}) {
-    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {7, 3}, {1, 50}}) {
+    for (const auto& size : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {7, 3}, {1, 50}}) {
+      const uint32_t w = size.first, h = size.second;  // clang before 16 cannot CAPTURE a structured binding
       CAPTURE(components);
       CAPTURE(w);
       CAPTURE(h);
@@ -219,7 +222,9 @@ TEST_CASE("image io: EXR files have the documented layout: Y, RGB, RGBA or C0..C
       {5, {"C0", "C1", "C2", "C3", "C4"}},
       {11, {"C0", "C1", "C10", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9"}},
   };
-  for (const auto& [components, names] : cases) {
+  for (const auto& entry : cases) {
+    const auto& [count, names] = entry;
+    const uint32_t components = count;  // clang before 16 cannot CAPTURE a structured binding
     CAPTURE(components);
     const Channel c = test_channel("points", 5, 2, components);
     const fs::path file = dir / cat({"n", std::to_string(components), ".exr"});
@@ -269,7 +274,8 @@ TEST_CASE("image io: PNG round-trips gray, gray+alpha, RGB and RGBA, 8 bits, thr
   TempDir dir;
   const uint32_t formats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB, PNG_FORMAT_RGBA};
   for (uint32_t channels = 1; channels <= 4; ++channels) {
-    for (auto [w, h] : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {5, 7}}) {
+    for (const auto& size : {std::pair<uint32_t, uint32_t>{1, 1}, {32, 18}, {5, 7}}) {
+      const uint32_t w = size.first, h = size.second;  // clang before 16 cannot CAPTURE a structured binding
       CAPTURE(channels);
       CAPTURE(w);
       CAPTURE(h);
@@ -323,4 +329,119 @@ TEST_CASE("image io: range_to_gray8 maps near bright, far dim, no return black")
   CHECK_THROWS_AS(range_to_gray8(range, nan), Error);
   CHECK_THROWS_AS(range_to_gray8(Channel{"rgb", 1, 1, 3, {1, 2, 3}}, 10.0f), Error);
   CHECK_THROWS_AS(range_to_gray8(Channel{"range", 2, 2, 1, {1, 2, 3}}, 10.0f), Error);
+}
+
+namespace {
+
+// The process's peak resident memory (VmHWM) in MB since reset_peak_memory().
+void reset_peak_memory() { std::ofstream("/proc/self/clear_refs") << "5"; }
+double peak_memory_mb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1;
+}
+
+uint32_t crc32(const std::string& bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) {
+    crc ^= b;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void put_be32(std::string& s, size_t at, uint32_t v) {
+  for (int k = 0; k < 4; ++k) s[at + k] = static_cast<char>(v >> (24 - 8 * k));
+}
+
+std::string gradient_jpeg(uint32_t w, uint32_t h) {
+  std::vector<uint8_t> pixels(size_t(w) * h * 3);
+  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(i * 7);
+  return test::encode_jpeg(pixels, w, h, 3);
+}
+
+}  // namespace
+
+TEST_CASE("image io: a truncated JPEG is an error, not an image completed in grey (fuzzer)") {
+  TempDir dir;
+  const std::string whole = gradient_jpeg(64, 64);
+  std::ofstream(dir / "whole.jpg", std::ios::binary) << whole;
+  CHECK(read_rgb8(dir / "whole.jpg").height == 64);
+  std::ofstream(dir / "cut.jpg", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  check_error_names(dir / "cut.jpg", [&] { read_rgb8(dir / "cut.jpg"); });
+}
+
+TEST_CASE("image io: a JPEG header declaring more rows than its data holds fails without allocating them (fuzzer)") {
+  TempDir dir;
+  std::string bytes = gradient_jpeg(16, 16);
+  const size_t sof = bytes.find("\xFF\xC0");  // baseline frame header: FF C0, length, precision, height, width
+  REQUIRE(sof != std::string::npos);
+  bytes[sof + 5] = static_cast<char>(60000 >> 8);
+  bytes[sof + 6] = static_cast<char>(60000 & 0xFF);
+  std::ofstream(dir / "tall.jpg", std::ios::binary) << bytes;
+  check_error_names(dir / "tall.jpg", [&] { read_rgb8(dir / "tall.jpg"); });
+}
+
+TEST_CASE("image io: a PNG header declaring more pixels than the file can hold is refused before decoding (fuzzer)") {
+  TempDir dir;
+  write_png(dir / "small.png", {1, 2, 3, 4}, 2, 2, 1);
+  std::string bytes = slurp(dir / "small.png");
+  // IHDR: length at 8, "IHDR" at 12, width at 16, height at 20, CRC of type and data at 29.
+  REQUIRE(bytes.substr(12, 4) == "IHDR");
+  put_be32(bytes, 16, 2000);
+  put_be32(bytes, 20, 2000);
+  put_be32(bytes, 29, crc32(bytes.substr(12, 17)));
+  std::ofstream(dir / "huge.png", std::ios::binary) << bytes;
+  check_error_names(dir / "huge.png", [&] { read_rgb8(dir / "huge.png"); },
+                    "2000 x 2000 px, more than its");
+}
+
+TEST_CASE("image io: an EXR header attribute declaring more bytes than the file has is refused before OpenEXR allocates them (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("sensorclChannel\0string\0", 23);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  const int32_t size = 200000000;  // OpenEXR 3.1 would allocate 200 MB for it
+  std::memcpy(&bytes[at + key.size()], &size, 4);
+  std::ofstream(dir / "huge.exr", std::ios::binary) << bytes;
+  reset_peak_memory();
+  const double before = peak_memory_mb();
+  check_error_names(dir / "huge.exr", [&] { read_exr(dir / "huge.exr"); },
+                    "attribute 'sensorclChannel' declares 200000000 bytes");
+  CHECK(peak_memory_mb() - before < 100);
+}
+
+TEST_CASE("image io: an EXR channel list that does not end at its declared size is refused (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("channels\0chlist\0", 16);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  // The list is "Y\0" + 16 bytes + "\0" (19 bytes): claim 18, so OpenEXR reads its end
+  // marker as the next attribute's name and goes on out of step with the header.
+  const int32_t size = 18;
+  std::memcpy(&bytes[at + key.size()], &size, 4);
+  std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
+  check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
+                    "channel list does not end where its attribute size says");
+}
+
+TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("dataWindow\0box2i\0", 17);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  const int32_t xmax = 9999999;  // 10^7 x 4 px: 160 MB of floats for a file of a few hundred bytes
+  std::memcpy(&bytes[at + key.size() + 4 + 8], &xmax, 4);
+  std::ofstream(dir / "wide.exr", std::ios::binary) << bytes;
+  reset_peak_memory();
+  const double before = peak_memory_mb();
+  check_error_names(dir / "wide.exr", [&] { read_exr(dir / "wide.exr"); });
+  CHECK(peak_memory_mb() - before < 100);
 }
