@@ -160,7 +160,7 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
 // its first missing strip instead of allocating the whole window first.
 void read_exr_rows(Imf::InputFile& file, const std::vector<std::string>& names, Channel& out,
                    const std::string& where) {
-  constexpr size_t kMaxRowValues = size_t(1) << 24, kStripValues = size_t(1) << 22;
+  constexpr size_t kMaxRowValues = size_t(1) << 22, kStripValues = size_t(1) << 22;  // 16 MB each
   const size_t row_values = size_t(out.width) * out.components;
   if (row_values > kMaxRowValues)
     throw Error("OpenEXR rows of " + std::to_string(out.width) + " px x " + std::to_string(out.components) +
