@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs SensorCL's build and run dependencies from Debian packages, only
-# what is missing, so a fresh machine needs nothing by hand.
+# what is missing, so a fresh machine needs nothing by hand. Arguments name
+# further packages (the sanitizer and fuzzing scripts add clang's).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers pocl-opencl-icd clinfo
   libeigen3-dev libopenmesh-dev libopenexr-dev libgeographiclib-dev doctest-dev
   libembree-dev libpng-dev libjpeg62-turbo-dev gnuplot-nox
+  "$@"
 )
 missing=()
 for p in "${packages[@]}"; do

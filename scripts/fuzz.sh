@@ -16,6 +16,7 @@ build="$root/build-fuzz"
 seconds=${1:-30}
 shift || true
 harnesses=("$@")
+bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev
 [ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off texture pcd exr)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
