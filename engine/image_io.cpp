@@ -118,7 +118,7 @@ void check_exr_channel_list(std::string_view list, const std::string& where) {
     if (end == std::string_view::npos || list.size() - end - 1 < 16) break;
     pos = end + 1 + 16;
   }
-  if (pos + 1 != list.size())
+  if (pos + 1 != list.size() || list[pos] != '\0')
     throw Error("OpenEXR channel list does not end where its attribute size says: truncated or corrupt", where);
 }
 

@@ -430,6 +430,24 @@ TEST_CASE("image io: an EXR channel list that does not end at its declared size 
                     "channel list does not end where its attribute size says");
 }
 
+TEST_CASE("image io: an EXR channel list whose last byte is not its end marker is refused (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string key = std::string("channels\0chlist\0", 16);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  // "Y\0" + 16 bytes + "\0": the size is right, but the end marker is
+  // overwritten, so OpenEXR reads on into the next attribute as channels
+  // (the fuzzer's case made it allocate 1.8 GB for a string of a 194-byte file).
+  const size_t list = at + key.size() + 4;
+  REQUIRE(bytes[list + 18] == '\0');
+  bytes[list + 18] = 'n';
+  std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
+  check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
+                    "channel list does not end where its attribute size says");
+}
+
 TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
   TempDir dir;
   write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
