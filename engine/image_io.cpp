@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -122,6 +123,33 @@ void check_exr_channel_list(std::string_view list, const std::string& where) {
     throw Error("OpenEXR channel list does not end where its attribute size says: truncated or corrupt", where);
 }
 
+// OpenEXR reads the value of a fixed-size type (box2i, v2f, ...) by its type,
+// whatever its declared size, and a preview by its own width and height: a
+// size that disagrees would leave OpenEXR reading the rest of the header out
+// of step with the sizes checked here. The value sizes of OpenEXR 3.1's types.
+void check_exr_value_size(const std::string& name, const std::string& type, std::string_view value,
+                          const std::string& where) {
+  static constexpr std::pair<std::string_view, size_t> kFixed[] = {
+      {"box2i", 16},      {"box2f", 16},     {"box2d", 32},          {"v2i", 8},     {"v2f", 8},
+      {"v2d", 16},        {"v3i", 12},       {"v3f", 12},            {"v3d", 24},    {"m33f", 36},
+      {"m33d", 72},       {"m44f", 64},      {"m44d", 128},          {"int", 4},     {"float", 4},
+      {"double", 8},      {"rational", 8},   {"timecode", 8},        {"keycode", 28}, {"tiledesc", 9},
+      {"chromaticities", 32}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1},  {"deepImageState", 1}};
+  size_t expected = std::string_view::npos;
+  for (const auto& [t, n] : kFixed)
+    if (type == t) expected = n;
+  if (type == "preview" && value.size() >= 8) {
+    uint32_t w = 0, h = 0;
+    std::memcpy(&w, value.data(), 4);
+    std::memcpy(&h, value.data() + 4, 4);
+    expected = 8 + 4 * uint64_t(w) * h;
+  }
+  if (expected != std::string_view::npos && value.size() != expected)
+    throw Error("OpenEXR header attribute '" + name + "' of type '" + type + "' has " + std::to_string(value.size()) +
+                    " bytes, not the " + std::to_string(expected) + " its type takes: corrupt",
+                where);
+}
+
 // OpenEXR allocates each header attribute's declared size before reading it,
 // so a corrupt size in a small file asks for gigabytes. The header is
 // "v/1\x01" magic, a 4-byte version, then attributes "name\0type\0" + int32
@@ -140,7 +168,7 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
   while (pos < bytes.size()) {
     const std::string name = cstring();
     if (name.empty()) return;  // end of the (first) header
-    cstring();                 // type
+    const std::string type = cstring();
     if (bytes.size() - pos < 4) throw Error("OpenEXR header is truncated", where);
     int32_t size = 0;
     std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as the host
@@ -149,7 +177,9 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
       throw Error("OpenEXR header attribute '" + name + "' declares " + std::to_string(size) + " bytes, but only " +
                       std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
                   where);
-    if (name == "channels") check_exr_channel_list(bytes.substr(pos, size_t(size)), where);
+    const std::string_view value = bytes.substr(pos, size_t(size));
+    if (type == "chlist") check_exr_channel_list(value, where);
+    check_exr_value_size(name, type, value, where);
     pos += size_t(size);
   }
   throw Error("OpenEXR header is truncated", where);

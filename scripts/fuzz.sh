@@ -6,7 +6,7 @@
 # report, exception other than sensorcl::Error, timeout (10 s per input) or
 # memory blow-up (2 GB) fails the script; the input that did it is left in
 # build-fuzz/artifacts/. The working corpus (build-fuzz/corpus/<harness>/)
-# grows across runs.
+# grows across runs. libFuzzer's seed is SENSORCL_FUZZ_SEED (default 1).
 #
 # Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]   harnesses: obj ply stl off texture pcd exr
 # JOBS=N sets build parallelism (default 2).
@@ -14,6 +14,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-fuzz"
 seconds=${1:-30}
+seed=${SENSORCL_FUZZ_SEED:-1}  # fixed, so a run that fails can be repeated
 shift || true
 harnesses=("$@")
 bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev
@@ -38,7 +39,7 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$build/corpus/$h"
   log="$build/fuzz_$h.log"
   echo "fuzz: $h for ${seconds} s"
-  if ! "$build/bin/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if ! "$build/bin/fuzz_$h" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$build/artifacts/$h-" "$build/corpus/$h" "$build/seeds/$h" >"$log" 2>&1; then
     echo "fuzz: $h FAILED; the end of $log:"
     tail -n 40 "$log"

@@ -448,6 +448,28 @@ TEST_CASE("image io: an EXR channel list whose last byte is not its end marker i
                     "channel list does not end where its attribute size says");
 }
 
+TEST_CASE("image io: an EXR attribute whose size disagrees with its type is refused") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  const std::string good = slurp(dir / "small.exr");
+  // OpenEXR reads a box2i as 16 bytes whatever its size says: 12 would put
+  // the rest of the header out of step with the sizes the reader checks.
+  for (const std::string type : {"box2i", "compression"}) {
+    CAPTURE(type);
+    std::string bytes = good;
+    const std::string key = std::string(type == "box2i" ? "dataWindow" : "compression") + '\0' + type + '\0';
+    const size_t at = bytes.find(key);
+    REQUIRE(at != std::string::npos);
+    int32_t size = 0;
+    std::memcpy(&size, &bytes[at + key.size()], 4);
+    CHECK(size == (type == "box2i" ? 16 : 1));
+    size -= 1;
+    std::memcpy(&bytes[at + key.size()], &size, 4);
+    std::ofstream(dir / "bad.exr", std::ios::binary | std::ios::trunc) << bytes;
+    check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); }, "its type takes");
+  }
+}
+
 TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
   TempDir dir;
   write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
