@@ -112,15 +112,47 @@ std::vector<uint8_t> read_bytes(const std::filesystem::path& path);
 // OpenEXR reads a channel list up to its empty name whatever the attribute's
 // size says, and so reads the rest of the header out of step: the list must be
 // entries "name\0" + 16 bytes, its empty name being its last byte.
-void check_exr_channel_list(std::string_view list, const std::string& where) {
-  size_t pos = 0;
+// Returns the number of channels.
+size_t check_exr_channel_list(std::string_view list, const std::string& where) {
+  size_t pos = 0, channels = 0;
   while (pos < list.size() && list[pos] != '\0') {
     const size_t end = list.find('\0', pos);
     if (end == std::string_view::npos || list.size() - end - 1 < 16) break;
     pos = end + 1 + 16;
+    ++channels;
   }
   if (pos + 1 != list.size() || list[pos] != '\0')
     throw Error("OpenEXR channel list does not end where its attribute size says: truncated or corrupt", where);
+  return channels;
+}
+
+// The most values (channels x pixels) of one row the reader takes. OpenEXR
+// sizes its line buffers from the header when a file is opened, before any
+// pixel is read: rows x the compression's lines per chunk (up to 256), so
+// this also bounds that allocation (2^22 values x 4 bytes x 256 = 4 GB would
+// be too much: see kMaxChunkBytes).
+constexpr size_t kMaxRowValues = size_t(1) << 22;
+constexpr uint64_t kMaxChunkBytes = uint64_t(1) << 28;  // 256 MB
+
+// Scan lines per chunk of each OpenEXR compression (none, RLE, ZIPS, ZIP,
+// PIZ, PXR24, B44, B44A, DWAA, DWAB); unknown ones count as the largest.
+uint64_t exr_lines_per_chunk(int compression) {
+  static constexpr uint64_t kLines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+  return compression >= 0 && compression < 10 ? kLines[compression] : 256;
+}
+
+// Refuses a data window whose rows OpenEXR could not buffer within the limits.
+void check_exr_row_size(std::string_view data_window, size_t channels, int compression, const std::string& where) {
+  if (data_window.size() != 16) return;  // no data window: OpenEXR refuses the file
+  int32_t box[4];
+  std::memcpy(box, data_window.data(), 16);
+  const int64_t width = int64_t(box[2]) - box[0] + 1;
+  const uint64_t row_values = uint64_t(std::max<int64_t>(width, 0)) * std::max<size_t>(channels, 1);
+  if (row_values > kMaxRowValues || row_values * 4 * exr_lines_per_chunk(compression) > kMaxChunkBytes)
+    throw Error("OpenEXR rows of " + std::to_string(width) + " px x " + std::to_string(channels) +
+                    " channels exceed the reader's limits (" + std::to_string(kMaxRowValues) + " values per row, " +
+                    std::to_string(kMaxChunkBytes >> 20) + " MB per compressed chunk)",
+                where);
 }
 
 // OpenEXR reads the value of a fixed-size type (box2i, v2f, ...) by its type,
@@ -165,9 +197,12 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
     pos = end + 1;
     return s;
   };
+  size_t channels = 0;
+  int compression = -1;
+  std::string_view data_window;
   while (pos < bytes.size()) {
     const std::string name = cstring();
-    if (name.empty()) return;  // end of the (first) header
+    if (name.empty()) return check_exr_row_size(data_window, channels, compression, where);  // end of the header
     const std::string type = cstring();
     if (bytes.size() - pos < 4) throw Error("OpenEXR header is truncated", where);
     int32_t size = 0;
@@ -178,8 +213,10 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
                       std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
                   where);
     const std::string_view value = bytes.substr(pos, size_t(size));
-    if (type == "chlist") check_exr_channel_list(value, where);
+    if (type == "chlist") channels = check_exr_channel_list(value, where);
     check_exr_value_size(name, type, value, where);
+    if (name == "dataWindow" && type == "box2i") data_window = value;
+    if (name == "compression" && type == "compression") compression = static_cast<uint8_t>(value[0]);
     pos += size_t(size);
   }
   throw Error("OpenEXR header is truncated", where);
@@ -190,7 +227,7 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
 // its first missing strip instead of allocating the whole window first.
 void read_exr_rows(Imf::InputFile& file, const std::vector<std::string>& names, Channel& out,
                    const std::string& where) {
-  constexpr size_t kMaxRowValues = size_t(1) << 22, kStripValues = size_t(1) << 22;  // 16 MB each
+  constexpr size_t kStripValues = size_t(1) << 22;  // 16 MB
   const size_t row_values = size_t(out.width) * out.components;
   if (row_values > kMaxRowValues)
     throw Error("OpenEXR rows of " + std::to_string(out.width) + " px x " + std::to_string(out.components) +

@@ -470,6 +470,23 @@ TEST_CASE("image io: an EXR attribute whose size disagrees with its type is refu
   }
 }
 
+TEST_CASE("image io: an EXR whose rows OpenEXR would buffer in over 256 MB is refused before opening (fuzzer)") {
+  TempDir dir;
+  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+  std::string bytes = slurp(dir / "small.exr");
+  const std::string window = std::string("dataWindow\0box2i\0", 17), compression = std::string("compression\0compression\0", 24);
+  const size_t w = bytes.find(window), c = bytes.find(compression);
+  REQUIRE((w != std::string::npos && c != std::string::npos));
+  const int32_t xmax = (1 << 20) - 1;  // 2^20 px of 1 channel: 4 MB a row
+  std::memcpy(&bytes[w + window.size() + 4 + 8], &xmax, 4);
+  bytes[c + compression.size() + 4] = 9;  // DWAB: 256 rows per chunk, 1 GB
+  std::ofstream(dir / "dwab.exr", std::ios::binary) << bytes;
+  reset_peak_memory();
+  const double before = peak_memory_mb();
+  check_error_names(dir / "dwab.exr", [&] { read_exr(dir / "dwab.exr"); }, "MB per compressed chunk");
+  CHECK(peak_memory_mb() - before < 100);
+}
+
 TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
   TempDir dir;
   write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
