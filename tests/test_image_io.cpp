@@ -397,108 +397,92 @@ TEST_CASE("image io: a PNG header declaring more pixels than the file can hold i
                     "2000 x 2000 px, more than its");
 }
 
+// A small valid EXR (one 4 x 4 channel) as bytes, corrupted one attribute at
+// a time by the tests below.
+struct SmallExr {
+  std::string bytes;
+  explicit SmallExr(const TempDir& dir) {
+    write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
+    bytes = slurp(dir / "small.exr");
+  }
+  // Offset of the int32 size of attribute (name, type); its value follows.
+  size_t size_at(const std::string& name, const std::string& type) const {
+    const std::string key = name + '\0' + type + '\0';
+    const size_t at = bytes.find(key);
+    REQUIRE(at != std::string::npos);
+    return at + key.size();
+  }
+  void set_int(size_t offset, int32_t value) { std::memcpy(&bytes[offset], &value, 4); }
+  // read_exr refuses the bytes with `reason`, without allocating 100 MB.
+  void check_refused(const TempDir& dir, const std::string& reason = "") const {
+    const fs::path path = dir / "bad.exr";
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    reset_peak_memory();
+    const double before = peak_memory_mb();
+    check_error_names(path, [&] { read_exr(path); }, reason);
+    CHECK(peak_memory_mb() - before < 100);
+  }
+};
+
 TEST_CASE("image io: an EXR header attribute declaring more bytes than the file has is refused before OpenEXR allocates them (fuzzer)") {
   TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  std::string bytes = slurp(dir / "small.exr");
-  const std::string key = std::string("sensorclChannel\0string\0", 23);
-  const size_t at = bytes.find(key);
-  REQUIRE(at != std::string::npos);
-  const int32_t size = 200000000;  // OpenEXR 3.1 would allocate 200 MB for it
-  std::memcpy(&bytes[at + key.size()], &size, 4);
-  std::ofstream(dir / "huge.exr", std::ios::binary) << bytes;
-  reset_peak_memory();
-  const double before = peak_memory_mb();
-  check_error_names(dir / "huge.exr", [&] { read_exr(dir / "huge.exr"); },
-                    "attribute 'sensorclChannel' declares 200000000 bytes");
-  CHECK(peak_memory_mb() - before < 100);
+  SmallExr exr(dir);
+  exr.set_int(exr.size_at("sensorclChannel", "string"), 200000000);  // OpenEXR 3.1 would allocate 200 MB for it
+  exr.check_refused(dir, "attribute 'sensorclChannel' declares 200000000 bytes");
 }
 
 TEST_CASE("image io: an EXR channel list that does not end at its declared size is refused (fuzzer)") {
   TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  std::string bytes = slurp(dir / "small.exr");
-  const std::string key = std::string("channels\0chlist\0", 16);
-  const size_t at = bytes.find(key);
-  REQUIRE(at != std::string::npos);
+  SmallExr exr(dir);
   // The list is "Y\0" + 16 bytes + "\0" (19 bytes): claim 18, so OpenEXR reads its end
   // marker as the next attribute's name and goes on out of step with the header.
-  const int32_t size = 18;
-  std::memcpy(&bytes[at + key.size()], &size, 4);
-  std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
-  check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
-                    "channel list does not end where its attribute size says");
+  exr.set_int(exr.size_at("channels", "chlist"), 18);
+  exr.check_refused(dir, "channel list does not end where its attribute size says");
 }
 
 TEST_CASE("image io: an EXR channel list whose last byte is not its end marker is refused (fuzzer)") {
   TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  std::string bytes = slurp(dir / "small.exr");
-  const std::string key = std::string("channels\0chlist\0", 16);
-  const size_t at = bytes.find(key);
-  REQUIRE(at != std::string::npos);
+  SmallExr exr(dir);
   // "Y\0" + 16 bytes + "\0": the size is right, but the end marker is
   // overwritten, so OpenEXR reads on into the next attribute as channels
   // (the fuzzer's case made it allocate 1.8 GB for a string of a 194-byte file).
-  const size_t list = at + key.size() + 4;
-  REQUIRE(bytes[list + 18] == '\0');
-  bytes[list + 18] = 'n';
-  std::ofstream(dir / "bad.exr", std::ios::binary) << bytes;
-  check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); },
-                    "channel list does not end where its attribute size says");
+  const size_t list = exr.size_at("channels", "chlist") + 4;
+  REQUIRE(exr.bytes[list + 18] == '\0');
+  exr.bytes[list + 18] = 'n';
+  exr.check_refused(dir, "channel list does not end where its attribute size says");
 }
 
 TEST_CASE("image io: an EXR attribute whose size disagrees with its type is refused") {
-  TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  const std::string good = slurp(dir / "small.exr");
-  // OpenEXR reads a box2i as 16 bytes whatever its size says: 12 would put
+  // OpenEXR reads a box2i as 16 bytes whatever its size says: 15 would put
   // the rest of the header out of step with the sizes the reader checks.
-  for (const std::string type : {"box2i", "compression"}) {
-    CAPTURE(type);
-    std::string bytes = good;
-    const std::string key = std::string(type == "box2i" ? "dataWindow" : "compression") + '\0' + type + '\0';
-    const size_t at = bytes.find(key);
-    REQUIRE(at != std::string::npos);
-    int32_t size = 0;
-    std::memcpy(&size, &bytes[at + key.size()], 4);
-    CHECK(size == (type == "box2i" ? 16 : 1));
-    size -= 1;
-    std::memcpy(&bytes[at + key.size()], &size, 4);
-    std::ofstream(dir / "bad.exr", std::ios::binary | std::ios::trunc) << bytes;
-    check_error_names(dir / "bad.exr", [&] { read_exr(dir / "bad.exr"); }, "its type takes");
+  struct Case {
+    const char *name, *type;
+    int32_t size;
+  };
+  for (const Case c : {Case{"dataWindow", "box2i", 16}, Case{"compression", "compression", 1}}) {
+    CAPTURE(c.type);
+    TempDir dir;
+    SmallExr exr(dir);
+    const size_t at = exr.size_at(c.name, c.type);
+    int32_t declared = 0;
+    std::memcpy(&declared, &exr.bytes[at], 4);
+    CHECK(declared == c.size);
+    exr.set_int(at, c.size - 1);
+    exr.check_refused(dir, "its type takes");
   }
 }
 
 TEST_CASE("image io: an EXR whose rows OpenEXR would buffer in over 256 MB is refused before opening (fuzzer)") {
   TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  std::string bytes = slurp(dir / "small.exr");
-  const std::string window = std::string("dataWindow\0box2i\0", 17), compression = std::string("compression\0compression\0", 24);
-  const size_t w = bytes.find(window), c = bytes.find(compression);
-  REQUIRE((w != std::string::npos && c != std::string::npos));
-  const int32_t xmax = (1 << 20) - 1;  // 2^20 px of 1 channel: 4 MB a row
-  std::memcpy(&bytes[w + window.size() + 4 + 8], &xmax, 4);
-  bytes[c + compression.size() + 4] = 9;  // DWAB: 256 rows per chunk, 1 GB
-  std::ofstream(dir / "dwab.exr", std::ios::binary) << bytes;
-  reset_peak_memory();
-  const double before = peak_memory_mb();
-  check_error_names(dir / "dwab.exr", [&] { read_exr(dir / "dwab.exr"); }, "MB per compressed chunk");
-  CHECK(peak_memory_mb() - before < 100);
+  SmallExr exr(dir);
+  exr.set_int(exr.size_at("dataWindow", "box2i") + 4 + 8, (1 << 20) - 1);  // 2^20 px of 1 channel: 4 MB a row
+  exr.bytes[exr.size_at("compression", "compression") + 4] = 9;             // DWAB: 256 rows per chunk, 1 GB
+  exr.check_refused(dir, "MB per compressed chunk");
 }
 
 TEST_CASE("image io: an EXR data window far wider than the file's data fails without allocating it (fuzzer)") {
   TempDir dir;
-  write_exr(dir / "small.exr", test_channel("range", 4, 4, 1));
-  std::string bytes = slurp(dir / "small.exr");
-  const std::string key = std::string("dataWindow\0box2i\0", 17);
-  const size_t at = bytes.find(key);
-  REQUIRE(at != std::string::npos);
-  const int32_t xmax = 9999999;  // 10^7 x 4 px: 160 MB of floats for a file of a few hundred bytes
-  std::memcpy(&bytes[at + key.size() + 4 + 8], &xmax, 4);
-  std::ofstream(dir / "wide.exr", std::ios::binary) << bytes;
-  reset_peak_memory();
-  const double before = peak_memory_mb();
-  check_error_names(dir / "wide.exr", [&] { read_exr(dir / "wide.exr"); });
-  CHECK(peak_memory_mb() - before < 100);
+  SmallExr exr(dir);
+  exr.set_int(exr.size_at("dataWindow", "box2i") + 4 + 8, 9999999);  // 10^7 x 4 px: 160 MB of floats
+  exr.check_refused(dir);
 }
