@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace sensorcl::bench {
 namespace {

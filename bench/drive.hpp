@@ -11,8 +11,9 @@
 #include <vector>
 
 #include "bench/report.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace sensorcl::bench {
 

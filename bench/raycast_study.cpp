@@ -18,8 +18,10 @@
 
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/raycaster.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/opencl.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 #ifdef SENSORCL_HAVE_EMBREE
 #include <embree3/rtcore.h>

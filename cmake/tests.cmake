@@ -18,3 +18,8 @@ set_tests_properties(multi_device PROPERTIES LABELS "device-sweep")
 set_tests_properties(multi_device PROPERTIES TIMEOUT 600 ENVIRONMENT "${SENSORCL_MULTI_DEVICE_ENV}")
 # Every benchmark study's --quick run (tests/test_bench.cpp).
 set_tests_properties(test_bench PROPERTIES LABELS "bench-smoke")
+# Install into a temporary prefix and build samples/downstream against it,
+# static and shared (tests/package_test.sh).
+add_test(NAME package COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_test.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-test)
+set_tests_properties(package PROPERTIES LABELS "package" TIMEOUT 900)

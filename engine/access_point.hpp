@@ -10,11 +10,12 @@
 #include <optional>
 #include <string>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 
-class AccessPoint {
+class SENSORCL_API AccessPoint {
 public:
   explicit AccessPoint(std::string name = "output", size_t history = 0)
       : name_(std::move(name)), history_(history) {}

@@ -7,15 +7,17 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/opencl.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl {
 
 // Kernel arguments taken by SCL_SCENE_PARAMS (kernels/raycast.h).
 constexpr cl_uint SCL_SCENE_ARG_COUNT = 15;
 
-class DeviceScene {
+class SENSORCL_API DeviceScene {
 public:
   explicit DeviceScene(Device& device, size_t resident_top_levels = 4);
 

@@ -1,10 +1,11 @@
-#include "engine/device_set.hpp"
+#include "sensorcl/engine/device_set.hpp"
 
 #include <cstdlib>
 #include <functional>
 
-#include "engine/error.hpp"
-#include "engine/kernel_sources.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/opencl.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
 
 namespace sensorcl {
 namespace {
@@ -152,19 +153,40 @@ int choose_packet_width(const DeviceInfo& info) {
   return info.native_float_width >= 16 ? 16 : info.native_float_width >= 8 ? 8 : 4;
 }
 
-Device::Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index, int packet_width)
-    : index_(index), packet_width_(packet_width), info_(std::move(info)), device_(std::move(device)) {
+struct Device::State {
+  cl::Device device;
+  cl::Context context;
+  cl::CommandQueue queue;
+  std::mutex mutex;
+  std::map<std::string, cl::Program> programs;  // key: name + '\n' + source hash + '\n' + options
+  std::vector<std::pair<std::string, cl::Event>> pending;
+  std::map<std::string, KernelStat> stats;
+};
+
+Device::Device(const cl::Platform& platform, const cl::Device& device, DeviceInfo info, int index, int packet_width)
+    : index_(index), packet_width_(packet_width), info_(std::move(info)), state_(std::make_unique<State>()) {
   if (!valid_packet_width(packet_width))
     throw Error("packet width " + std::to_string(packet_width) + " is not 1, 2, 4, 8 or 16", label());
+  state_->device = device;
   try {
     cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
                                      reinterpret_cast<cl_context_properties>(platform()), 0};
-    context_ = cl::Context(device_, props);
-    queue_ = cl::CommandQueue(context_, device_, CL_QUEUE_PROFILING_ENABLE);
+    state_->context = cl::Context(state_->device, props);
+    state_->queue = cl::CommandQueue(state_->context, state_->device, CL_QUEUE_PROFILING_ENABLE);
   } catch (const cl::Error& e) {
     throw opencl_error("cannot create context/queue", e, label());
   }
 }
+
+Device::~Device() = default;
+cl::Context& Device::context() { return state_->context; }
+cl::CommandQueue& Device::queue() { return state_->queue; }
+const cl::Device& Device::device() const { return state_->device; }
+
+DeviceSet::DeviceSet() = default;
+DeviceSet::~DeviceSet() = default;
+DeviceSet::DeviceSet(DeviceSet&&) noexcept = default;
+DeviceSet& DeviceSet::operator=(DeviceSet&&) noexcept = default;
 
 std::string Device::label() const {
   return "device " + std::to_string(index_) + " (" + info_.name + ")";
@@ -175,20 +197,20 @@ std::string Device::base_options() const { return "-cl-std=CL1.2"; }
 
 cl::Program& Device::program(std::string_view name, const std::string& source, const std::string& options) {
   const std::string key = std::string(name) + '\n' + hash_hex(source) + '\n' + options;
-  std::lock_guard lock(mutex_);
-  if (auto it = programs_.find(key); it != programs_.end()) return it->second;
-  cl::Program prog(context_, source);
+  std::lock_guard lock(state_->mutex);
+  if (auto it = state_->programs.find(key); it != state_->programs.end()) return it->second;
+  cl::Program prog(state_->context, source);
   try {
     // Builds of different devices are serialised: PoCL's LLVM compiler raced
     // under ThreadSanitizer when two device workers built at once. Builds
     // happen once per program and device, so this costs nothing later.
     static std::mutex build_mutex;
     std::lock_guard build_lock(build_mutex);
-    prog.build(std::vector<cl::Device>{device_}, options.c_str());
+    prog.build(std::vector<cl::Device>{state_->device}, options.c_str());
   } catch (const cl::Error&) {
     std::string log;
     try {
-      log = prog.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
+      log = prog.getBuildInfo<CL_PROGRAM_BUILD_LOG>(state_->device);
     } catch (const cl::Error&) {
       log = "(no build log)";
     }
@@ -196,7 +218,7 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
                     "' failed. Build log:\n" + log,
                 label());
   }
-  return programs_.emplace(key, std::move(prog)).first->second;
+  return state_->programs.emplace(key, std::move(prog)).first->second;
 }
 
 cl::Kernel Device::kernel(std::string_view program_name, std::string_view kernel_name,
@@ -223,24 +245,28 @@ cl::Kernel Device::make_kernel(cl::Program& prog, std::string_view program_name,
   }
 }
 
+cl::Event Device::launch(std::string_view name, const cl::Kernel& kernel, const cl::NDRange& global) {
+  return launch(name, kernel, global, cl::NullRange);
+}
+
 cl::Event Device::launch(std::string_view name, const cl::Kernel& kernel, const cl::NDRange& global,
                          const cl::NDRange& local) {
   cl::Event event;
   try {
-    queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event);
+    state_->queue.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event);
   } catch (const cl::Error& e) {
     throw opencl_error("launch of '" + std::string(name) + "'", e, label());
   }
-  std::lock_guard lock(mutex_);
-  pending_.emplace_back(std::string(name), event);
-  if (pending_.size() > 512) collect_finished(false);
+  std::lock_guard lock(state_->mutex);
+  state_->pending.emplace_back(std::string(name), event);
+  if (state_->pending.size() > 512) collect_finished(false);
   return event;
 }
 
 // Moves finished launches' device times into stats_ (mutex held by caller).
 void Device::collect_finished(bool wait) {
   std::vector<std::pair<std::string, cl::Event>> still;
-  for (auto& [name, ev] : pending_) {
+  for (auto& [name, ev] : state_->pending) {
     if (wait) ev.wait();
     if (ev.getInfo<CL_EVENT_COMMAND_EXECUTION_STATUS>() != CL_COMPLETE) {
       still.emplace_back(std::move(name), std::move(ev));
@@ -248,17 +274,17 @@ void Device::collect_finished(bool wait) {
     }
     const auto start = ev.getProfilingInfo<CL_PROFILING_COMMAND_START>();
     const auto end = ev.getProfilingInfo<CL_PROFILING_COMMAND_END>();
-    auto& s = stats_[name];
+    auto& s = state_->stats[name];
     s.launches++;
     s.seconds += static_cast<double>(end - start) * 1e-9;
   }
-  pending_ = std::move(still);
+  state_->pending = std::move(still);
 }
 
 std::map<std::string, KernelStat> Device::stats() {
-  std::lock_guard lock(mutex_);
+  std::lock_guard lock(state_->mutex);
   collect_finished(true);
-  return stats_;
+  return state_->stats;
 }
 
 }  // namespace sensorcl

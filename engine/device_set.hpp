@@ -21,13 +21,25 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/opencl.hpp"
+#include "sensorcl/engine/base/export.hpp"
+
+// The OpenCL C++ classes the interface names; <sensorcl/opencl.hpp> defines them.
+namespace cl {
+class Platform;
+class Device;
+class Context;
+class CommandQueue;
+class Program;
+class Kernel;
+class Event;
+class NDRange;
+}  // namespace cl
 
 namespace sensorcl {
 
 enum class DeviceKind { Any, Cpu, Gpu, Accelerator };
 
-struct DeviceInfo {
+struct SENSORCL_API DeviceInfo {
   int platform_index = 0;
   int device_index = 0;  // within its platform
   std::string platform;
@@ -39,7 +51,7 @@ struct DeviceInfo {
   unsigned native_float_width = 1;  // CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT: 8 on AVX2, 16 on AVX-512
 };
 
-struct DeviceSelector {
+struct SENSORCL_API DeviceSelector {
   DeviceKind kind = DeviceKind::Any;
   std::vector<int> indices;  // into the list of devices of `kind`, in enumeration order; empty: all
   unsigned max_devices = 0;  // 0: no limit
@@ -54,27 +66,32 @@ struct DeviceSelector {
 // (PoCL does not vectorise divergent work-items, so the kernels' SIMD is
 // explicit), clamped to 4..16. Wider than native splits every vector op and
 // changes the vector ABI (clang's -Wpsabi: float16 without AVX-512).
-int choose_packet_width(const DeviceInfo& info);
-bool valid_packet_width(int width);  // 1, 2, 4, 8 or 16
+SENSORCL_API int choose_packet_width(const DeviceInfo& info);
+SENSORCL_API bool valid_packet_width(int width);  // 1, 2, 4, 8 or 16
 
 // Per named launch: how many and how long (device time, from profiling events).
-struct KernelStat {
+struct SENSORCL_API KernelStat {
   uint64_t launches = 0;
   double seconds = 0.0;
 };
 
-class Device {
+// One OpenCL device with its context and queue. The accessors that name
+// OpenCL types (context(), queue(), kernel(), launch()) are for device
+// filters and custom ray-traced sensors: include <sensorcl/opencl.hpp> to use
+// them. The rest of the API needs no OpenCL header.
+class SENSORCL_API Device {
 public:
-  Device(cl::Platform platform, cl::Device device, DeviceInfo info, int index, int packet_width);
+  Device(const cl::Platform& platform, const cl::Device& device, DeviceInfo info, int index, int packet_width);
+  ~Device();
   Device(const Device&) = delete;
   Device& operator=(const Device&) = delete;
 
   int index() const { return index_; }  // position in its DeviceSet
   const DeviceInfo& info() const { return info_; }
   std::string label() const;  // "device 1 (pthread-skylake...)" for messages
-  cl::Context& context() { return context_; }
-  cl::CommandQueue& queue() { return queue_; }
-  const cl::Device& device() const { return device_; }
+  cl::Context& context();
+  cl::CommandQueue& queue();
+  const cl::Device& device() const;
 
   // Rays per work-item of the packet kernels here (DeviceSelector::packet_width).
   int packet_width() const { return packet_width_; }
@@ -91,12 +108,15 @@ public:
   cl::Kernel kernel_from_source(std::string_view program, const std::string& source,
                                 std::string_view kernel_name, const std::string& extra_options = "");
 
-  // Enqueues a named launch; its device time is added to stats() once done.
+  // Enqueues a named launch (local size left to the implementation, or
+  // given); its device time is added to stats() once done.
+  cl::Event launch(std::string_view name, const cl::Kernel& kernel, const cl::NDRange& global);
   cl::Event launch(std::string_view name, const cl::Kernel& kernel, const cl::NDRange& global,
-                   const cl::NDRange& local = cl::NullRange);
+                   const cl::NDRange& local);
   std::map<std::string, KernelStat> stats();
 
 private:
+  struct State;  // the OpenCL objects, program cache and pending launches
   cl::Program& program(std::string_view name, const std::string& source, const std::string& options);
   cl::Kernel make_kernel(cl::Program& program, std::string_view program_name, std::string_view kernel_name);
   void collect_finished(bool wait);
@@ -104,22 +124,21 @@ private:
   int index_;
   int packet_width_;
   DeviceInfo info_;
-  cl::Device device_;
-  cl::Context context_;
-  cl::CommandQueue queue_;
-  std::mutex mutex_;
-  std::map<std::string, cl::Program> programs_;  // key: name + '\n' + source hash + '\n' + options
-  std::vector<std::pair<std::string, cl::Event>> pending_;
-  std::map<std::string, KernelStat> stats_;
+  std::unique_ptr<State> state_;
 };
 
-class DeviceSet {
+class SENSORCL_API DeviceSet {
 public:
   // All devices of all platforms, in a stable order (platform, then device).
   static std::vector<DeviceInfo> enumerate();
   // Opens the selected devices; throws sensorcl::Error when none matches,
   // naming the platforms seen and how to get PoCL.
   static DeviceSet open(const DeviceSelector& selector = {});
+
+  DeviceSet();
+  ~DeviceSet();
+  DeviceSet(DeviceSet&&) noexcept;
+  DeviceSet& operator=(DeviceSet&&) noexcept;
 
   size_t size() const { return devices_.size(); }
   Device& operator[](size_t i) { return *devices_.at(i); }
@@ -131,7 +150,7 @@ private:
   std::vector<std::unique_ptr<Device>> devices_;
 };
 
-const char* to_string(DeviceKind kind);
-DeviceKind parse_device_kind(const std::string& text);  // "any", "cpu", "gpu", "accelerator"
+SENSORCL_API const char* to_string(DeviceKind kind);
+SENSORCL_API DeviceKind parse_device_kind(const std::string& text);  // "any", "cpu", "gpu", "accelerator"
 
 }  // namespace sensorcl

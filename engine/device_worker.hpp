@@ -14,8 +14,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/device_scene.hpp"
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

@@ -1,4 +1,4 @@
-#include "engine/dynamics.hpp"
+#include "sensorcl/engine/dynamics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 
@@ -44,10 +44,6 @@ Quaterniond yaw(double angle) { return Quaterniond(Eigen::AngleAxisd(angle, Vect
 
 // --- Input validation -----------------------------------------------------------
 
-void require_finite(const Vector3d& v, const char* what, const std::string& where) {
-  if (!v.allFinite()) throw Error(std::string(what) + " is not finite", where);
-}
-
 // Orientations arrive from users and other engines slightly off unit length;
 // renormalising here means every stored pose is a proper rotation.
 Pose checked(Pose p, const char* where) {
@@ -60,11 +56,6 @@ BodyState checked(BodyState s, const char* where) {
   check_state(s, where);
   s.pose.orientation.coeffs() /= s.pose.orientation.norm();
   return s;
-}
-
-double checked_s(double s) {
-  if (std::isnan(s)) throw Error("interpolation parameter is NaN", "interpolate");
-  return std::clamp(s, 0.0, 1.0);
 }
 
 // Symmetric positive definite, with a relative tolerance on symmetry because
@@ -234,38 +225,16 @@ BodyKind kind_of(const Motion& motion) {
 
 // --- Free functions ---------------------------------------------------------------
 
-void check_pose(const Pose& p, const std::string& where) {
-  require_finite(p.position, "position", where);
-  const double n = p.orientation.norm();
-  if (!p.orientation.coeffs().allFinite() || !(n > 1e-12))
-    throw Error("orientation is not a finite non-zero quaternion", where);
-}
-
 void check_state(const BodyState& s, const std::string& where) {
   check_pose(s.pose, where);
-  require_finite(s.linear_velocity, "linear velocity", where);
-  require_finite(s.angular_velocity, "angular velocity", where);
-  require_finite(s.linear_acceleration, "linear acceleration", where);
-  require_finite(s.angular_acceleration, "angular acceleration", where);
-}
-
-Pose interpolate(const Pose& a, const Pose& b, double s) {
-  s = checked_s(s);
-  Pose p;
-  p.position = (1 - s) * a.position + s * b.position;
-  p.orientation = a.orientation.slerp(s, b.orientation).normalized();  // Eigen's slerp takes the short arc
-  return p;
-}
-
-Pose compose(const Pose& parent, const Pose& local) {
-  Pose p;
-  p.position = parent.position + parent.orientation * local.position;
-  p.orientation = (parent.orientation * local.orientation).normalized();
-  return p;
+  check_finite(s.linear_velocity, "linear velocity", where);
+  check_finite(s.angular_velocity, "angular velocity", where);
+  check_finite(s.linear_acceleration, "linear acceleration", where);
+  check_finite(s.angular_acceleration, "angular acceleration", where);
 }
 
 BodyState interpolate(const BodyState& a, const BodyState& b, double s) {
-  s = checked_s(s);
+  s = interpolation_fraction(s);
   BodyState r;
   r.pose = interpolate(a.pose, b.pose, s);
   r.linear_velocity = (1 - s) * a.linear_velocity + s * b.linear_velocity;
@@ -286,7 +255,7 @@ struct WorldBody {
 
 using detail::WorldBody;
 
-World::World(Vector3d gravity) : gravity_(gravity) { require_finite(gravity_, "gravity", "World"); }
+World::World(Vector3d gravity) : gravity_(gravity) { check_finite(gravity_, "gravity", "World"); }
 World::~World() = default;
 World::World(const World&) = default;
 World::World(World&&) noexcept = default;
@@ -324,8 +293,8 @@ BodyId World::add_body(const RigidBodyParams& p) {
 
 BodyId World::add_kinematic(const Pose& start, const ConstantVelocity& v) {
   const char* where = "World::add_kinematic";
-  require_finite(v.linear, "linear velocity", where);
-  require_finite(v.angular, "angular velocity", where);
+  check_finite(v.linear, "linear velocity", where);
+  check_finite(v.angular, "angular velocity", where);
   ConstantMotion m{checked(start, where), v, time_};
   return add({evaluate(m, time_), m});
 }
@@ -370,8 +339,8 @@ static DynamicMotion* force_target(WorldBody& b, BodyId id, const char* where) {
 void World::apply_force(BodyId id, const Vector3d& force, const Vector3d& point) {
   const char* where = "World::apply_force";
   WorldBody& b = body(id, where);
-  require_finite(force, "force", where);
-  require_finite(point, "point", where);
+  check_finite(force, "force", where);
+  check_finite(point, "point", where);
   if (DynamicMotion* d = force_target(b, id, where)) {
     d->force += force;
     d->torque += (point - b.state.pose.position).cross(force);  // about the COM = body origin
@@ -381,7 +350,7 @@ void World::apply_force(BodyId id, const Vector3d& force, const Vector3d& point)
 void World::apply_torque(BodyId id, const Vector3d& torque) {
   const char* where = "World::apply_torque";
   WorldBody& b = body(id, where);
-  require_finite(torque, "torque", where);
+  check_finite(torque, "torque", where);
   if (DynamicMotion* d = force_target(b, id, where)) d->torque += torque;
 }
 
@@ -400,7 +369,7 @@ BodyState World::state(BodyId id) const { return body(id, "World::state").state;
 // --- ExternalWorld ----------------------------------------------------------------
 
 ExternalWorld::ExternalWorld(Vector3d gravity) : gravity_(gravity) {
-  require_finite(gravity_, "gravity", "ExternalWorld");
+  check_finite(gravity_, "gravity", "ExternalWorld");
 }
 
 BodyId ExternalWorld::add_body(const BodyState& initial) {
@@ -422,7 +391,7 @@ void ExternalWorld::set_time(double t) {
 }
 
 void ExternalWorld::set_gravity(const Vector3d& g) {
-  require_finite(g, "gravity", "ExternalWorld::set_gravity");
+  check_finite(g, "gravity", "ExternalWorld::set_gravity");
   gravity_ = g;
 }
 

@@ -6,7 +6,7 @@
 // outside physics engine or log through ExternalWorld.
 //
 // Conventions (all double precision, SI units):
-//   * Pose is body-to-world: p_world = orientation * p_body + position.
+//   * Pose (engine/base/pose.hpp) is body-to-world: p_world = orientation * p_body + position.
 //   * Velocities and accelerations are world-frame and refer to the body
 //     origin, which for dynamic bodies is the centre of mass.
 //   * linear_acceleration is kinematic, d^2 position / dt^2. It is NOT a
@@ -21,26 +21,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/base/pose.hpp"
+
 namespace sensorcl {
 
 using BodyId = uint32_t;
 
-struct Pose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body-to-world
-};
 
-// Linear in position, slerp (shortest arc) in orientation. s is clamped to
-// [0, 1] so that a ratio like (t - t0) / (t1 - t0) that rounds just outside
-// still works; NaN throws sensorcl::Error.
-Pose interpolate(const Pose& a, const Pose& b, double s);
-// parent * local: the pose of `local` (given in parent's frame) in the world.
-Pose compose(const Pose& parent, const Pose& local);
-// Error (at `where`) unless the position is finite and the orientation a
-// finite, non-zero quaternion (any length: users' quaternions drift off unit).
-void check_pose(const Pose&, const std::string& where);
-
-struct BodyState {
+struct SENSORCL_API BodyState {
   Pose pose;
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();       // world, body origin, m/s
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();      // world, rad/s
@@ -49,14 +38,14 @@ struct BodyState {
 };
 
 // Pose as above; velocities and accelerations lerped. Same clamping of s.
-BodyState interpolate(const BodyState& a, const BodyState& b, double s);
+SENSORCL_API BodyState interpolate(const BodyState& a, const BodyState& b, double s);
 // check_pose, and every velocity and acceleration finite.
-void check_state(const BodyState&, const std::string& where);
+SENSORCL_API void check_state(const BodyState&, const std::string& where);
 
 // What the sensor manager reads each step. World implements it; users driving
 // SensorCL from their own physics (Project Chrono, Bullet, a recorded log)
 // implement it or use ExternalWorld.
-class WorldView {
+class SENSORCL_API WorldView {
 public:
   virtual ~WorldView() = default;
   virtual double time() const = 0;
@@ -66,7 +55,7 @@ public:
   virtual Eigen::Vector3d gravity() const = 0;  // world frame
 };
 
-struct RigidBodyParams {
+struct SENSORCL_API RigidBodyParams {
   double mass = 1;                                               // kg, > 0
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity();         // body frame about COM, SPD
   BodyState initial;                                             // its accelerations are replaced at the first step
@@ -74,7 +63,7 @@ struct RigidBodyParams {
 };
 
 // Prescribed motion for kinematic bodies, world frame.
-struct ConstantVelocity {
+struct SENSORCL_API ConstantVelocity {
   Eigen::Vector3d linear = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular = Eigen::Vector3d::Zero();
 };
@@ -92,7 +81,7 @@ using Trajectory = std::function<Pose(double t)>;
 // The body moves on the x-y plane keeping its z, roll and pitch; it yaws
 // about world z at v / wheelbase * tan(steer). The heading is body +x
 // projected onto the x-y plane (so body +x itself for a level start pose).
-struct BicycleParams {
+struct SENSORCL_API BicycleParams {
   double wheelbase = 2.7;  // m, > 0
   double max_steer = 0.6;  // rad, in (0, pi/2)
 };
@@ -103,7 +92,7 @@ namespace detail {
 struct WorldBody;  // World's per-body record, defined in dynamics.cpp
 }
 
-class World : public WorldView {
+class SENSORCL_API World : public WorldView {
 public:
   explicit World(Eigen::Vector3d gravity = {0, 0, -9.81});
   ~World() override;
@@ -162,7 +151,7 @@ private:
 
 // For users who step their own physics: they hand in body states each step.
 // States are stored as given (orientation renormalised); nothing is integrated.
-class ExternalWorld : public WorldView {
+class SENSORCL_API ExternalWorld : public WorldView {
 public:
   explicit ExternalWorld(Eigen::Vector3d gravity = {0, 0, -9.81});
 

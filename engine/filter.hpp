@@ -3,7 +3,8 @@
 //
 //   generate (kernel) -> DeviceFilter ... -> download -> HostFilter ... -> output
 //
-// Device filters enqueue kernels on the sensor's device queue, working on the
+// Device filters (their frame type and the OpenCL API come with
+// <sensorcl/opencl.hpp>) enqueue kernels on the sensor's device queue, working on the
 // frame's device buffers with no host round trip between them. Host filters
 // (file writers, JPEG, taps) run on the downloaded frame. A custom filter is
 // one class deriving from DeviceFilter or HostFilter, added with
@@ -12,34 +13,20 @@
 #include <string>
 #include <vector>
 
-#include "engine/access_point.hpp"
-#include "engine/device_set.hpp"
-#include "engine/frame.hpp"
+#include "sensorcl/engine/access_point.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 
-// A channel while it lives on the device.
-struct DeviceChannel {
-  std::string name;
-  uint32_t width = 0, height = 1, components = 1;
-  cl::Buffer buffer;  // width * height * components floats
-  size_t size() const { return size_t(width) * height * components; }
-};
-
-struct DeviceFrame {
-  std::vector<DeviceChannel> channels;
-  DeviceChannel* find(const std::string& name) {
-    for (auto& c : channels)
-      if (c.name == name) return &c;
-    return nullptr;
-  }
-};
+class Device;
+struct DeviceFrame;  // engine/device_frame.hpp (<sensorcl/opencl.hpp>)
 
 // What every stage knows about the frame it works on. Randomness is keyed by
 // (stream, frame, element): the sensor's noise stream (engine/noise_stream.hpp,
 // from the seed and the manager's and sensor's names), so results never
 // depend on devices, threads or the other sensors of the rig.
-struct FilterContext {
+struct SENSORCL_API FilterContext {
   Device* device = nullptr;
   SensorId sensor = 0;  // index in its manager: for bookkeeping, never for noise
   uint64_t frame = 0;
@@ -47,19 +34,19 @@ struct FilterContext {
   double start = 0, end = 0;
 };
 
-class Filter {
+class SENSORCL_API Filter {
 public:
   virtual ~Filter() = default;
   virtual std::string name() const = 0;
 };
 
-class DeviceFilter : public Filter {
+class SENSORCL_API DeviceFilter : public Filter {
 public:
   // Runs on the device worker's thread; enqueue on ctx.device->queue().
   virtual void enqueue(DeviceFrame& frame, const FilterContext& ctx) = 0;
 };
 
-class HostFilter : public Filter {
+class SENSORCL_API HostFilter : public Filter {
 public:
   // Runs on the device worker's thread after download, in frame order.
   virtual void apply(Frame& frame, const FilterContext& ctx) = 0;
@@ -67,7 +54,7 @@ public:
 
 // An access point in the middle of the host chain: users read the frame as
 // it was at this stage. Delivered at the frame's availability time.
-class Tap : public HostFilter {
+class SENSORCL_API Tap : public HostFilter {
 public:
   explicit Tap(std::string name) : point_(std::make_shared<AccessPoint>(std::move(name))) {}
   std::string name() const override { return "tap " + point_->name(); }

@@ -7,11 +7,13 @@
 #include <string_view>
 #include <vector>
 
+#include "sensorcl/engine/base/export.hpp"
+
 namespace sensorcl {
 
 using SensorId = uint32_t;
 
-struct Channel {
+struct SENSORCL_API Channel {
   std::string name;
   uint32_t width = 0;       // elements per row (image width, points)
   uint32_t height = 1;      // rows (image height; 1 for lists)
@@ -23,7 +25,7 @@ struct Channel {
   }
 };
 
-struct Frame {
+struct SENSORCL_API Frame {
   SensorId sensor = 0;
   uint64_t sequence = 0;  // frame index k
   double start = 0;       // collection interval [start, end], simulated seconds

@@ -9,16 +9,17 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/device_scene.hpp"
-#include "kernels/scene_types.h"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/kernels/scene_types.h"
 
 namespace sensorcl {
 
-struct CastOptions {
+struct SENSORCL_API CastOptions {
   bool sort_for_coherence = false;
 };
 
-class RayCaster {
+class SENSORCL_API RayCaster {
 public:
   // packet_width 0: the device's preferred width (choose_packet_width).
   explicit RayCaster(Device& device, int packet_width = 0);
@@ -50,17 +51,17 @@ private:
 };
 
 // The image tile one packet traces (kernels/raycast.h, SCL_TILE_W/H).
-struct PacketTile {
+struct SENSORCL_API PacketTile {
   int w, h;
 };
-PacketTile packet_tile(int packet_width);
+SENSORCL_API PacketTile packet_tile(int packet_width);
 // Launch shape for `work_items` packets: small explicit work-groups on CPUs
 // (PoCL otherwise picks huge ones, leaving a few groups for many cores).
-cl::NDRange packet_local_range(int packet_width);
-cl::NDRange packet_global_range(size_t work_items, int packet_width);
+SENSORCL_API cl::NDRange packet_local_range(int packet_width);
+SENSORCL_API cl::NDRange packet_global_range(size_t work_items, int packet_width);
 
 // A permutation that groups rays of similar origin and direction (Morton
 // order within direction octants), for packet tracing of incoherent rays.
-std::vector<uint32_t> coherent_order(const std::vector<Ray>& rays);
+SENSORCL_API std::vector<uint32_t> coherent_order(const std::vector<Ray>& rays);
 
 }  // namespace sensorcl

@@ -18,11 +18,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 
-struct SensorLoad {
+struct SENSORCL_API SensorLoad {
   SensorId id = 0;
   double rate = 0;
   double offset = 0;
@@ -30,7 +31,7 @@ struct SensorLoad {
   double cost() const { return rays_per_frame * rate; }
 };
 
-struct PlanGroup {
+struct SENSORCL_API PlanGroup {
   double rate = 0, offset = 0;
   std::vector<SensorId> sensors;
   size_t device = 0;
@@ -38,7 +39,7 @@ struct PlanGroup {
   bool split = false;  // one part of a larger group
 };
 
-struct Plan {
+struct SENSORCL_API Plan {
   size_t device_count = 0;
   std::vector<PlanGroup> groups;
   std::vector<double> device_cost;               // rays per simulated second
@@ -47,6 +48,6 @@ struct Plan {
   std::string describe() const;
 };
 
-Plan make_plan(const std::vector<SensorLoad>& sensors, size_t device_count);
+SENSORCL_API Plan make_plan(const std::vector<SensorLoad>& sensors, size_t device_count);
 
 }  // namespace sensorcl

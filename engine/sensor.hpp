@@ -10,27 +10,28 @@
 #include <string>
 #include <vector>
 
-#include "engine/dynamics.hpp"
-#include "engine/filter.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/filter.hpp"
 
 namespace sensorcl {
 
-class DeviceScene;
 class SensorManager;
+struct RenderContext;  // engine/device_frame.hpp (<sensorcl/opencl.hpp>)
 
-struct SensorTiming {
+struct SENSORCL_API SensorTiming {
   double rate = 10.0;   // Hz, > 0
   double lag = 0.0;     // s, >= 0
   double window = 0.0;  // collection window, s, 0 <= window <= 1 / rate
   double offset = 0.0;  // start of frame 0, s
 };
 
-struct Mount {
+struct SENSORCL_API Mount {
   BodyId body = 0;
   Pose pose;  // sensor-to-body
 };
 
-class Sensor {
+class SENSORCL_API Sensor {
 public:
   enum class Kind { RayTraced, Lockstep };
 
@@ -79,13 +80,7 @@ private:
   std::shared_ptr<AccessPoint> output_;
 };
 
-// What a ray-traced sensor gets to render frame k on its device.
-struct RenderContext : FilterContext {
-  DeviceScene* scene = nullptr;  // top level of the frame start (or of the window) is current
-  Pose pose_start, pose_end;     // sensor-to-world at window start and end
-};
-
-class RayTracedSensor : public Sensor {
+class SENSORCL_API RayTracedSensor : public Sensor {
 public:
   using Sensor::Sensor;
   Kind kind() const override { return Kind::RayTraced; }
@@ -102,7 +97,7 @@ public:
 };
 
 // A sensor fed in lockstep with the dynamics (GPS, IMU): host code, no device.
-class LockstepSensor : public Sensor {
+class SENSORCL_API LockstepSensor : public Sensor {
 public:
   using Sensor::Sensor;
   Kind kind() const override { return Kind::Lockstep; }

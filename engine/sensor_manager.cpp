@@ -1,11 +1,13 @@
-#include "engine/sensor_manager.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+
+#include "sensorcl/engine/device_worker.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include "engine/error.hpp"
-#include "engine/noise_stream.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/noise_stream.hpp"
 
 namespace sensorcl {
 namespace {
@@ -30,8 +32,16 @@ BodyState checked_state(const WorldView& world, BodyId body) {
 
 }  // namespace
 
+struct SensorManager::Pending {
+  double available;
+  SensorId sensor;
+  uint64_t frame;
+  std::future<FrameOutput> result;
+};
+
 SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
-    : scene_(scene), world_(world), devices_(devices), options_(options), last_time_(world.time()) {
+    : scene_(scene), world_(world), devices_(devices), options_(options),
+      pending_(std::make_unique<std::deque<Pending>>()), last_time_(world.time()) {
   if (devices.size() == 0) throw Error("the device set is empty", "SensorManager");
   if (options.max_frames_per_update == 0) throw Error("max_frames_per_update must be at least 1", "SensorManager");
   // Frame 0 starts now: keep every body's state of this moment, before the
@@ -249,11 +259,11 @@ void SensorManager::submit_due_frames() {
           ready.set_exception(std::current_exception());
         }
       }
-      pending_.push_back(std::move(p));
+      pending_->push_back(std::move(p));
     }
   }
   // Delivery order: by availability, then sensor, then frame - fixed by the rig.
-  std::stable_sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
+  std::stable_sort(pending_->begin(), pending_->end(), [](const Pending& a, const Pending& b) {
     return std::tie(a.available, a.sensor, a.frame) < std::tie(b.available, b.sensor, b.frame);
   });
 }
@@ -272,13 +282,13 @@ void SensorManager::deliver(Pending& p) {
 }
 
 void SensorManager::deliver_due_frames(double now, bool wait_all) {
-  while (!pending_.empty() && (pending_.front().available <= now + kTimeEps)) {
-    Pending p = std::move(pending_.front());
-    pending_.pop_front();  // a failed frame is dropped; the ones before it were delivered
+  while (!pending_->empty() && (pending_->front().available <= now + kTimeEps)) {
+    Pending p = std::move(pending_->front());
+    pending_->pop_front();  // a failed frame is dropped; the ones before it were delivered
     deliver(p);
   }
   if (wait_all)
-    for (auto& p : pending_) p.result.wait();
+    for (auto& p : *pending_) p.result.wait();
 }
 
 void SensorManager::prune_history() {

@@ -15,20 +15,25 @@
 // due frame is not finished yet, so outputs never depend on wall-clock speed
 // and are byte-identical for any number of devices.
 #include <deque>
-#include <future>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "engine/device_worker.hpp"
-#include "engine/dynamics.hpp"
-#include "engine/scheduler.hpp"
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/scheduler.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl {
 
-struct ManagerOptions {
+class DeviceSet;
+class DeviceWorker;   // engine/device_worker.hpp: internal
+struct FrameOutput;
+struct SceneSnapshot;
+
+struct SENSORCL_API ManagerOptions {
   uint64_t seed = 1;  // global seed of every sensor's noise
   // Names this manager's noise streams (a vehicle's name, say): managers with
   // different names and the same seed draw independent noise. Each sensor's
@@ -42,13 +47,13 @@ struct ManagerOptions {
   uint64_t max_frames_per_update = 10000;
 };
 
-struct DeviceReport {
+struct SENSORCL_API DeviceReport {
   std::string device;
   uint64_t frames_rendered = 0;
   uint64_t scene_updates = 0;  // top levels uploaded
 };
 
-class SensorManager {
+class SENSORCL_API SensorManager {
 public:
   SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options = {});
   ~SensorManager();  // frames still in flight are abandoned; nothing blocks for long
@@ -78,12 +83,7 @@ private:
     double time;
     std::vector<BodyState> states;  // per tracked body
   };
-  struct Pending {
-    double available;
-    SensorId sensor;
-    uint64_t frame;
-    std::future<FrameOutput> result;
-  };
+  struct Pending;  // a submitted frame: its promise of a FrameOutput (sensor_manager.cpp)
   struct Attachment {
     InstanceId instance;
     BodyId body;
@@ -118,7 +118,7 @@ private:
   std::map<std::pair<double, double>, std::shared_ptr<const SceneSnapshot>> motion_snapshots_;
   uint64_t next_snapshot_key_ = 0;
   std::vector<uint64_t> next_frame_;  // per sensor
-  std::deque<Pending> pending_;
+  std::unique_ptr<std::deque<Pending>> pending_;  // in availability order
   bool started_ = false;
   bool plan_ready_ = false;
   double last_time_ = 0;

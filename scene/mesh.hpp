@@ -13,11 +13,13 @@
 
 #include <Eigen/Core>
 
+#include "sensorcl/engine/base/export.hpp"
+
 namespace sensorcl {
 
 // A decoded image for surface colours: linear RGB floats, 3 per texel, rows
 // top to bottom (load_texture in scene/mesh_io.hpp decodes 8-bit sRGB files).
-struct Texture {
+struct SENSORCL_API Texture {
   std::string path;                // where it came from (messages), may be empty
   uint32_t width = 0, height = 0;  // >= 1 each
   std::vector<float> rgb;          // width * height * 3, finite
@@ -28,7 +30,7 @@ struct Texture {
 
 // Surface properties the sensors read. Plain struct: more fields come with
 // later sensors (radar cross-section) without breaking callers.
-struct Material {
+struct SENSORCL_API Material {
   std::string name = "default";
   Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};  // linear diffuse RGB, 0..1
   float lidar_reflectance = 0.5f;            // diffuse reflectance at the lidar wavelength, 0..1
@@ -38,7 +40,7 @@ struct Material {
   std::shared_ptr<const Texture> texture;
 };
 
-struct Mesh {
+struct SENSORCL_API Mesh {
   std::vector<Eigen::Vector3f> positions;           // object space, metres
   std::vector<std::array<uint32_t, 3>> triangles;   // indices into positions, file order
   std::vector<Eigen::Vector3f> normals;             // per vertex, optional (empty or positions.size())

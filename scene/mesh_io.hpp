@@ -10,7 +10,8 @@
 // a quietly different mesh.
 #include <filesystem>
 
-#include "scene/mesh.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl {
 
@@ -50,18 +51,18 @@ namespace sensorcl {
 //    OpenMesh 9 cannot read), non-finite vertices, out-of-range face indices, a mesh without
 //    faces and any face count that differs from what the file declares.
 // Thread-safe: OpenMesh's reader singletons are shared, so reads are serialised internally.
-Mesh load_mesh(const std::filesystem::path& file);
+SENSORCL_API Mesh load_mesh(const std::filesystem::path& file);
 
 // A texture from a PNG or JPEG file (engine/image_io.hpp read_rgb8): its 8-bit texels are
 // taken as sRGB-encoded and converted to linear RGB floats (IEC 61966-2-1). Throws
 // sensorcl::Error (where = the file path) for a missing, unreadable or corrupt file.
-Texture load_texture(const std::filesystem::path& file);
+SENSORCL_API Texture load_texture(const std::filesystem::path& file);
 
 // Writes binary little-endian PLY: float x,y,z per vertex, float nx,ny,nz when the mesh has
 // normals, uchar red/green/blue when it has colours (clamped to 0..1, times 255, rounded),
 // and faces as a uchar count plus int indices. Validates the mesh first. Throws
 // sensorcl::Error (where = the file path) when the mesh is invalid or the file cannot be
 // written; a partly written file is removed.
-void write_ply(const Mesh& mesh, const std::filesystem::path& file);
+SENSORCL_API void write_ply(const Mesh& mesh, const std::filesystem::path& file);
 
 }  // namespace sensorcl

@@ -21,35 +21,36 @@
 
 #include <Eigen/Core>
 
-#include "scene/mesh.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/scene/mesh.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl {
 
 // Rectangle in the z = 0 plane centred at the origin, normal +z, split into
 // segments_x * segments_y quads (two triangles each).
-Mesh make_plane(float size_x, float size_y, int segments_x = 1, int segments_y = 1);
+SENSORCL_API Mesh make_plane(float size_x, float size_y, int segments_x = 1, int segments_y = 1);
 
 // Axis-aligned box centred at the origin: 6 faces * 4 vertices (flat normals
 // per face, hence no shared corners), 12 triangles.
-Mesh make_box(const Eigen::Vector3f& half_extents);
+SENSORCL_API Mesh make_box(const Eigen::Vector3f& half_extents);
 
 // Sphere centred at the origin. `segments` (>= 3) around the z axis, `rings`
 // (>= 2) latitude bands from pole to pole; the bands touching a pole are
 // triangle fans so no triangle is degenerate. 2 * segments * (rings - 1)
 // triangles. Normals are the exact sphere normals.
-Mesh make_uv_sphere(float radius, int segments, int rings);
+SENSORCL_API Mesh make_uv_sphere(float radius, int segments, int rings);
 
 // Cylinder with its base at z = 0 and axis +z up to z = height. Sides have
 // smooth radial normals; the optional caps have their own vertices with flat
 // normals (-z bottom, +z top). 2 * segments side triangles (+ 2 * segments for
 // the caps).
-Mesh make_cylinder(float radius, float height, int segments, bool caps);
+SENSORCL_API Mesh make_cylinder(float radius, float height, int segments, bool caps);
 
 // Closed cone: base disc at z = 0 (normal -z), apex at z = height. The apex is
 // duplicated per segment so each side triangle gets the slant normal of its own
 // direction instead of an undefined average. 2 * segments triangles.
-Mesh make_cone(float radius, float height, int segments);
+SENSORCL_API Mesh make_cone(float radius, float height, int segments);
 
 // Grid of nx * ny vertices (heights row-major, x fastest) spanning
 // [-size_x/2, size_x/2] x [-size_y/2, size_y/2]. Each cell is split along its
@@ -57,17 +58,17 @@ Mesh make_cone(float radius, float height, int segments);
 // from central differences (one-sided at the border).
 // Throws sensorcl::Error if nx or ny < 2, heights.size() != nx * ny, a size is
 // not positive and finite, or a height is not finite.
-Mesh make_heightfield(const std::vector<float>& heights, int nx, int ny, float size_x, float size_y);
+SENSORCL_API Mesh make_heightfield(const std::vector<float>& heights, int nx, int ny, float size_x, float size_y);
 
 // Smooth rolling terrain height (metres) at world (x, y): four octaves of
 // value noise with wavelengths 64..8 m and amplitudes 3..0.3 m (|h| < 5.5 m,
 // slopes mostly below 0.4). Computed in double from an integer hash of the
 // lattice points, so it is a pure function of (x, y, seed).
-float terrain_height(float x, float y, uint64_t seed);
+SENSORCL_API float terrain_height(float x, float y, uint64_t seed);
 
 // terrain_height sampled at the vertices of the make_heightfield grid with the
 // same arguments (row-major, x fastest). Throws like make_heightfield.
-std::vector<float> terrain_heights(int nx, int ny, float size_x, float size_y, uint64_t seed);
+SENSORCL_API std::vector<float> terrain_heights(int nx, int ny, float size_x, float size_y, uint64_t seed);
 
 // The reference benchmark scene's fixed parameters.
 inline constexpr float kReferenceSceneSize = 200.0f;  // terrain is kReferenceSceneSize^2 metres
@@ -76,7 +77,7 @@ inline constexpr int kReferenceTreeCount = 200;
 
 // What build_reference_scene added, and the terrain grid so callers can place
 // sensors relative to the ground.
-struct ReferenceSceneInfo {
+struct SENSORCL_API ReferenceSceneInfo {
   float size_x = kReferenceSceneSize;
   float size_y = kReferenceSceneSize;
   int grid_nx = 0;              // terrain vertices along x
@@ -105,13 +106,13 @@ struct ReferenceSceneInfo {
 // materials) at random positions, yaws and scales (0.85..1.15), each sunk
 // slightly into the ground (user_id 100 + i, class_id 2). Deterministic in
 // `seed`.
-ReferenceSceneInfo build_reference_scene(Scene& scene, uint64_t seed = 1);
+SENSORCL_API ReferenceSceneInfo build_reference_scene(Scene& scene, uint64_t seed = 1);
 
 // --- ColorChecker scene (report Figure 3.7) -----------------------------------
 
 // One patch of the X-Rite (formerly GretagMacbeth) ColorChecker Classic: its
 // name and its published 8-bit sRGB value (IEC 61966-2-1, D65).
-struct ColorCheckerPatch {
+struct SENSORCL_API ColorCheckerPatch {
   const char* name;
   std::array<uint8_t, 3> srgb;
 };
@@ -122,14 +123,14 @@ struct ColorCheckerPatch {
 // (D. Pascale, "RGB coordinates of the Macbeth ColorChecker", BabelColor
 // 2006, and its "ColorChecker RGB and spectra" data; the same as the
 // Wikipedia "ColorChecker" table).
-const std::array<ColorCheckerPatch, 24>& colorchecker_patches();
+SENSORCL_API const std::array<ColorCheckerPatch, 24>& colorchecker_patches();
 
 // sRGB decoding (IEC 61966-2-1) of an encoded value in [0, 1]:
 // v / 12.92 up to 0.04045, ((v + 0.055) / 1.055)^2.4 above.
-float srgb_to_linear(float encoded);
+SENSORCL_API float srgb_to_linear(float encoded);
 
 // What build_colorchecker_scene added.
-struct ColorCheckerSceneInfo {
+struct SENSORCL_API ColorCheckerSceneInfo {
   MeshId mesh = 0;                       // the whole scene, one mesh
   InstanceId instance = 0;               // its one instance (identity), user_id 1, class_id 3
   float distance = 0;                    // chart plane x, m (patch faces at distance - kColorCheckerRelief)
@@ -157,6 +158,6 @@ inline constexpr float kColorCheckerRelief = 0.005f;  // patches stand this far 
 // materials (patches 0..23 in chart order, then "chart frame", "ground").
 // Throws sensorcl::Error unless distance and patch_size are positive and
 // finite.
-ColorCheckerSceneInfo build_colorchecker_scene(Scene& scene, float distance = 1.5f, float patch_size = 0.25f);
+SENSORCL_API ColorCheckerSceneInfo build_colorchecker_scene(Scene& scene, float distance = 1.5f, float patch_size = 0.25f);
 
 }  // namespace sensorcl

@@ -11,15 +11,16 @@
 
 #include <Eigen/Geometry>
 
-#include "kernels/scene_types.h"
-#include "scene/mesh.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/kernels/scene_types.h"
+#include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl {
 
 using MeshId = uint32_t;
 using InstanceId = uint32_t;
 
-struct Instance {
+struct SENSORCL_API Instance {
   MeshId mesh = 0;
   Eigen::Affine3f object_to_world = Eigen::Affine3f::Identity();
   uint32_t user_id = 0;   // free for the user (segmentation instance id)
@@ -28,7 +29,7 @@ struct Instance {
 
 // Device-ready geometry of all meshes: bottom-level BVHs concatenated, their
 // triangles in BVH order, and each triangle's index in its mesh's file order.
-struct GeometryPack {
+struct SENSORCL_API GeometryPack {
   std::vector<BvhNode> nodes;
   std::vector<Triangle> triangles;
   std::vector<uint32_t> triangle_ids;
@@ -50,14 +51,14 @@ struct GeometryPack {
 };
 
 // Device-ready top level: BVH over instance boxes and the instance records.
-struct TopLevelPack {
+struct SENSORCL_API TopLevelPack {
   std::vector<BvhNode> nodes;        // empty for a scene without instances
   std::vector<DeviceInstance> instances;
   std::vector<DeviceInstanceShading> shading;  // parallel to instances (same order)
   std::vector<PoseWindow> motions;  // of the instances that move (motion top levels only)
 };
 
-class Scene {
+class SENSORCL_API Scene {
 public:
   Scene();
   ~Scene();

@@ -101,12 +101,14 @@
 
 #include <Eigen/Core>
 
-#include "engine/sensor.hpp"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 
-struct Light {
+struct SENSORCL_API Light {
   enum class Type { Directional, Point };
   Type type = Type::Directional;
   Eigen::Vector3d vector{0, 0, -1};  // direction of travel (directional) or position (point), world
@@ -120,7 +122,7 @@ struct Light {
   }
 };
 
-struct CameraParams {
+struct SENSORCL_API CameraParams {
   uint32_t width = 640;
   uint32_t height = 360;
   LensConfig lens{};
@@ -135,7 +137,7 @@ struct CameraParams {
 constexpr uint32_t kCameraMaxLights = 4;
 constexpr uint32_t kCameraMaxSupersample = 16;
 
-class Camera : public RayTracedSensor {
+class SENSORCL_API Camera : public RayTracedSensor {
 public:
   Camera(std::string name, Mount mount, SensorTiming timing, CameraParams params);
 

@@ -52,13 +52,15 @@
 #include <string>
 #include <vector>
 
-#include "engine/filter.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/filter.hpp"
+#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
 
 namespace sensorcl {
 
 // Shared plumbing: the channel to work on, and one kernel object per device
 // (a filter may serve sensors on several devices; the lock covers setArg + launch).
-class ImageDeviceFilter : public DeviceFilter {
+class SENSORCL_API ImageDeviceFilter : public DeviceFilter {
 public:
   const std::string& channel() const { return channel_; }
 
@@ -74,7 +76,7 @@ private:
   std::map<std::pair<Device*, std::string>, cl::Kernel> kernels_;
 };
 
-class BoxDownsample : public ImageDeviceFilter {
+class SENSORCL_API BoxDownsample : public ImageDeviceFilter {
 public:
   explicit BoxDownsample(uint32_t factor, std::string channel = "color");
   std::string name() const override;
@@ -85,7 +87,7 @@ private:
   uint32_t factor_;
 };
 
-class Resize : public ImageDeviceFilter {
+class SENSORCL_API Resize : public ImageDeviceFilter {
 public:
   Resize(uint32_t width, uint32_t height, std::string channel = "color");
   std::string name() const override;
@@ -100,7 +102,7 @@ constexpr uint32_t kGaussianNoiseKind = 0xC1;
 constexpr uint32_t kPixelDependentNoiseKind = 0xC2;
 constexpr uint32_t noise_draw_base(uint32_t kind, uint32_t stage) { return (kind << 24) | (stage << 8); }
 
-class GaussianNoise : public ImageDeviceFilter {
+class SENSORCL_API GaussianNoise : public ImageDeviceFilter {
 public:
   explicit GaussianNoise(double sigma, std::string channel = "color", uint32_t stage = 0);
   std::string name() const override;
@@ -111,7 +113,7 @@ private:
   uint32_t stage_;
 };
 
-class PixelDependentNoise : public ImageDeviceFilter {
+class SENSORCL_API PixelDependentNoise : public ImageDeviceFilter {
 public:
   PixelDependentNoise(double sigma1, double sigma2, std::string channel = "color", uint32_t stage = 0);
   std::string name() const override;
@@ -122,7 +124,7 @@ private:
   uint32_t stage_;
 };
 
-class Gamma : public ImageDeviceFilter {
+class SENSORCL_API Gamma : public ImageDeviceFilter {
 public:
   explicit Gamma(double gamma, std::string channel = "color");
   std::string name() const override;
@@ -132,21 +134,21 @@ private:
   float gamma_;
 };
 
-class SrgbEncode : public ImageDeviceFilter {
+class SENSORCL_API SrgbEncode : public ImageDeviceFilter {
 public:
   explicit SrgbEncode(std::string channel = "color");
   std::string name() const override { return "sRGB encode"; }
   void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
 };
 
-class Grayscale : public ImageDeviceFilter {
+class SENSORCL_API Grayscale : public ImageDeviceFilter {
 public:
   explicit Grayscale(std::string channel = "color");
   std::string name() const override { return "grayscale"; }
   void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
 };
 
-class JpegArtifacts : public HostFilter {
+class SENSORCL_API JpegArtifacts : public HostFilter {
 public:
   // Channels of 1 (gray) or 3 (RGB) components; a 4th component is kept as is.
   explicit JpegArtifacts(int quality, std::string channel = "color");
@@ -158,7 +160,7 @@ private:
   std::string channel_;
 };
 
-class ToRgba8 : public HostFilter {
+class SENSORCL_API ToRgba8 : public HostFilter {
 public:
   // From 1 (gray, replicated), 3 (RGB, alpha 255) or 4 (RGBA) components.
   explicit ToRgba8(std::string channel = "color", std::string output = "rgba8");
@@ -170,18 +172,18 @@ private:
 };
 
 // Bytes of an "rgba8" channel (values 0..255) for write_png(..., 4).
-std::vector<uint8_t> rgba8_bytes(const Channel& rgba8);
+SENSORCL_API std::vector<uint8_t> rgba8_bytes(const Channel& rgba8);
 
 // JPEG round trip of interleaved 8-bit pixels (components 1 or 3) at quality
 // 1..100; the decoded pixels, same size. Throws sensorcl::Error on failure.
-std::vector<uint8_t> jpeg_round_trip(const std::vector<uint8_t>& pixels, uint32_t width, uint32_t height,
+SENSORCL_API std::vector<uint8_t> jpeg_round_trip(const std::vector<uint8_t>& pixels, uint32_t width, uint32_t height,
                                      uint32_t components, int quality);
 
 // Frame <-> device without a sensor: upload copies every channel into a new
 // buffer; download reads every channel back (blocking).
-DeviceFrame upload(Device& device, const Frame& frame);
-Frame download(Device& device, const DeviceFrame& frame);
-void run_device_filters(const std::vector<std::shared_ptr<DeviceFilter>>& filters, DeviceFrame& frame,
+SENSORCL_API DeviceFrame upload(Device& device, const Frame& frame);
+SENSORCL_API Frame download(Device& device, const DeviceFrame& frame);
+SENSORCL_API void run_device_filters(const std::vector<std::shared_ptr<DeviceFilter>>& filters, DeviceFrame& frame,
                         const FilterContext& ctx);
 
 }  // namespace sensorcl

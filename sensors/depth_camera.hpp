@@ -20,19 +20,21 @@
  */
 #include <Eigen/Core>
 
-#include "engine/sensor.hpp"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 
-struct DepthCameraParams {
+struct SENSORCL_API DepthCameraParams {
   uint32_t width = 640;
   uint32_t height = 360;
   double hfov = 1.5707963267948966;
   double max_range = 200.0;
 };
 
-class DepthCamera : public RayTracedSensor {
+class SENSORCL_API DepthCamera : public RayTracedSensor {
 public:
   DepthCamera(std::string name, Mount mount, SensorTiming timing, DepthCameraParams params);
 

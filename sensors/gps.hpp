@@ -27,8 +27,9 @@
 //   "enu_true"   3 floats  the window-averaged truth, local metres
 #include <memory>
 
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace GeographicLib {
 class LocalCartesian;
@@ -36,7 +37,7 @@ class LocalCartesian;
 
 namespace sensorcl {
 
-struct GpsParams {
+struct SENSORCL_API GpsParams {
   // Reference origin of the local frame. Default: Natick, Massachusetts
   // (the reference location of the magnetometer's default field).
   double latitude = 42.283;   // deg, [-90, 90]
@@ -46,7 +47,7 @@ struct GpsParams {
   NoiseParams noise;  // metres, axes (east, north, up)
 };
 
-class Gps : public LockstepSensor {
+class SENSORCL_API Gps : public LockstepSensor {
 public:
   // Throws sensorcl::Error for bad timing or parameters (latitude outside
   // +-90 deg, negative sigmas or time constants, ...).
@@ -71,7 +72,7 @@ private:
 
 // A double stored as two floats (hi, lo): the channel `name` of `frame`,
 // c[0] + c[1] in double. Throws sensorcl::Error if the channel is missing.
-double gps_value(const Frame& frame, const char* name);
-Channel split_double_channel(const char* name, double value);
+SENSORCL_API double gps_value(const Frame& frame, const char* name);
+SENSORCL_API Channel split_double_channel(const char* name, double value);
 
 }  // namespace sensorcl

@@ -26,17 +26,18 @@
 // advanced every dynamics step and averaged over the window like the truth.
 // See noise_models.hpp for the mapping of the parameters to the report's
 // r_a, b_0, t_a. Philox elements: accelerometer 0, gyroscope 1.
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace sensorcl {
 
-struct ImuParams {
+struct SENSORCL_API ImuParams {
   AxisParams accel;  // m/s^2
   AxisParams gyro;   // rad/s
 };
 
-class Imu : public LockstepSensor {
+class SENSORCL_API Imu : public LockstepSensor {
 public:
   // Throws sensorcl::Error for bad timing or parameters.
   Imu(std::string name, Mount mount, SensorTiming timing, ImuParams params = {});
@@ -55,6 +56,6 @@ private:
 // Specific force and angular velocity in the sensor frame of a sensor mounted
 // at `mount` (sensor-to-body) on a body in state `body`, gravity `g` (world).
 // Columns: 0 specific force (m/s^2), 1 angular velocity (rad/s).
-Eigen::Matrix<double, 3, 2> imu_truth(const BodyState& body, const Pose& mount, const Eigen::Vector3d& g);
+SENSORCL_API Eigen::Matrix<double, 3, 2> imu_truth(const BodyState& body, const Pose& mount, const Eigen::Vector3d& g);
 
 }  // namespace sensorcl

@@ -39,18 +39,19 @@
 
 #include <Eigen/Core>
 
-#include "kernels/lens.h"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/kernels/lens.h"
 
 namespace sensorcl {
 
 enum class LensModel { Pinhole, FovLens, BrownConrady, Equidistant };
 
 // "pinhole", "fov", "brown_conrady", "equidistant".
-std::string_view lens_model_name(LensModel model);
+SENSORCL_API std::string_view lens_model_name(LensModel model);
 // The inverse of lens_model_name; an unknown name throws Error.
-LensModel lens_model_from_name(std::string_view name);
+SENSORCL_API LensModel lens_model_from_name(std::string_view name);
 
-struct LensConfig {
+struct SENSORCL_API LensConfig {
   LensModel model = LensModel::Pinhole;
   double hfov = 1.5707963267948966;
   double k1 = 0, k2 = 0, k3 = 0;  // Brown-Conrady radial
@@ -58,7 +59,7 @@ struct LensConfig {
 };
 
 // What a user needs to undistort or reproject the camera's images.
-struct Intrinsics {
+struct SENSORCL_API Intrinsics {
   LensModel model = LensModel::Pinhole;
   uint32_t width = 0, height = 0;
   double hfov = 0;
@@ -82,9 +83,9 @@ struct Intrinsics {
 
 // Validated lens record for the device. Throws Error (where = "lens") on
 // input outside the ranges above.
-LensParams make_lens(const LensConfig& config, uint32_t width, uint32_t height);
+SENSORCL_API LensParams make_lens(const LensConfig& config, uint32_t width, uint32_t height);
 // The same validation; the double-precision description of the lens.
-Intrinsics intrinsics(const LensConfig& config, uint32_t width, uint32_t height);
+SENSORCL_API Intrinsics intrinsics(const LensConfig& config, uint32_t width, uint32_t height);
 
 // Image point (px, py) (continuous, pixel centres at +0.5) of a point given
 // in the sensor frame (x forward, y left, z up), in double precision: the
@@ -92,11 +93,11 @@ Intrinsics intrinsics(const LensConfig& config, uint32_t width, uint32_t height)
 // the image plane for Pinhole/FovLens/BrownConrady, exactly backwards for
 // Equidistant) give NaN. Points outside the image still project (outside
 // [0, w] x [0, h]).
-Eigen::Vector2d project(const Intrinsics& lens, const Eigen::Vector3d& point_in_sensor);
+SENSORCL_API Eigen::Vector2d project(const Intrinsics& lens, const Eigen::Vector3d& point_in_sensor);
 
 // The unit ray direction (sensor frame) of image point (px, py): the device
 // function of kernels/lens.h run on the host (float precision, the same
 // numbers a camera kernel gets up to last-bit differences of tan/sin/cos).
-Eigen::Vector3d ray_direction(const LensParams& lens, double px, double py);
+SENSORCL_API Eigen::Vector3d ray_direction(const LensParams& lens, double px, double py);
 
 }  // namespace sensorcl

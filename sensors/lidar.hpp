@@ -39,21 +39,23 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
 
 namespace sensorcl {
 
 enum class ReturnMode { Strongest, First, Last, Mean, Dual };
 enum class BeamShape { Rectangular, Elliptical };
 
-struct LidarNoise {
+struct SENSORCL_API LidarNoise {
   double range = 0;      // m
   double intensity = 0;  // relative
   double azimuth = 0;    // rad
   double elevation = 0;  // rad
 };
 
-struct LidarParams {
+struct SENSORCL_API LidarParams {
   uint32_t columns = 1800;
   uint32_t channels = 16;
   double hfov = 6.283185307179586;
@@ -77,11 +79,11 @@ struct LidarParams {
 // Published figures: Velodyne HDL-32E (32 channels -30.67..+10.67 deg, 10 Hz,
 // 0.16 deg steps, 3 mrad divergence: a 15 cm spot at 50 m, +-2 cm) and VLP-16
 // (16 channels -15..+15 deg, 10 Hz, 0.2 deg, 3 x 1.5 mrad, +-3 cm).
-LidarParams hdl32e();
-LidarParams vlp16();
+SENSORCL_API LidarParams hdl32e();
+SENSORCL_API LidarParams vlp16();
 constexpr double kVelodyneRate = 10.0;
 
-struct LidarPoint {
+struct SENSORCL_API LidarPoint {
   float x, y, z, intensity;
   uint32_t ring;
   float time;  // s after the frame's start
@@ -89,9 +91,9 @@ struct LidarPoint {
 };
 // Throws sensorcl::Error for a frame that is not a lidar frame (no 'points'
 // channel of 8 floats per point): an empty result means no valid return.
-std::vector<LidarPoint> lidar_points(const Frame& frame);
+SENSORCL_API std::vector<LidarPoint> lidar_points(const Frame& frame);
 
-class Lidar : public RayTracedSensor {
+class SENSORCL_API Lidar : public RayTracedSensor {
 public:
   Lidar(std::string name, Mount mount, SensorTiming timing, LidarParams params);
 

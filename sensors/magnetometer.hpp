@@ -28,12 +28,13 @@
 // saturation); "field_true" the window-averaged truth. Philox element 0.
 #include <string>
 
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace sensorcl {
 
-struct MagnetometerParams {
+struct SENSORCL_API MagnetometerParams {
   Eigen::Vector3d field_ned = {20139e-9, -4905e-9, 46532e-9};   // tesla (north, east, down)
   Eigen::Matrix3d enu_from_world = Eigen::Matrix3d::Identity();  // a rotation
   // If not empty: the field comes from GeographicLib::MagneticModel(model)
@@ -43,7 +44,7 @@ struct MagnetometerParams {
   AxisParams noise;  // tesla
 };
 
-class Magnetometer : public LockstepSensor {
+class SENSORCL_API Magnetometer : public LockstepSensor {
 public:
   Magnetometer(std::string name, Mount mount, SensorTiming timing, MagnetometerParams params = {});
   void validate() const override;
@@ -62,10 +63,10 @@ private:
 };
 
 // Whether GeographicLib's magnetic model `name` has its data installed.
-bool magnetic_model_available(const std::string& name);
+SENSORCL_API bool magnetic_model_available(const std::string& name);
 // The field of model `name` (tesla, north-east-down); sensorcl::Error if the
 // data is not installed or the inputs are out of the model's range.
-Eigen::Vector3d magnetic_model_field_ned(const std::string& name, double latitude, double longitude,
+SENSORCL_API Eigen::Vector3d magnetic_model_field_ned(const std::string& name, double latitude, double longitude,
                                          double altitude, double year);
 
 }  // namespace sensorcl

@@ -44,7 +44,8 @@
 
 #include <Eigen/Core>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 
@@ -57,9 +58,9 @@ enum NoiseDraw : uint32_t {
 };
 
 // Three standard normals for (stream, index, element, draw).
-Eigen::Vector3d standard_normal3(uint64_t stream, uint64_t index, uint32_t element, uint32_t draw);
+SENSORCL_API Eigen::Vector3d standard_normal3(uint64_t stream, uint64_t index, uint32_t element, uint32_t draw);
 
-struct NoiseParams {
+struct SENSORCL_API NoiseParams {
   Eigen::Vector3d noise_stddev = Eigen::Vector3d::Zero();        // r_a, per output sample
   Eigen::Vector3d random_walk_stddev = Eigen::Vector3d::Zero();  // b_0 (after random_walk_time seconds)
   double random_walk_time = 0;                                   // t_a, s; 0 = no walk
@@ -74,11 +75,11 @@ struct NoiseParams {
 };
 
 // White noise of frame k: noise_stddev (per axis) times standard normals.
-Eigen::Vector3d white_noise(const NoiseParams&, uint64_t stream, uint64_t frame, uint32_t element);
+SENSORCL_API Eigen::Vector3d white_noise(const NoiseParams&, uint64_t stream, uint64_t frame, uint32_t element);
 
 // The time-varying bias of one quantity: random walk + Gauss-Markov +
 // constant, advanced step by step.
-class BiasProcess {
+class SENSORCL_API BiasProcess {
 public:
   BiasProcess() = default;
   BiasProcess(const NoiseParams& params, uint32_t element) : params_(params), element_(element) {}
@@ -114,7 +115,7 @@ private:
 // comes after the first step) the first sample is held; call
 // SensorManager::update() once before the first step to record t = 0.
 template <int C>
-class TruthHistory {
+class SENSORCL_API TruthHistory {
 public:
   using Values = Eigen::Matrix<double, 3, C>;
   struct Sample {
@@ -203,7 +204,7 @@ private:
 
 // Output model of an inertial or magnetic 3-axis channel:
 //   out = (1 + scale_error) * truth + bias(t) + white, each axis clamped to +-range.
-struct AxisParams {
+struct SENSORCL_API AxisParams {
   NoiseParams noise;
   Eigen::Vector3d scale_error = Eigen::Vector3d::Zero();  // 0.01 = reads 1% high
   double range = INFINITY;                                // saturation, > 0
@@ -212,19 +213,19 @@ struct AxisParams {
 
 // Applies scale, the given averaged bias, white noise of frame k and the
 // saturation to an averaged truth.
-Eigen::Vector3d apply_axis_model(const AxisParams&, const Eigen::Vector3d& truth, const Eigen::Vector3d& bias,
+SENSORCL_API Eigen::Vector3d apply_axis_model(const AxisParams&, const Eigen::Vector3d& truth, const Eigen::Vector3d& bias,
                                  uint64_t stream, uint64_t frame, uint32_t element);
 
 // Overlapping Allan deviation of the series y (equally spaced samples) at
 // cluster sizes m (tau = m * sample period):
 //   AVAR(m) = 1 / (2 (N - 2m + 1)) * sum_k (ybar_{k+m} - ybar_k)^2,
 // ybar_k the mean of y[k .. k+m-1]. NaN where N < 2m.
-std::vector<double> allan_deviation(const std::vector<double>& y, const std::vector<size_t>& m);
+SENSORCL_API std::vector<double> allan_deviation(const std::vector<double>& y, const std::vector<size_t>& m);
 // Cluster sizes 1, 2, 4, ... up to N / 4 plus points in between
 // (`per_octave` per factor of two), for plots.
-std::vector<size_t> allan_cluster_sizes(size_t n, int per_octave = 4);
+SENSORCL_API std::vector<size_t> allan_cluster_sizes(size_t n, int per_octave = 4);
 
 // A float channel of one 3-vector.
-Channel vector_channel(const char* name, const Eigen::Vector3d& v);
+SENSORCL_API Channel vector_channel(const char* name, const Eigen::Vector3d& v);
 
 }  // namespace sensorcl

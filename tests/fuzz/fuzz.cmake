@@ -1,13 +1,13 @@
 # libFuzzer harnesses (SENSORCL_FUZZ=ON, clang; scripts/fuzz.sh builds and
 # runs them): one per reader, and fuzz_corpus, which writes their seed corpus.
 foreach(ext obj ply stl off)
-  sensorcl_executable(fuzz_${ext} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_mesh.cpp)
+  sensorcl_executable(fuzz_${ext} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${ext} PRIVATE SENSORCL_FUZZ_EXTENSION=".${ext}")
   target_link_options(fuzz_${ext} PRIVATE -fsanitize=fuzzer)
 endforeach()
 foreach(reader texture pcd exr)
-  sensorcl_executable(fuzz_${reader} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
+  sensorcl_executable(fuzz_${reader} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
 endforeach()
-sensorcl_executable(fuzz_corpus ${CMAKE_SOURCE_DIR}/tests/fuzz/make_corpus.cpp)
+sensorcl_executable(fuzz_corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/make_corpus.cpp)
 target_link_libraries(fuzz_corpus PRIVATE JPEG::JPEG PNG::PNG)

@@ -1,36 +1,44 @@
 #pragma once
-// SensorCL's public header: everything a user of the library needs, nothing
-// of its internals (program cache, embedded sources, BVH builder).
+// SensorCL's public header: scenes and meshes, worlds (SensorCL's own
+// dynamics or an ExternalWorld fed from yours), the sensor manager, every
+// sensor with its parameters and presets, frames, access points, and the
+// readers and writers of sensor files. It names no OpenCL type; device
+// filters, custom ray-traced sensors and the raw ray caster need
+// <sensorcl/opencl.hpp> as well.
 //
-//   DeviceSet devices = DeviceSet::open();        // every OpenCL device
-//   Scene scene;                                   // meshes + instances
-//   scene.add_instance(scene.add_mesh(load_mesh("car.obj"), "car"));
-//   DeviceScene on_device(devices[0]);
-//   on_device.sync(scene);                         // uploads what changed
-//   std::vector<Hit> hits = RayCaster(devices[0]).cast(on_device, rays);
+//   Scene scene;                               // meshes + instances
+//   build_reference_scene(scene, 1);
+//   World world;                               // bodies and their motion
+//   BodyId car = world.add_vehicle(start, BicycleParams{});
+//   DeviceSet devices = DeviceSet::open();     // every OpenCL device
+//   SensorManager manager(scene, world, devices, {.seed = 7});
+//   manager.add_sensor(lidar);
+//   for (...) { world.step(0.01); manager.update(); }
+//   while (auto frame = lidar->output().pop()) { ... }
 //
-// Sensors on moving bodies go through the SensorManager (engine/sensor_manager.hpp).
-#include "engine/access_point.hpp"
-#include "engine/device_scene.hpp"
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/dynamics.hpp"
-#include "engine/filter.hpp"
-#include "engine/image_io.hpp"
-#include "engine/noise_stream.hpp"
-#include "engine/raycaster.hpp"
-#include "engine/sensor.hpp"
-#include "engine/sensor_manager.hpp"
-#include "kernels/scene_types.h"
-#include "scene/mesh.hpp"
-#include "scene/mesh_io.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
-#include "sensors/lens.hpp"
-#include "sensors/lidar.hpp"
-#include "sensors/magnetometer.hpp"
+// samples/downstream/main.cpp is a complete program.
+#include "sensorcl/version.hpp"
+
+#include "sensorcl/engine/access_point.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/filter.hpp"
+#include "sensorcl/engine/frame.hpp"
+#include "sensorcl/engine/noise_stream.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/mesh.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/lens.hpp"
+#include "sensorcl/sensors/lidar.hpp"
+#include "sensorcl/sensors/magnetometer.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"

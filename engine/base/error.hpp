@@ -5,9 +5,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "sensorcl/engine/base/export.hpp"
+
 namespace sensorcl {
 
-class Error : public std::runtime_error {
+class SENSORCL_API Error : public std::runtime_error {
 public:
   Error(const std::string& what, const std::string& where)
       : std::runtime_error(where.empty() ? what : where + ": " + what), what_(what), where_(where) {}

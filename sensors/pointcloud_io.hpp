@@ -43,7 +43,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 namespace sensorcl {
 
@@ -51,15 +52,15 @@ namespace sensorcl {
 constexpr size_t kPointRecordBytes = 4 + 4 + 4 + 4 + 2 + 4 + 1;
 
 // Writes `points` as PCD v0.7 (layout above). Overwrites the file.
-void write_pcd(const std::filesystem::path& path, const std::vector<LidarPoint>& points, bool binary);
+SENSORCL_API void write_pcd(const std::filesystem::path& path, const std::vector<LidarPoint>& points, bool binary);
 
 // Writes `points` as a binary little-endian PLY with one element "vertex" of
 // properties float x, y, z, intensity, ushort ring, float time, uchar return.
-void write_ply_points(const std::filesystem::path& path, const std::vector<LidarPoint>& points);
+SENSORCL_API void write_ply_points(const std::filesystem::path& path, const std::vector<LidarPoint>& points);
 
 // Reads a PCD file in the layout write_pcd writes (DATA ascii or binary;
 // comment lines and a WIDTH x HEIGHT organisation are accepted). Any other
 // fields, sizes, types, counts or DATA kinds (binary_compressed) throw.
-std::vector<LidarPoint> read_pcd(const std::filesystem::path& path);
+SENSORCL_API std::vector<LidarPoint> read_pcd(const std::filesystem::path& path);
 
 }  // namespace sensorcl

@@ -30,13 +30,14 @@
 #include <filesystem>
 #include <vector>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/base/export.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 
 // Writes `channel` (width, height >= 1, values.size() == width * height *
 // components, components >= 1) as described above. Overwrites the file.
-void write_exr(const std::filesystem::path& path, const Channel& channel);
+SENSORCL_API void write_exr(const std::filesystem::path& path, const Channel& channel);
 
 // Reads an EXR image back into a Channel: the channel sets of the table above
 // give their component counts (in that order); any other file with exactly
@@ -45,16 +46,16 @@ void write_exr(const std::filesystem::path& path, const Channel& channel);
 // "sensorclChannel" attribute, empty when the file has none. Files with any
 // other channel set, or tiled/deep/multi-part files OpenEXR cannot read as
 // one flat image, throw.
-Channel read_exr(const std::filesystem::path& path);
+SENSORCL_API Channel read_exr(const std::filesystem::path& path);
 
 // An 8-bit PNG of width x height pixels, rows top to bottom, `channels`
 // interleaved bytes per pixel: 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA.
 // pixels.size() must be width * height * channels. Deterministic bytes.
-void write_png(const std::filesystem::path& path, const std::vector<uint8_t>& pixels, uint32_t width,
+SENSORCL_API void write_png(const std::filesystem::path& path, const std::vector<uint8_t>& pixels, uint32_t width,
                uint32_t height, uint32_t channels);
 
 // An 8-bit RGB image as a file stores it (sRGB-encoded for PNG and JPEG).
-struct Rgb8Image {
+struct SENSORCL_API Rgb8Image {
   uint32_t width = 0, height = 0;
   std::vector<uint8_t> rgb;  // width * height * 3, rows top to bottom
 };
@@ -64,13 +65,13 @@ struct Rgb8Image {
 // progressive JPEG (libjpeg-turbo; gray expanded), recognised by the file's
 // signature, not its extension. A missing, unreadable, truncated or corrupt
 // file, any other format, and CMYK JPEGs throw sensorcl::Error with the path.
-Rgb8Image read_rgb8(const std::filesystem::path& path);
+SENSORCL_API Rgb8Image read_rgb8(const std::filesystem::path& path);
 
 // An 8-bit preview of a 1-component range image (max_range > 0, finite):
 // a finite range r >= 0 maps to 1 + round(254 * (1 - min(r, max_range) /
 // max_range)) - 255 at the sensor, 1 at max_range and beyond - and anything
 // else (+inf = no return, NaN, negative) to 0, black. So near is bright and
 // black always means "nothing seen".
-std::vector<uint8_t> range_to_gray8(const Channel& range, float max_range);
+SENSORCL_API std::vector<uint8_t> range_to_gray8(const Channel& range, float max_range);
 
 }  // namespace sensorcl

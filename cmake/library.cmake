@@ -1,0 +1,73 @@
+# The library: one set of position-independent objects with hidden symbol
+# visibility (the public API is marked SENSORCL_API), linked into both
+# libsensorcl.a (sensorcl_static) and libsensorcl.so (sensorcl_shared).
+# `sensorcl` and `SensorCL::sensorcl` name the one BUILD_SHARED_LIBS picks.
+#
+# Headers are reached as <sensorcl/...> in the build tree exactly as in an
+# installed tree: generated/include/sensorcl is a link to the source root
+# (sensorcl/engine/frame.hpp is engine/frame.hpp), engine/include holds the
+# umbrella headers, generated/include holds version.hpp.
+
+# --- Kernel sources embedded as C++ strings at build time -------------------
+file(GLOB SENSORCL_KERNEL_FILES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/kernels/*.cl ${PROJECT_SOURCE_DIR}/kernels/*.h)
+set(SENSORCL_GENERATED ${PROJECT_BINARY_DIR}/generated)
+set(SENSORCL_EMBEDDED ${SENSORCL_GENERATED}/embedded_kernels.cpp)
+string(REPLACE ";" "|" SENSORCL_KERNEL_LIST "${SENSORCL_KERNEL_FILES}")
+add_custom_command(
+  OUTPUT ${SENSORCL_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SENSORCL_EMBEDDED} "-DFILES=${SENSORCL_KERNEL_LIST}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${SENSORCL_KERNEL_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernel sources" VERBATIM)
+
+# --- <sensorcl/...> in the build tree ----------------------------------------
+file(MAKE_DIRECTORY ${SENSORCL_GENERATED}/include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SENSORCL_GENERATED}/include/sensorcl SYMBOLIC)
+set(SENSORCL_VERSION_INCLUDE ${SENSORCL_GENERATED}/version)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${SENSORCL_VERSION_INCLUDE}/sensorcl/version.hpp @ONLY)
+
+# --- Objects ------------------------------------------------------------------
+file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
+     ${PROJECT_SOURCE_DIR}/scene/*.cpp ${PROJECT_SOURCE_DIR}/sensors/*.cpp)
+add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
+set_target_properties(sensorcl_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_options(sensorcl_objects PRIVATE ${SENSORCL_WARNINGS})
+target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS})
+
+# Usage requirements shared by the objects and both libraries. OpenCL and
+# Eigen are public (they appear in <sensorcl/opencl.hpp> and in poses); the
+# rest is private: the shared library hides it, the static one lists it as
+# link-only.
+function(sensorcl_usage target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${SENSORCL_GENERATED}/include>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/engine/include>
+    $<BUILD_INTERFACE:${SENSORCL_VERSION_INCLUDE}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
+    PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${GeographicLib_LIBRARIES})
+endfunction()
+include(GNUInstallDirs)
+sensorcl_usage(sensorcl_objects)
+
+add_library(sensorcl_static STATIC $<TARGET_OBJECTS:sensorcl_objects>)
+add_library(sensorcl_shared SHARED $<TARGET_OBJECTS:sensorcl_objects>)
+foreach(kind static shared)
+  sensorcl_usage(sensorcl_${kind})
+  set_target_properties(sensorcl_${kind} PROPERTIES OUTPUT_NAME sensorcl EXPORT_NAME sensorcl_${kind}
+    ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+  add_library(SensorCL::sensorcl_${kind} ALIAS sensorcl_${kind})
+endforeach()
+set_target_properties(sensorcl_shared PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+if(BUILD_SHARED_LIBS)
+  set(SENSORCL_DEFAULT_KIND shared)
+else()
+  set(SENSORCL_DEFAULT_KIND static)
+endif()
+add_library(sensorcl ALIAS sensorcl_${SENSORCL_DEFAULT_KIND})
+add_library(SensorCL::sensorcl ALIAS sensorcl_${SENSORCL_DEFAULT_KIND})
