@@ -65,11 +65,20 @@ struct BrownConrady {
 };
 
 // The sensor-frame ray (not unit) of image point (px, py) of a Brown-Conrady
-// lens: f = (w/2) / tan(hfov/2), as the pinhole.
+// lens with f = (w/2) / tan(hfov/2) and the principal point at the centre
+// (the calibration brown_conrady_lens() sets).
 Eigen::Vector3d brown_conrady_ray(const BrownConrady& lens, double hfov, double w, double h, double px, double py) {
   const double f = 0.5 * w / std::tan(0.5 * hfov);
   const auto u = lens.undistort((px - 0.5 * w) / f, (py - 0.5 * h) / f);
   return {1.0, -u[0], -u[1]};
+}
+
+// That lens as a calibration (OpenCV's pixel centres: the image centre is
+// ((w - 1) / 2, (h - 1) / 2)).
+LensConfig brown_conrady_lens(const BrownConrady& bc, double hfov, double w, double h) {
+  const double f = 0.5 * w / std::tan(0.5 * hfov);
+  return {.model = LensModel::BrownConrady, .k1 = bc.k1, .k2 = bc.k2, .k3 = bc.k3, .p1 = bc.p1, .p2 = bc.p2,
+          .calibration = Calibration{f, f, 0.5 * w - 0.5, 0.5 * h - 0.5}};
 }
 
 // The unit sensor-frame ray of image point (px, py) of the equidistant
@@ -381,8 +390,7 @@ TEST_CASE("camera: Brown-Conrady - small boxes at known points show up where pro
   CameraParams p;
   p.width = 64;
   p.height = 48;
-  p.lens = {.model = LensModel::BrownConrady, .hfov = hfov, .k1 = bc.k1, .k2 = bc.k2, .k3 = bc.k3, .p1 = bc.p1,
-            .p2 = bc.p2};
+  p.lens = brown_conrady_lens(bc, hfov, w, h);
   p.ambient = {1, 1, 1};
   Camera cam("probe", Mount{}, SensorTiming{}, p);
   const double f = 0.5 * w / std::tan(0.5 * hfov);
@@ -413,10 +421,10 @@ TEST_CASE("camera: Brown-Conrady - small boxes at known points show up where pro
     CAPTURE(i);
     const Target& t = targets[i];
     const Eigen::Vector3d& P = points[i];
-    // project() (sensors/lens.cpp) agrees with the reference inverse.
+    // project() (kernels/lens.h, float) agrees with the reference inverse.
     const Eigen::Vector2d uv = cam.project(P);
-    CHECK(std::abs(uv.x() - (t.u + 0.5)) < 1e-6);
-    CHECK(std::abs(uv.y() - (t.v + 0.5)) < 1e-6);
+    CHECK(std::abs(uv.x() - (t.u + 0.5)) < 1e-4);
+    CHECK(std::abs(uv.y() - (t.v + 0.5)) < 1e-4);
     const uint32_t u = uint32_t(uv.x()), v = uint32_t(uv.y());
     CHECK(u == t.u);
     CHECK(v == t.v);
@@ -452,8 +460,7 @@ TEST_CASE("camera: Brown-Conrady - the depth of a wall at every pixel is the ref
     CameraParams p;
     p.width = 64;
     p.height = 48;
-    p.lens = {.model = LensModel::BrownConrady, .hfov = hfov, .k1 = bc.k1, .k2 = bc.k2, .k3 = bc.k3, .p1 = bc.p1,
-              .p2 = bc.p2};
+    p.lens = brown_conrady_lens(bc, hfov, w, h);
     const Frame fr = render(scene, p);
     const Channel& depth = channel(fr, "depth");
     REQUIRE(depth.width == 64);

@@ -100,7 +100,8 @@ TEST_CASE("lens: pinhole intrinsics are K with fx = (w/2) / tan(hfov/2)") {
   const Intrinsics bc = intrinsics(
       {.model = LensModel::BrownConrady, .hfov = 1.2, .k1 = -0.2, .k2 = 0.03, .k3 = 0.001, .p1 = 1e-4, .p2 = -2e-4},
       1280, 720);
-  CHECK(bc.fx() == doctest::Approx(640.0 / std::tan(0.6)).epsilon(1e-12));
+  // Brown-Conrady's fx makes the distorted edges span hfov (lens.hpp), not the pinhole's.
+  CHECK(bc.fx() != doctest::Approx(640.0 / std::tan(0.6)).epsilon(1e-3));
   const Eigen::Matrix<double, 5, 1> d = bc.opencv_distortion();  // (k1, k2, p1, p2, k3)
   CHECK(d(0) == -0.2);
   CHECK(d(1) == 0.03);
@@ -135,8 +136,8 @@ TEST_CASE("lens: pinhole - a known point projects to the predicted pixel and tha
   const LensParams p = make_lens(cfg, 640, 480);
   const Eigen::Vector3d point(10.0, -2.015625, 0.984375);
   const Eigen::Vector2d uv = project(k, point);
-  CHECK(uv.x() == doctest::Approx(384.5).epsilon(1e-12));
-  CHECK(uv.y() == doctest::Approx(208.5).epsilon(1e-12));
+  CHECK(std::abs(uv.x() - 384.5) < 1e-4);  // project() runs the device's float model
+  CHECK(std::abs(uv.y() - 208.5) < 1e-4);
 
   const Rays rays = pixel_centres(p);
   CHECK(angle(rays.at(384, 208), point) < 1e-6);
@@ -257,12 +258,15 @@ TEST_CASE("lens: Brown-Conrady - re-distorting the device's rays gives back the 
       {640, 480, 0.9, {.model = LensModel::BrownConrady, .k1 = 0.12, .k2 = 0.03, .k3 = 0.0, .p1 = -2e-4, .p2 = 1e-4}},
   };
   for (Case c : cases) {
-    c.cfg.hfov = c.hfov;
+    // Calibrated with the pinhole's focal length and the centre as principal
+    // point (OpenCV's pixel centres), so the reference below knows f.
+    const double f = 0.5 * c.w / std::tan(0.5 * c.hfov);
+    c.cfg.calibration = Calibration{f, f, 0.5 * c.w - 0.5, 0.5 * c.h - 0.5};
     CAPTURE(c.w);
     CAPTURE(c.cfg.k1);
     const LensParams p = make_lens(c.cfg, c.w, c.h);
-    const double f = 0.5 * c.w / std::tan(0.5 * c.hfov);
     CHECK(p.fx == static_cast<float>(f));
+    CHECK(p.cx == static_cast<float>(0.5 * c.w));
     const Intrinsics k = intrinsics(c.cfg, c.w, c.h);
     const Rays rays = pixel_centres(p);
     double worst = 0, worst_project = 0, worst_distortion = 0;
@@ -382,11 +386,13 @@ TEST_CASE("lens: bad input throws sensorcl::Error") {
   CHECK_NOTHROW(make_lens({.model = LensModel::Equidistant, .hfov = 4.0}, 640, 480));
   // Impossible distortion: the radial profile folds before the corners.
   bad({.model = LensModel::BrownConrady, .hfov = kPi / 2, .k1 = -0.5});
-  bad({.model = LensModel::BrownConrady, .hfov = kPi / 2, .k1 = -0.3, .k2 = 0.1, .k3 = -0.02}, 1280, 720);
+  bad({.model = LensModel::BrownConrady, .k1 = -0.3, .k2 = 0.1, .k3 = -0.02, .calibration = Calibration{640, 640, 639.5, 359.5}},
+      1280, 720);
   bad({.model = LensModel::BrownConrady, .hfov = 1.0, .k1 = nan});
   bad({.model = LensModel::BrownConrady, .hfov = 1.0, .p1 = 2.0});
   // Coefficients on a lens that ignores them would be silently dropped.
   bad({.model = LensModel::Pinhole, .hfov = 1.0, .k1 = -0.1});
+  bad({.model = LensModel::Equidistant, .hfov = 1.0, .p1 = 0.01});
   bad({.model = LensModel::FovLens, .hfov = 1.0, .p2 = 0.01});
   // The messages say which lens and why.
   auto message = [](LensConfig c, uint32_t w, uint32_t h) -> std::string {
