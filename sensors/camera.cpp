@@ -1,3 +1,5 @@
+// The shaded camera (sensors/camera.hpp): parameter checks and the launch
+// of kernels/camera.cl.
 #include "sensors/camera.hpp"
 
 #include <cmath>
@@ -18,6 +20,13 @@ constexpr uint32_t kMaxSide = 32768;
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
+
+struct Camera::DeviceState {
+  Device* device = nullptr;
+  cl::Kernel kernel;
+};
+
+Camera::~Camera() = default;
 
 Camera::Camera(std::string name, Mount mount, SensorTiming timing, CameraParams params)
     : RayTracedSensor(std::move(name), mount, timing), params_(std::move(params)) {
@@ -66,10 +75,12 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
 
 void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
-  if (device_ != &dev) {
-    kernel_ = dev.kernel("camera.cl", "camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
-    device_ = &dev;
+  if (!device_) device_ = std::make_unique<DeviceState>();
+  if (device_->device != &dev) {
+    device_->kernel = dev.kernel("camera.cl", "camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
+    device_->device = &dev;
   }
+  cl::Kernel& kernel = device_->kernel;
   CameraKernelParams k{};
   write_pose_matrix(ctx.pose_start, k.sensor_to_world);
   k.lens = lens_;
@@ -110,16 +121,16 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   DeviceChannel normal = make("normal", params_.width, params_.height, 3);
   DeviceChannel instance = make("instance", params_.width, params_.height, 1);
   DeviceChannel class_id = make("class", params_.width, params_.height, 1);
-  kernel_.setArg(0, sizeof(k), &k);
-  kernel_.setArg(1, color.buffer);
-  kernel_.setArg(2, depth.buffer);
-  kernel_.setArg(3, normal.buffer);
-  kernel_.setArg(4, instance.buffer);
-  kernel_.setArg(5, class_id.buffer);
-  ctx.scene->set_args(kernel_, 6);
+  kernel.setArg(0, sizeof(k), &k);
+  kernel.setArg(1, color.buffer);
+  kernel.setArg(2, depth.buffer);
+  kernel.setArg(3, normal.buffer);
+  kernel.setArg(4, instance.buffer);
+  kernel.setArg(5, class_id.buffer);
+  ctx.scene->set_args(kernel, 6);
   const PacketTile tile = packet_tile(dev.packet_width());
   const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);
-  dev.launch("camera", kernel_, packet_global_range(tiles, dev.packet_width()),
+  dev.launch("camera", kernel, packet_global_range(tiles, dev.packet_width()),
              packet_local_range(dev.packet_width()));
   out.channels.push_back(std::move(color));
   out.channels.push_back(std::move(depth));

@@ -6,7 +6,7 @@
  * |-------------|-------------|----------------|------------------------------------------------------|
  * | width       | px          | 640            | output image width, 1 .. 32768                       |
  * | height      | px          | 360            | output image height, 1 .. 32768                      |
- * | lens        | LensConfig  | pinhole, pi/2  | lens model and horizontal FOV (sensors/lens.hpp)     |
+ * | lens        | LensConfig  | pinhole, pi/2  | lens model, hfov or calibration (sensors/lens.hpp)   |
  * | supersample | -           | 1              | s: s x s samples per pixel, 1 .. 16; s w, s h <= 32768 |
  * | lights      | CameraLight | none           | up to 4 directional / point lights                   |
  * | ambient     | linear RGB  | (0, 0, 0)      | irradiance that reaches every surface unshadowed     |
@@ -43,6 +43,12 @@
  * at the interpolated per-corner texture coordinates (Mesh::texcoords;
  * (0, 0) without them), filtered bilinearly between texel centres with wrap
  * (repeat) addressing, v = 0 at the image's bottom row.
+ *
+ * Field of view: lens.hfov is the horizontal FOV edge to edge: the rays
+ * through the left edge of column 0 and the right edge of column w - 1 on
+ * the principal point's row sum to hfov off the axis, for every lens
+ * (sensors/lens.hpp, "What hfov means"); a calibration sets fx, fy, cx, cy
+ * instead. camera_info() gives K, D, R, P as OpenCV and ROS read them.
  *
  * Geometry: the sensor frame is x forward, y left, z up; the rays of output
  * pixel point (px, py) (continuous, centres at +0.5) are
@@ -97,11 +103,13 @@
  * rejects, more than 4 lights, non-finite values, max_range <= 0) throw
  * sensorcl::Error from the constructor and validate().
  */
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "engine/sensor.hpp"
+#include "sensors/camera_info.hpp"
 #include "sensors/lens.hpp"
 
 namespace sensorcl {
@@ -138,6 +146,7 @@ constexpr uint32_t kCameraMaxSupersample = 16;
 class Camera : public RayTracedSensor {
 public:
   Camera(std::string name, Mount mount, SensorTiming timing, CameraParams params);
+  ~Camera() override;
 
   void validate() const override;
   uint64_t rays_per_frame() const override;
@@ -150,14 +159,16 @@ public:
   const Intrinsics& intrinsics() const { return intrinsics_; }
   // Pixel point (continuous, centres at +0.5) of a sensor-frame point (lens.hpp project()).
   Eigen::Vector2d project(const Eigen::Vector3d& point_in_sensor) const;
+  // K, D, R, P in the OpenCV / ROS convention (sensors/camera_info.hpp).
+  CameraInfo camera_info() const { return sensorcl::camera_info(intrinsics_); }
 
 private:
+  struct DeviceState;  // the kernel of the device this camera renders on (camera.cpp)
   void check() const;
   CameraParams params_;
   LensParams lens_{};
   Intrinsics intrinsics_;
-  Device* device_ = nullptr;
-  cl::Kernel kernel_;
+  std::unique_ptr<DeviceState> device_;
 };
 
 }  // namespace sensorcl
