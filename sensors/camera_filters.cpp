@@ -1,3 +1,5 @@
+// The image filters of sensors/camera_filters.hpp: device filters over
+// kernels/image.cl, the JPEG round trip and the 8-bit conversions.
 #include "sensors/camera_filters.hpp"
 
 #include <algorithm>
@@ -5,6 +7,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include <jpeglib.h>
@@ -55,14 +58,25 @@ DeviceChannel& ImageDeviceFilter::target(DeviceFrame& frame) const {
   return *c;
 }
 
-cl::Kernel& ImageDeviceFilter::kernel(Device& dev, const char* name) {
-  auto key = std::make_pair(&dev, std::string(name));
-  auto it = kernels_.find(key);
-  // SCL_PACKET: pixels per work-item of the noise kernel (kernels/image.cl).
-  if (it == kernels_.end())
-    it = kernels_.emplace(key, dev.kernel("image.cl", name, "-DSCL_PACKET=" + std::to_string(dev.packet_width()))).first;
-  return it->second;
-}
+// One kernel object per (device, kernel name): a filter may serve sensors
+// on several devices.
+struct ImageDeviceFilter::DeviceState {
+  std::map<std::pair<Device*, std::string>, cl::Kernel> kernels;
+
+  cl::Kernel& kernel(Device& dev, const char* name) {
+    auto key = std::make_pair(&dev, std::string(name));
+    auto it = kernels.find(key);
+    // SCL_PACKET: pixels per work-item of the noise kernel (kernels/image.cl).
+    if (it == kernels.end())
+      it = kernels.emplace(key, dev.kernel("image.cl", name, "-DSCL_PACKET=" + std::to_string(dev.packet_width()))).first;
+    return it->second;
+  }
+};
+
+ImageDeviceFilter::ImageDeviceFilter(std::string channel)
+    : device_(std::make_unique<DeviceState>()), channel_(std::move(channel)) {}
+
+ImageDeviceFilter::~ImageDeviceFilter() = default;
 
 void ImageDeviceFilter::fail(const std::string& what) const { throw Error(what, name()); }
 
@@ -86,7 +100,7 @@ void BoxDownsample::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(w) * h * c.components * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_box_downsample");
+    cl::Kernel& k = device_->kernel(dev, "image_box_downsample");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(c.width));
@@ -120,7 +134,7 @@ void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(width_) * height_ * c.components * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_resize_bilinear");
+    cl::Kernel& k = device_->kernel(dev, "image_resize_bilinear");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(c.width));
@@ -168,7 +182,7 @@ void GaussianNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
                 noise_draw_base(kGaussianNoiseKind, stage_), "gaussian noise");
 }
 
@@ -187,7 +201,7 @@ void PixelDependentNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) 
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma1_ == 0.0f && sigma2_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
                 noise_draw_base(kPixelDependentNoiseKind, stage_), "pixel-dependent noise");
 }
 
@@ -203,7 +217,7 @@ void Gamma::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = kernel(dev, "image_gamma");
+  cl::Kernel& k = device_->kernel(dev, "image_gamma");
   k.setArg(0, c.buffer);
   k.setArg(1, cl_uint(c.size()));
   k.setArg(2, 1.0f / gamma_);
@@ -216,7 +230,7 @@ void SrgbEncode::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = kernel(dev, "image_srgb");
+  cl::Kernel& k = device_->kernel(dev, "image_srgb");
   k.setArg(0, c.buffer);
   k.setArg(1, cl_uint(c.size()));
   k.setArg(2, cl_uint(c.components));
@@ -236,7 +250,7 @@ void Grayscale::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, pixels * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_grayscale");
+    cl::Kernel& k = device_->kernel(dev, "image_grayscale");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(pixels));

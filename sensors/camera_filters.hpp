@@ -46,7 +46,6 @@
  * Frame to and from a device, and run_device_filters() enqueues a chain.
  */
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -61,17 +60,18 @@ namespace sensorcl {
 class ImageDeviceFilter : public DeviceFilter {
 public:
   const std::string& channel() const { return channel_; }
+  ~ImageDeviceFilter() override;
 
 protected:
-  explicit ImageDeviceFilter(std::string channel) : channel_(std::move(channel)) {}
+  explicit ImageDeviceFilter(std::string channel);
   DeviceChannel& target(DeviceFrame& frame) const;      // throws when missing or empty
-  cl::Kernel& kernel(Device& dev, const char* name);   // call with mutex_ held
   [[noreturn]] void fail(const std::string& what) const;
+  struct DeviceState;  // the kernels per (device, name) (camera_filters.cpp); use with mutex_ held
+  std::unique_ptr<DeviceState> device_;
   std::mutex mutex_;
 
 private:
   std::string channel_;
-  std::map<std::pair<Device*, std::string>, cl::Kernel> kernels_;
 };
 
 class BoxDownsample : public ImageDeviceFilter {
