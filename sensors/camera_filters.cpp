@@ -13,6 +13,7 @@
 #include <jpeglib.h>
 
 #include "engine/error.hpp"
+#include "engine/image_io.hpp"
 
 namespace sensorcl {
 
@@ -421,6 +422,40 @@ std::vector<uint8_t> rgba8_bytes(const Channel& rgba8) {
   for (size_t i = 0; i < bytes.size(); ++i)
     bytes[i] = static_cast<uint8_t>(std::clamp(std::lround(rgba8.values[i]), 0L, 255L));
   return bytes;
+}
+
+// --- Writing images ---------------------------------------------------------------
+
+WriteImages::WriteImages(std::filesystem::path dir, CameraInfo info, std::string camera_name, Format format,
+                         std::string channel)
+    : dir_(std::move(dir)),
+      info_(std::move(info)),
+      camera_name_(std::move(camera_name)),
+      channel_(channel.empty() ? (format == Format::Png ? "rgba8" : "range") : std::move(channel)),
+      format_(format) {}
+
+void WriteImages::apply(Frame& frame, const FilterContext&) {
+  const Channel* c = frame.find(channel_);
+  if (!c) throw Error("the frame has no channel '" + channel_ + "'", name());
+  if (c->width != info_.width || c->height != info_.height)
+    throw Error("channel '" + channel_ + "' is " + std::to_string(c->width) + " x " + std::to_string(c->height) +
+                    " px, the calibration " + std::to_string(info_.width) + " x " + std::to_string(info_.height),
+                name());
+  if (!info_written_) {
+    write_camera_info(dir_, info_, camera_name_);
+    info_written_ = true;
+  }
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "%06llu", static_cast<unsigned long long>(frame.sequence));
+  if (format_ == Format::Exr) {
+    write_exr(dir_ / (std::string(stem) + ".exr"), *c);
+    return;
+  }
+  const std::vector<uint8_t> rgba = rgba8_bytes(*c);
+  std::vector<uint8_t> rgb(rgba.size() / 4 * 3);
+  for (size_t i = 0, n = rgb.size() / 3; i < n; ++i)
+    for (size_t k = 0; k < 3; ++k) rgb[3 * i + k] = rgba[4 * i + k];
+  write_png(dir_ / (std::string(stem) + ".png"), rgb, c->width, c->height, 3);
 }
 
 // --- Without a sensor ------------------------------------------------------------

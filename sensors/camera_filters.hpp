@@ -18,6 +18,7 @@
  * | Grayscale()                  | device | -               | Rec. 709 weights 0.2126 R + 0.7152 G + 0.0722 B; 3 or 4 components in, 1 out |
  * | JpegArtifacts(q)             | host   | q in 1..100     | libjpeg-turbo encode + decode (4:2:0) of round(255 clamp(v, 0, 1)); back as k / 255 |
  * | ToRgba8()                    | host   | -               | adds channel "rgba8": 4 components, round(255 clamp(v, 0, 1)) as floats 0..255 |
+ * | WriteImages(dir, info, name) | host   | Png or Exr      | writes frame k as DIR/<k:06d>.png ("rgba8" as RGB) or .exr (a float channel, "range" by default), and DIR/camera_info.yaml once |
  *
  * Noise belongs in linear space, before Gamma/SrgbEncode (report §3.2). The
  * noise filters never clip (a pixel may leave [0, 1]); the encodings and the
@@ -46,12 +47,14 @@
  * Frame to and from a device, and run_device_filters() enqueues a chain.
  */
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include "engine/filter.hpp"
+#include "sensors/camera_info.hpp"
 
 namespace sensorcl {
 
@@ -167,6 +170,29 @@ public:
 
 private:
   std::string channel_, output_;
+};
+
+// An image writer: frame k's channel as DIR/<k:06d>.png (Png: a 4-component
+// "rgba8" channel written as 8-bit RGB) or DIR/<k:06d>.exr (Exr: a float
+// channel, engine/image_io.hpp's layout), and the camera's calibration as
+// DIR/camera_info.yaml (sensors/camera_info.hpp) before the first image.
+// The directory must exist. A channel whose size is not the calibration's
+// (a Resize in the chain) throws Error, as the file would describe other
+// pixels; so does a missing channel or a failed write.
+class WriteImages : public HostFilter {
+public:
+  enum class Format { Png, Exr };
+  WriteImages(std::filesystem::path dir, CameraInfo info, std::string camera_name, Format format = Format::Png,
+              std::string channel = "");  // "" = "rgba8" (Png) or "range" (Exr)
+  std::string name() const override { return "write images"; }
+  void apply(Frame& frame, const FilterContext& ctx) override;
+
+private:
+  std::filesystem::path dir_;
+  CameraInfo info_;
+  std::string camera_name_, channel_;
+  Format format_;
+  bool info_written_ = false;
 };
 
 // Bytes of an "rgba8" channel (values 0..255) for write_png(..., 4).

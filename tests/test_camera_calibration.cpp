@@ -22,9 +22,11 @@
 #include <Eigen/Geometry>
 
 #include "engine/error.hpp"
+#include "engine/image_io.hpp"
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
 #include "sensors/camera.hpp"
+#include "sensors/camera_filters.hpp"
 #include "sensors/camera_info.hpp"
 #include "sensors/depth_camera.hpp"
 #include "tests/camera_support.hpp"
@@ -443,6 +445,52 @@ TEST_CASE("camera calibration: camera_info.yaml is ROS camera_calibration YAML t
   CHECK(numbers(lines[2]) == D);
   CHECK(numbers(lines[3]) == R);
   CHECK(numbers(lines[4]) == P);
+}
+
+TEST_CASE("camera calibration: WriteImages puts camera_info.yaml beside a camera's PNGs and a depth camera's EXRs") {
+  test::TempDir dir("write-images");
+  std::filesystem::create_directories(dir / "cam");
+  std::filesystem::create_directories(dir / "depth");
+  const Scene scene = wall_scene(Eigen::Vector3d::UnitX(), 4.0);
+
+  CameraParams p;
+  p.width = 48;
+  p.height = 32;
+  p.lens = kPlumbBob;
+  p.ambient = {1, 1, 1};
+  auto cam = std::make_shared<Camera>("cam", Mount{}, SensorTiming{.rate = 10}, p);
+  cam->add_filter(std::make_shared<SrgbEncode>());
+  cam->add_filter(std::make_shared<ToRgba8>());
+  cam->add_filter(std::make_shared<WriteImages>(dir / "cam", cam->camera_info(), "cam"));
+  const Channel rgba = render_channel(scene, cam, "rgba8");
+  const Rgb8Image png = read_rgb8(dir / "cam" / "000000.png");
+  CHECK(png.width == 48);
+  CHECK(png.height == 32);
+  const std::vector<uint8_t> bytes = rgba8_bytes(rgba);
+  for (size_t i = 0; i < size_t(48) * 32; ++i)
+    for (size_t k = 0; k < 3; ++k) REQUIRE(png.rgb[3 * i + k] == bytes[4 * i + k]);
+  std::ifstream cam_yaml(dir / "cam" / "camera_info.yaml");
+  const Yaml y = parse_yaml(std::string(std::istreambuf_iterator<char>(cam_yaml), std::istreambuf_iterator<char>()));
+  CHECK(y.data.at("camera_matrix")[2] == cam->camera_info().K(0, 2));
+  CHECK(y.scalars.at("distortion_model") == "plumb_bob");
+
+  DepthCameraParams dp{40, 30, 1.2, 100.0};
+  auto depth = std::make_shared<DepthCamera>("depth", Mount{}, SensorTiming{.rate = 10}, dp);
+  depth->add_filter(std::make_shared<WriteImages>(dir / "depth", depth->camera_info(), "depth",
+                                                  WriteImages::Format::Exr));
+  const Channel range = render_channel(scene, depth, "range");
+  CHECK(read_exr(dir / "depth" / "000000.exr").values == range.values);
+  std::ifstream depth_yaml(dir / "depth" / "camera_info.yaml");
+  const Yaml yd = parse_yaml(std::string(std::istreambuf_iterator<char>(depth_yaml), std::istreambuf_iterator<char>()));
+  CHECK(yd.scalars.at("image_width") == "40");
+  CHECK(yd.data.at("camera_matrix")[2] == 19.5);
+
+  // An image of another size than the calibration's is refused.
+  WriteImages writer(dir.path, depth->camera_info(), "depth", WriteImages::Format::Exr);
+  Frame small;
+  small.channels.push_back(Channel{"range", 20, 15, 1, std::vector<float>(300, 1.0f)});
+  CHECK_THROWS_AS(writer.apply(small, FilterContext{}), Error);
+  CHECK(!std::filesystem::exists(dir / "camera_info.yaml"));
 }
 
 TEST_CASE("camera calibration: optical frame x right, y down, z forward; row 0 at the top") {
