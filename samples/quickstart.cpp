@@ -64,6 +64,8 @@
 //                              rolling scan over the whole revolution): binary PCD, fields
 //                              x y z intensity ring time return (pointcloud_io.hpp)
 //   DIR/hood/<k:06d>.png       every hood camera frame: 8-bit sRGB PNG (RGB, no alpha)
+//   DIR/<camera>/camera_info.yaml  each camera's calibration (ROS camera_calibration YAML,
+//                              sensors/camera_info.hpp), beside the depth and hood images
 // The lidar and the hood camera are added after the GPS and IMU, so the
 // sensors before them keep their ids (and so their noise).
 // Older <6 digits>.exr/.png/.pcd files in DIR/<sensor>/ are removed first, so the
@@ -298,8 +300,9 @@ int main(int argc, char** argv) {
       "Writes every depth frame as DIR/<sensor>/<frame:06d>.exr (float range in metres, +inf = no\n"
       "return, EXR channel Y), a PNG preview of every 10th frame (near bright, no return black,\n"
       "200 m scale), every hood camera frame as DIR/hood/<frame:06d>.png (8-bit sRGB), every\n"
-      "lidar scan as DIR/lidar/<frame:06d>.pcd, DIR/manifest.csv (sensor,frame,start_s,end_s,\n"
-      "available_s,file per frame in delivery order), DIR/plan.txt (schedule and per-device work),\n"
+      "lidar scan as DIR/lidar/<frame:06d>.pcd, each camera's calibration as\n"
+      "DIR/<camera>/camera_info.yaml (ROS camera_calibration YAML), DIR/manifest.csv\n"
+      "(sensor,frame,start_s,end_s,available_s,file per frame in delivery order), DIR/plan.txt (schedule and per-device work),\n"
       "DIR/gps.csv (frame,t,latitude_deg,longitude_deg,altitude_m,east_m,north_m,up_m) and\n"
       "DIR/imu.csv (t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z; sensor frame, SI), and prints\n"
       "a summary. Old frame files in DIR/<sensor>/ are removed first. Exit 1 on a runtime error.");
@@ -363,6 +366,7 @@ int main(int argc, char** argv) {
       params.max_range = kMaxRange;
       auto camera = std::make_shared<DepthCamera>(spec.name, Mount{car, mount}, spec.timing, params);
       prepare_sensor_dir(out_dir / spec.name);
+      write_camera_info(out_dir / spec.name, camera->camera_info(), spec.name);
       // Frames are written as they are delivered; the access point keeps only the newest.
       camera->output().set_history(1);
       camera->output().on_frame(
@@ -428,6 +432,7 @@ int main(int argc, char** argv) {
     hood->add_filter(std::make_shared<SrgbEncode>());
     hood->add_filter(std::make_shared<ToRgba8>());
     prepare_sensor_dir(out_dir / "hood");
+    write_camera_info(out_dir / "hood", hood->camera_info(), "hood");
     hood->output().set_history(1);
     hood->output().on_frame([&recorder](const Frame& frame) { recorder.write_image("hood", frame); });
     details[manager.add_sensor(hood)] =

@@ -645,8 +645,11 @@ TEST_CASE("tools: quickstart is deterministic: the same seed gives byte-identica
   // plan.txt is the same too (it holds no timings); only stdout has wall times.
   REQUIRE(fa.size() == fb.size());
   // EXRs (k / 30 <= 0.3; k / 10 + 0.06 <= 0.3), PNGs of frame 0, manifest, plan,
-  // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3), hood PNGs (k / 30 <= 0.3).
-  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3 + 10);
+  // gps.csv, imu.csv, lidar PCDs (k / 10 + 0.1 <= 0.3), hood PNGs (k / 30 <= 0.3),
+  // one camera_info.yaml per camera directory (4 depth cameras and the hood).
+  CHECK(fa.size() == 10 + 10 + 3 + 3 + 4 + 2 + 2 + 3 + 10 + 5);
+  for (const char* camera : {"front", "rear", "left", "right", "hood"})
+    CHECK(fa.count(std::string(camera) + "/camera_info.yaml") == 1);
   CHECK(fa.count("hood/000009.png") == 1);
   for (const auto& entry : fa) {
     const auto& [name, bytes] = entry;
