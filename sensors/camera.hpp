@@ -108,9 +108,9 @@
 
 #include <Eigen/Core>
 
-#include "engine/sensor.hpp"
-#include "sensors/camera_info.hpp"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/camera_info.hpp"
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 

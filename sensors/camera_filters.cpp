@@ -1,6 +1,6 @@
 // The image filters of sensors/camera_filters.hpp: device filters over
 // kernels/image.cl, the JPEG round trip and the 8-bit conversions.
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +12,8 @@
 
 #include <jpeglib.h>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
 
 namespace sensorcl {
 

@@ -53,8 +53,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/filter.hpp"
-#include "sensors/camera_info.hpp"
+#include "sensorcl/engine/filter.hpp"
+#include "sensorcl/sensors/camera_info.hpp"
 
 namespace sensorcl {
 

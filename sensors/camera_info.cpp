@@ -1,12 +1,12 @@
 // Camera calibration out (sensors/camera_info.hpp): CameraInfo from the
 // lens's intrinsics, its ROS YAML, and the optical-frame rotation.
-#include "sensors/camera_info.hpp"
+#include "sensorcl/sensors/camera_info.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -38,7 +38,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "sensors/lens.hpp"
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 

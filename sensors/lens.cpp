@@ -1,14 +1,14 @@
 // Lens validation and intrinsics (sensors/lens.hpp): turns a LensConfig
 // (hfov or a calibration) into the device's LensParams and the user's
 // Intrinsics; every ray and projection is kernels/lens.h's.
-#include "sensors/lens.hpp"
+#include "sensorcl/sensors/lens.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -70,7 +70,7 @@
 
 #include <Eigen/Core>
 
-#include "kernels/lens.h"
+#include "sensorcl/kernels/lens.h"
 
 namespace sensorcl {
 

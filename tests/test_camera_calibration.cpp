@@ -21,14 +21,14 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
-#include "sensors/camera_info.hpp"
-#include "sensors/depth_camera.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
+#include "sensorcl/sensors/camera_info.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
 #include "tests/camera_support.hpp"
 #include "tests/process.hpp"
 
