@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "sensorcl/engine/device_scene.hpp"
-#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
+#include "sensorcl/engine/device_frame.hpp"
 #include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {

@@ -20,7 +20,8 @@
 namespace sensorcl {
 
 class Device;
-struct DeviceFrame;  // engine/device_frame.hpp (<sensorcl/opencl.hpp>)
+struct DeviceChannel;  // DeviceChannel, DeviceFrame: engine/device_frame.hpp (<sensorcl/opencl.hpp>)
+struct DeviceFrame;
 
 // What every stage knows about the frame it works on. Randomness is keyed by
 // (stream, frame, element): the sensor's noise stream (engine/noise_stream.hpp,

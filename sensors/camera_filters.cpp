@@ -1,3 +1,5 @@
+// The image filters of sensors/camera_filters.hpp: device filters over
+// kernels/image.cl, the JPEG round trip and the 8-bit conversions.
 #include "sensorcl/sensors/camera_filters.hpp"
 
 #include <algorithm>
@@ -5,11 +7,14 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include <jpeglib.h>
 
 #include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/device_frame.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
 
 namespace sensorcl {
 
@@ -55,14 +60,25 @@ DeviceChannel& ImageDeviceFilter::target(DeviceFrame& frame) const {
   return *c;
 }
 
-cl::Kernel& ImageDeviceFilter::kernel(Device& dev, const char* name) {
-  auto key = std::make_pair(&dev, std::string(name));
-  auto it = kernels_.find(key);
-  // SCL_PACKET: pixels per work-item of the noise kernel (kernels/image.cl).
-  if (it == kernels_.end())
-    it = kernels_.emplace(key, dev.kernel("image.cl", name, "-DSCL_PACKET=" + std::to_string(dev.packet_width()))).first;
-  return it->second;
-}
+// One kernel object per (device, kernel name): a filter may serve sensors
+// on several devices.
+struct ImageDeviceFilter::DeviceState {
+  std::map<std::pair<Device*, std::string>, cl::Kernel> kernels;
+
+  cl::Kernel& kernel(Device& dev, const char* name) {
+    auto key = std::make_pair(&dev, std::string(name));
+    auto it = kernels.find(key);
+    // SCL_PACKET: pixels per work-item of the noise kernel (kernels/image.cl).
+    if (it == kernels.end())
+      it = kernels.emplace(key, dev.kernel("image.cl", name, "-DSCL_PACKET=" + std::to_string(dev.packet_width()))).first;
+    return it->second;
+  }
+};
+
+ImageDeviceFilter::ImageDeviceFilter(std::string channel)
+    : device_(std::make_unique<DeviceState>()), channel_(std::move(channel)) {}
+
+ImageDeviceFilter::~ImageDeviceFilter() = default;
 
 void ImageDeviceFilter::fail(const std::string& what) const { throw Error(what, name()); }
 
@@ -86,7 +102,7 @@ void BoxDownsample::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(w) * h * c.components * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_box_downsample");
+    cl::Kernel& k = device_->kernel(dev, "image_box_downsample");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(c.width));
@@ -120,7 +136,7 @@ void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, size_t(width_) * height_ * c.components * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_resize_bilinear");
+    cl::Kernel& k = device_->kernel(dev, "image_resize_bilinear");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(c.width));
@@ -168,7 +184,7 @@ void GaussianNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
                 noise_draw_base(kGaussianNoiseKind, stage_), "gaussian noise");
 }
 
@@ -187,7 +203,7 @@ void PixelDependentNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) 
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma1_ == 0.0f && sigma2_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
                 noise_draw_base(kPixelDependentNoiseKind, stage_), "pixel-dependent noise");
 }
 
@@ -203,7 +219,7 @@ void Gamma::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = kernel(dev, "image_gamma");
+  cl::Kernel& k = device_->kernel(dev, "image_gamma");
   k.setArg(0, c.buffer);
   k.setArg(1, cl_uint(c.size()));
   k.setArg(2, 1.0f / gamma_);
@@ -216,7 +232,7 @@ void SrgbEncode::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = kernel(dev, "image_srgb");
+  cl::Kernel& k = device_->kernel(dev, "image_srgb");
   k.setArg(0, c.buffer);
   k.setArg(1, cl_uint(c.size()));
   k.setArg(2, cl_uint(c.components));
@@ -236,7 +252,7 @@ void Grayscale::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   cl::Buffer out(dev.context(), CL_MEM_READ_WRITE, pixels * sizeof(float));
   {
     std::lock_guard lock(mutex_);
-    cl::Kernel& k = kernel(dev, "image_grayscale");
+    cl::Kernel& k = device_->kernel(dev, "image_grayscale");
     k.setArg(0, c.buffer);
     k.setArg(1, out);
     k.setArg(2, cl_uint(pixels));
@@ -407,6 +423,40 @@ std::vector<uint8_t> rgba8_bytes(const Channel& rgba8) {
   for (size_t i = 0; i < bytes.size(); ++i)
     bytes[i] = static_cast<uint8_t>(std::clamp(std::lround(rgba8.values[i]), 0L, 255L));
   return bytes;
+}
+
+// --- Writing images ---------------------------------------------------------------
+
+WriteImages::WriteImages(std::filesystem::path dir, CameraInfo info, std::string camera_name, Format format,
+                         std::string channel)
+    : dir_(std::move(dir)),
+      info_(std::move(info)),
+      camera_name_(std::move(camera_name)),
+      channel_(channel.empty() ? (format == Format::Png ? "rgba8" : "range") : std::move(channel)),
+      format_(format) {}
+
+void WriteImages::apply(Frame& frame, const FilterContext&) {
+  const Channel* c = frame.find(channel_);
+  if (!c) throw Error("the frame has no channel '" + channel_ + "'", name());
+  if (c->width != info_.width || c->height != info_.height)
+    throw Error("channel '" + channel_ + "' is " + std::to_string(c->width) + " x " + std::to_string(c->height) +
+                    " px, the calibration " + std::to_string(info_.width) + " x " + std::to_string(info_.height),
+                name());
+  if (!info_written_) {
+    write_camera_info(dir_, info_, camera_name_);
+    info_written_ = true;
+  }
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "%06llu", static_cast<unsigned long long>(frame.sequence));
+  if (format_ == Format::Exr) {
+    write_exr(dir_ / (std::string(stem) + ".exr"), *c);
+    return;
+  }
+  const std::vector<uint8_t> rgba = rgba8_bytes(*c);
+  std::vector<uint8_t> rgb(rgba.size() / 4 * 3);
+  for (size_t i = 0, n = rgb.size() / 3; i < n; ++i)
+    for (size_t k = 0; k < 3; ++k) rgb[3 * i + k] = rgba[4 * i + k];
+  write_png(dir_ / (std::string(stem) + ".png"), rgb, c->width, c->height, 3);
 }
 
 // --- Without a sensor ------------------------------------------------------------

@@ -18,6 +18,7 @@
  * | Grayscale()                  | device | -               | Rec. 709 weights 0.2126 R + 0.7152 G + 0.0722 B; 3 or 4 components in, 1 out |
  * | JpegArtifacts(q)             | host   | q in 1..100     | libjpeg-turbo encode + decode (4:2:0) of round(255 clamp(v, 0, 1)); back as k / 255 |
  * | ToRgba8()                    | host   | -               | adds channel "rgba8": 4 components, round(255 clamp(v, 0, 1)) as floats 0..255 |
+ * | WriteImages(dir, info, name) | host   | Png or Exr      | writes frame k as DIR/<k:06d>.png ("rgba8" as RGB) or .exr (a float channel, "range" by default), and DIR/camera_info.yaml once |
  *
  * Noise belongs in linear space, before Gamma/SrgbEncode (report §3.2). The
  * noise filters never clip (a pixel may leave [0, 1]); the encodings and the
@@ -46,7 +47,7 @@
  * Frame to and from a device, and run_device_filters() enqueues a chain.
  */
 #include <cstdint>
-#include <map>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -54,7 +55,7 @@
 
 #include "sensorcl/engine/base/export.hpp"
 #include "sensorcl/engine/filter.hpp"
-#include "sensorcl/engine/device_frame.hpp"  // TEMP until OpenCL members move to the .cpp
+#include "sensorcl/sensors/camera_info.hpp"
 
 namespace sensorcl {
 
@@ -63,17 +64,18 @@ namespace sensorcl {
 class SENSORCL_API ImageDeviceFilter : public DeviceFilter {
 public:
   const std::string& channel() const { return channel_; }
+  ~ImageDeviceFilter() override;
 
 protected:
-  explicit ImageDeviceFilter(std::string channel) : channel_(std::move(channel)) {}
+  explicit ImageDeviceFilter(std::string channel);
   DeviceChannel& target(DeviceFrame& frame) const;      // throws when missing or empty
-  cl::Kernel& kernel(Device& dev, const char* name);   // call with mutex_ held
   [[noreturn]] void fail(const std::string& what) const;
+  struct DeviceState;  // the kernels per (device, name) (camera_filters.cpp); use with mutex_ held
+  std::unique_ptr<DeviceState> device_;
   std::mutex mutex_;
 
 private:
   std::string channel_;
-  std::map<std::pair<Device*, std::string>, cl::Kernel> kernels_;
 };
 
 class SENSORCL_API BoxDownsample : public ImageDeviceFilter {
@@ -169,6 +171,29 @@ public:
 
 private:
   std::string channel_, output_;
+};
+
+// An image writer: frame k's channel as DIR/<k:06d>.png (Png: a 4-component
+// "rgba8" channel written as 8-bit RGB) or DIR/<k:06d>.exr (Exr: a float
+// channel, engine/image_io.hpp's layout), and the camera's calibration as
+// DIR/camera_info.yaml (sensors/camera_info.hpp) before the first image.
+// The directory must exist. A channel whose size is not the calibration's
+// (a Resize in the chain) throws Error, as the file would describe other
+// pixels; so does a missing channel or a failed write.
+class SENSORCL_API WriteImages : public HostFilter {
+public:
+  enum class Format { Png, Exr };
+  WriteImages(std::filesystem::path dir, CameraInfo info, std::string camera_name, Format format = Format::Png,
+              std::string channel = "");  // "" = "rgba8" (Png) or "range" (Exr)
+  std::string name() const override { return "write images"; }
+  void apply(Frame& frame, const FilterContext& ctx) override;
+
+private:
+  std::filesystem::path dir_;
+  CameraInfo info_;
+  std::string camera_name_, channel_;
+  Format format_;
+  bool info_written_ = false;
 };
 
 // Bytes of an "rgba8" channel (values 0..255) for write_png(..., 4).
