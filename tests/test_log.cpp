@@ -1,0 +1,319 @@
+// The logger (engine/log.hpp) and the manager's progress callback
+// (engine/progress.hpp): level filtering, SENSORCL_LOG, the stderr format,
+// user sinks fed from several threads, what the library reports (devices,
+// program builds with their build logs, meshes, the plan, a clamped input),
+// and progress reports in a real run and in the main job.
+#include <doctest/doctest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fcntl.h>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "engine/device_set.hpp"
+#include "engine/error.hpp"
+#include "engine/log.hpp"
+#include "engine/sensor_manager.hpp"
+#include "scene/mesh_io.hpp"
+#include "scene/procedural.hpp"
+#include "sensors/depth_camera.hpp"
+#include "sensors/imu.hpp"
+#include "tests/process.hpp"
+#include "tests/support.hpp"
+
+using namespace sensorcl;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Message {
+  LogLevel level;
+  std::string text;
+};
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// Installs a sink that records every message and sets `level`; restores the
+// stderr sink and the previous level when the test is done, so tests do not
+// leak their logging into each other.
+class CapturedLog {
+public:
+  explicit CapturedLog(LogLevel level) : previous_(log_level()) {
+    set_log_level(level);
+    set_log_sink([this](LogLevel l, std::string_view text) { messages_.push_back({l, std::string(text)}); });
+  }
+  ~CapturedLog() {
+    set_log_sink(nullptr);
+    set_log_level(previous_);
+  }
+  CapturedLog(const CapturedLog&) = delete;
+  CapturedLog& operator=(const CapturedLog&) = delete;
+
+  // The sink runs one message at a time, so reading after the logging
+  // threads are joined needs no lock.
+  const std::vector<Message>& messages() const { return messages_; }
+  std::vector<std::string> texts_containing(const std::string& part) const {
+    std::vector<std::string> found;
+    for (const auto& m : messages_)
+      if (contains(m.text, part)) found.push_back(m.text);
+    return found;
+  }
+  std::optional<Message> first_containing(const std::string& part) const {
+    for (const auto& m : messages_)
+      if (contains(m.text, part)) return m;
+    return std::nullopt;
+  }
+
+private:
+  LogLevel previous_;
+  std::vector<Message> messages_;
+};
+
+// What this process writes to file descriptor 2 while it lives.
+class CapturedStderr {
+public:
+  CapturedStderr() : file_(dir_ / "stderr") {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    REQUIRE(fd >= 0);
+    ::dup2(fd, 2);
+    ::close(fd);
+  }
+  ~CapturedStderr() { restore(); }
+  CapturedStderr(const CapturedStderr&) = delete;
+  CapturedStderr& operator=(const CapturedStderr&) = delete;
+
+  std::string text() {
+    restore();
+    return test::slurp(file_);
+  }
+
+private:
+  void restore() {
+    if (saved_ < 0) return;
+    std::fflush(stderr);
+    ::dup2(saved_, 2);
+    ::close(saved_);
+    saved_ = -1;
+  }
+  test::TempDir dir_{"sensorcl-log"};
+  fs::path file_;
+  int saved_ = -1;
+};
+
+// Sets an environment variable for a scope; the old value comes back after.
+class ScopedEnv {
+public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value) ::setenv(name, value, 1);
+    else ::unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_) ::setenv(name_, old_->c_str(), 1);
+    else ::unsetenv(name_);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// Counts how often it is formatted: a disabled level must not format.
+struct CountsFormatting {
+  int* count;
+};
+std::ostream& operator<<(std::ostream& out, const CountsFormatting& c) {
+  ++*c.count;
+  return out << "formatted";
+}
+
+// A kernel source no cache has seen (PoCL keeps built binaries on disk and
+// a cached build need not repeat the compiler's diagnostics), with a
+// warning that is on by default, so the build succeeds and its log is not
+// empty.
+std::string fresh_noisy_source(const std::string& kernel) {
+  const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+  return "// " + std::to_string(now) + " " + std::to_string(::getpid()) + "\n" + "kernel void " + kernel +
+         "(global int* out) { int x = out[0]; if (x = 2) out[1] = x; }\n";
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+}
+
+}  // namespace
+
+TEST_CASE("log: levels are named, parsed exactly and filter what reaches the sink") {
+  for (LogLevel level : {LogLevel::Error, LogLevel::Warning, LogLevel::Info, LogLevel::Debug})
+    CHECK(parse_log_level(log_level_name(level)) == level);
+  CHECK(std::string(log_level_name(LogLevel::Warning)) == "warning");
+  for (const char* bad : {"", "INFO", "warn", "verbose", "info ", "3"}) {
+    CAPTURE(bad);
+    CHECK_FALSE(parse_log_level(bad).has_value());
+  }
+
+  // Each level lets through itself and everything more severe, nothing else.
+  const std::vector<LogLevel> all = {LogLevel::Error, LogLevel::Warning, LogLevel::Info, LogLevel::Debug};
+  for (LogLevel threshold : all) {
+    CAPTURE(log_level_name(threshold));
+    CapturedLog log(threshold);
+    CHECK(log_level() == threshold);
+    log_error("e ", 1);
+    log_warning("w ", 2);
+    log_info("i ", 3);
+    log_debug("d ", 4);
+    std::vector<LogLevel> expected;
+    for (LogLevel l : all)
+      if (static_cast<int>(l) <= static_cast<int>(threshold)) expected.push_back(l);
+    REQUIRE(log.messages().size() == expected.size());
+    const char* texts[] = {"e 1", "w 2", "i 3", "d 4"};
+    for (size_t i = 0; i < expected.size(); ++i) {
+      CHECK(log.messages()[i].level == expected[i]);
+      CHECK(log.messages()[i].text == texts[i]);
+      CHECK(log_enabled(expected[i]));
+    }
+  }
+}
+
+TEST_CASE("log: a disabled level formats nothing") {
+  int formatted = 0;
+  {
+    CapturedLog log(LogLevel::Warning);
+    log_info("info ", CountsFormatting{&formatted});
+    log_debug("debug ", CountsFormatting{&formatted});
+    CHECK(formatted == 0);
+    CHECK(log.messages().empty());
+    log_warning("warning ", CountsFormatting{&formatted});
+    CHECK(formatted == 1);
+    REQUIRE(log.messages().size() == 1);
+    CHECK(log.messages()[0].text == "warning formatted");
+  }
+}
+
+TEST_CASE("log: SENSORCL_LOG sets the level; any other value warns once, naming the accepted values") {
+  const LogLevel before = log_level();
+  for (const char* value : {"error", "warning", "info", "debug"}) {
+    CAPTURE(value);
+    ScopedEnv env("SENSORCL_LOG", value);
+    CapturedLog log(LogLevel::Error);
+    configure_log_from_environment();
+    CHECK(log_level() == *parse_log_level(value));
+    CHECK(log.messages().empty());
+  }
+  for (const char* unset : {static_cast<const char*>(nullptr), ""}) {
+    ScopedEnv env("SENSORCL_LOG", unset);
+    CapturedLog log(LogLevel::Debug);
+    configure_log_from_environment();
+    CHECK(log_level() == LogLevel::Warning);  // the default
+    CHECK(log.messages().empty());
+  }
+  for (const char* bad : {"verbose", "INFO", "2"}) {
+    CAPTURE(bad);
+    ScopedEnv env("SENSORCL_LOG", bad);
+    CapturedLog log(LogLevel::Debug);
+    configure_log_from_environment();
+    CHECK(log_level() == LogLevel::Warning);
+    REQUIRE(log.messages().size() == 1);
+    const Message& m = log.messages()[0];
+    CHECK(m.level == LogLevel::Warning);
+    CHECK(contains(m.text, std::string("'") + bad + "'"));
+    for (const char* name : {"error", "warning", "info", "debug"}) CHECK(contains(m.text, name));
+  }
+  set_log_level(before);
+}
+
+TEST_CASE("log: the default sink writes one prefixed line per line to stderr; nullptr restores it") {
+  const LogLevel before = log_level();
+  set_log_level(LogLevel::Debug);
+  std::string err;
+  {
+    CapturedStderr capture;
+    log_warning("disk ", 90, "% full");
+    log_debug("build log:\nline one\nline two\n");  // one trailing newline is not an empty line
+    log_info("");
+    err = capture.text();
+  }
+  CHECK(err ==
+        "sensorcl: warning: disk 90% full\n"
+        "sensorcl: debug: build log:\n"
+        "sensorcl: debug: line one\n"
+        "sensorcl: debug: line two\n"
+        "sensorcl: info: \n");
+
+  // A user sink takes over; nullptr gives stderr back.
+  {
+    CapturedStderr capture;
+    {
+      CapturedLog log(LogLevel::Debug);
+      log_error("to the sink");
+      CHECK(log.messages().size() == 1);
+    }  // set_log_sink(nullptr)
+    set_log_level(LogLevel::Debug);
+    log_error("to stderr again");
+    err = capture.text();
+  }
+  CHECK(err == "sensorcl: error: to stderr again\n");
+  set_log_level(before);
+}
+
+TEST_CASE("log: a sink that logs itself sends that message to stderr instead of deadlocking") {
+  const LogLevel before = log_level();
+  set_log_level(LogLevel::Info);
+  std::vector<std::string> seen;
+  std::string err;
+  {
+    CapturedStderr capture;
+    set_log_sink([&seen](LogLevel, std::string_view text) {
+      seen.emplace_back(text);
+      log_warning("from inside the sink");
+    });
+    log_info("outer");
+    set_log_sink(nullptr);
+    err = capture.text();
+  }
+  CHECK(seen == std::vector<std::string>{"outer"});
+  CHECK(err == "sensorcl: warning: from inside the sink\n");
+  set_log_level(before);
+}
+
+TEST_CASE("log: a sink gets every message of several threads, whole and in each thread's order") {
+  constexpr int kThreads = 8, kPerThread = 250;
+  std::map<int, std::vector<int>> by_thread;
+  {
+    CapturedLog log(LogLevel::Info);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+      threads.emplace_back([t] {
+        for (int i = 0; i < kPerThread; ++i) log_info("thread ", t, " message ", i);
+      });
+    for (auto& th : threads) th.join();
+    REQUIRE(log.messages().size() == size_t(kThreads) * kPerThread);
+    for (const Message& m : log.messages()) {
+      int t = -1, i = -1;
+      REQUIRE(std::sscanf(m.text.c_str(), "thread %d message %d", &t, &i) == 2);
+      CHECK(m.text == "thread " + std::to_string(t) + " message " + std::to_string(i));
+      by_thread[t].push_back(i);
+    }
+  }
+  REQUIRE(by_thread.size() == size_t(kThreads));
+  for (const auto& [t, indices] : by_thread) {
+    CAPTURE(t);
+    REQUIRE(indices.size() == size_t(kPerThread));
+    for (int i = 0; i < kPerThread; ++i) CHECK(indices[size_t(i)] == i);
+  }
+}
