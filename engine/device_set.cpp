@@ -1,10 +1,13 @@
 #include "engine/device_set.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <functional>
+#include <iomanip>
 
 #include "engine/error.hpp"
 #include "engine/kernel_sources.hpp"
+#include "engine/log.hpp"
 
 namespace sensorcl {
 namespace {
@@ -87,6 +90,33 @@ std::string no_device_message(const std::vector<Found>& all, DeviceKind kind) {
   return msg;
 }
 
+// Info: which device opened, and with which packet width and why.
+void log_opened(const Device& device, bool forced) {
+  const DeviceInfo& info = device.info();
+  log_info("opened ", device.label(), ": ", to_string(info.kind), " of platform '", info.platform, "', ",
+           info.version, ", ", info.compute_units, " compute units, ", info.global_memory >> 20,
+           " MiB, packet width ", device.packet_width(),
+           forced ? " (set by DeviceSelector or SENSORCL_PACKET_WIDTH)" : "", ", native float width ",
+           info.native_float_width);
+}
+
+// Info: a program's build time; debug: its full build log, even when the
+// build succeeded (the compiler's warnings and the options used).
+void log_build(const Device& device, std::string_view name, const std::string& options, const cl::Program& program,
+               double seconds) {
+  log_info(device.label(), ": built program '", name, "' in ", std::fixed, std::setprecision(3), seconds, " s");
+  if (!log_enabled(LogLevel::Debug)) return;
+  std::string build_log;
+  try {
+    build_log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device.device());
+  } catch (const cl::Error&) {
+    build_log = "(no build log)";
+  }
+  if (build_log.find_first_not_of(" \t\r\n") == std::string::npos)
+    build_log = "(empty; a build taken from the driver's cache may have none)";
+  log_debug(device.label(), ": build log of program '", name, "' (options '", options, "'):\n", build_log);
+}
+
 std::string hash_hex(std::string_view text) {
   return std::to_string(std::hash<std::string_view>{}(text));
 }
@@ -142,6 +172,7 @@ DeviceSet DeviceSet::open(const DeviceSelector& selector) {
     set.devices_.push_back(std::make_unique<Device>(f->platform, f->device, f->info,
                                                     static_cast<int>(set.devices_.size()),
                                                     forced ? forced : choose_packet_width(f->info)));
+  for (const auto& device : set.devices_) log_opened(*device, forced != 0);
   return set;
 }
 
@@ -178,13 +209,16 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
   std::lock_guard lock(mutex_);
   if (auto it = programs_.find(key); it != programs_.end()) return it->second;
   cl::Program prog(context_, source);
+  double build_seconds = 0;
   try {
     // Builds of different devices are serialised: PoCL's LLVM compiler raced
     // under ThreadSanitizer when two device workers built at once. Builds
     // happen once per program and device, so this costs nothing later.
     static std::mutex build_mutex;
     std::lock_guard build_lock(build_mutex);
+    const auto build_start = std::chrono::steady_clock::now();
     prog.build(std::vector<cl::Device>{device_}, options.c_str());
+    build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
   } catch (const cl::Error&) {
     std::string log;
     try {
@@ -196,6 +230,7 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
                     "' failed. Build log:\n" + log,
                 label());
   }
+  log_build(*this, name, options, prog, build_seconds);
   return programs_.emplace(key, std::move(prog)).first->second;
 }
 

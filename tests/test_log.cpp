@@ -317,3 +317,51 @@ TEST_CASE("log: a sink gets every message of several threads, whole and in each 
     for (int i = 0; i < kPerThread; ++i) CHECK(indices[size_t(i)] == i);
   }
 }
+
+TEST_CASE("log: opening devices reports each device and its packet width (info)") {
+  CapturedLog log(LogLevel::Info);
+  DeviceSet set = DeviceSet::open();
+  REQUIRE(set.size() >= 1);
+  for (auto& device : set) {
+    const auto found = log.texts_containing("opened " + device->label());
+    REQUIRE(found.size() == 1);
+    CHECK(contains(found[0], "packet width " + std::to_string(device->packet_width())));
+    CHECK(contains(found[0], device->info().platform));
+  }
+}
+
+TEST_CASE("log: a program build reports its time (info) and its full build log (debug), even when it succeeds") {
+  Device& device = test::device();
+  {
+    CapturedLog log(LogLevel::Debug);
+    const std::string source = fresh_noisy_source("log_probe");
+    device.kernel_from_source("log_probe.cl", source, "log_probe");
+    const auto built = log.first_containing("built program 'log_probe.cl' in ");
+    REQUIRE(built.has_value());
+    CHECK(built->level == LogLevel::Info);
+    CHECK(contains(built->text, device.label()));
+    const auto build_log = log.first_containing("build log of program 'log_probe.cl'");
+    REQUIRE(build_log.has_value());
+    CHECK(build_log->level == LogLevel::Debug);
+    // The compiler's own diagnostic of this build (the same one -Werror
+    // turns into an error in test_kernel_builds.cpp).
+    CHECK(contains(build_log->text, "assignment as a condition"));
+    CHECK(contains(build_log->text, device.base_options()));
+
+    // A second kernel of the same program: no second build, no second report.
+    const size_t before = log.messages().size();
+    device.kernel_from_source("log_probe.cl", source, "log_probe");
+    CHECK(log.messages().size() == before);
+  }
+  {
+    CapturedLog log(LogLevel::Info);  // the time, not the log
+    device.kernel_from_source("log_probe_info.cl", fresh_noisy_source("log_probe_info"), "log_probe_info");
+    CHECK(log.texts_containing("built program 'log_probe_info.cl'").size() == 1);
+    CHECK(log.texts_containing("build log").empty());
+  }
+  {
+    CapturedLog log(LogLevel::Warning);  // the default: silent
+    device.kernel_from_source("log_probe_quiet.cl", fresh_noisy_source("log_probe_quiet"), "log_probe_quiet");
+    CHECK(log.messages().empty());
+  }
+}
