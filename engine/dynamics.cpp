@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "engine/error.hpp"
+#include "engine/log.hpp"
 
 namespace sensorcl {
 
@@ -117,6 +118,7 @@ struct VehicleMotion {
   // Until the first step the vehicle has no earlier motion to jump from: the
   // input it is given then is how it moves from its first instant.
   bool started = false;
+  bool steering_clamp_reported = false;  // warned once, not at every step of a saturated controller
 };
 
 void advance(DynamicMotion& m, BodyState& s, const StepContext& c) {
@@ -356,6 +358,11 @@ void World::set_vehicle_input(BodyId id, double speed, double steering) {
   if (!std::isfinite(speed) || !std::isfinite(steering)) throw Error("input is not finite", where);
   v->speed = speed;
   v->steering = std::clamp(steering, -v->params.max_steer, v->params.max_steer);
+  if (v->steering != steering && !v->steering_clamp_reported) {
+    v->steering_clamp_reported = true;
+    log_warning(where, ": steering ", steering, " rad of vehicle ", id, " clamped to its max_steer ",
+                v->params.max_steer, " rad (warned once per vehicle)");
+  }
   if (!v->started) set_steady_motion(*v, body(id, where).state);
 }
 

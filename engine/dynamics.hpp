@@ -119,7 +119,8 @@ public:
   BodyId add_kinematic(const Trajectory&);
   BodyId add_vehicle(const Pose& start, const BicycleParams&);
 
-  // Takes effect from the next step. Steering is clamped to +-max_steer.
+  // Takes effect from the next step. Steering is clamped to +-max_steer
+  // (with a warning, once per vehicle).
   // Error if the body is not a vehicle or an input is not finite.
   // Before the vehicle's first step the input is its initial motion: the
   // state reports that velocity at once, and the first step no jump. Later

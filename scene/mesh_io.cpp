@@ -36,6 +36,7 @@
 
 #include "engine/error.hpp"
 #include "engine/image_io.hpp"
+#include "engine/log.hpp"
 #include "engine/text_encoding.hpp"
 
 namespace sensorcl {
@@ -1041,6 +1042,8 @@ public:
     return error_ + " (and " + std::to_string(bad_faces_ - 1) + " more bad faces)";
   }
   Mesh take_mesh(bool colors_usable);
+  // Per-vertex attributes the file has for some vertices only, so they were dropped.
+  const std::vector<std::string>& dropped() const { return dropped_; }
 
 private:
   bool valid(VertexHandle v) const { return v.idx() >= 0 && index(v) < positions_.size(); }
@@ -1053,7 +1056,7 @@ private:
   }
   bool covers_used_vertices(const std::vector<uint8_t>& has) const;
   void keep_if_complete(std::vector<Eigen::Vector3f>& values, const std::vector<uint8_t>& has,
-                        const Eigen::Vector3f& fill, std::vector<Eigen::Vector3f>& out);
+                        const Eigen::Vector3f& fill, std::vector<Eigen::Vector3f>& out, const char* what);
 
   int index_base_;
   size_t max_elements_;
@@ -1065,6 +1068,7 @@ private:
   std::vector<uint8_t> has_normal_, has_color_;
   std::string error_;
   size_t bad_faces_ = 0;
+  std::vector<std::string> dropped_;
 };
 
 // Records the face as the file has it (fan-triangulated), whatever it shares with others.
@@ -1122,8 +1126,11 @@ bool RawImporter::covers_used_vertices(const std::vector<uint8_t>& has) const {
 // triangle uses get `fill`, the default Mesh::append uses too.
 void RawImporter::keep_if_complete(std::vector<Eigen::Vector3f>& values,
                                    const std::vector<uint8_t>& has, const Eigen::Vector3f& fill,
-                                   std::vector<Eigen::Vector3f>& out) {
-  if (!covers_used_vertices(has)) return;
+                                   std::vector<Eigen::Vector3f>& out, const char* what) {
+  if (!covers_used_vertices(has)) {
+    if (!has.empty()) dropped_.push_back(what);
+    return;
+  }
   values.resize(positions_.size(), fill);
   for (size_t i = 0; i < has.size(); ++i)
     if (!has[i]) values[i] = fill;
@@ -1132,8 +1139,9 @@ void RawImporter::keep_if_complete(std::vector<Eigen::Vector3f>& values,
 
 Mesh RawImporter::take_mesh(bool colors_usable) {
   Mesh mesh;
-  keep_if_complete(normals_, has_normal_, Eigen::Vector3f::Zero(), mesh.normals);
-  if (colors_usable) keep_if_complete(colors_, has_color_, Eigen::Vector3f::Ones(), mesh.colors);
+  keep_if_complete(normals_, has_normal_, Eigen::Vector3f::Zero(), mesh.normals, "normals");
+  if (colors_usable) keep_if_complete(colors_, has_color_, Eigen::Vector3f::Ones(), mesh.colors, "colours");
+  else if (!has_color_.empty()) dropped_.push_back("colours");
   mesh.positions = std::move(positions_);
   mesh.triangles = std::move(triangles_);
   return mesh;
@@ -1479,7 +1487,11 @@ void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) 
   for (const auto& [name, line] : obj.libraries) {
     const fs::path lib = resolve(file.parent_path(), name);
     std::error_code ec;
-    if (!fs::is_regular_file(lib, ec)) continue;  // a missing library leaves its names undefined
+    if (!fs::is_regular_file(lib, ec)) {  // a missing library leaves its names undefined
+      log_warning(file.string(), ": line ", line, ": material library '", name,
+                  "' not found; the materials it defines get default properties");
+      continue;
+    }
     for (MtlMaterial& m : read_mtl(lib)) defined.try_emplace(m.material.name, std::move(m));
   }
   // Materials: the default one for faces before any usemtl (only if there are such), then
@@ -1493,6 +1505,7 @@ void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) 
   for (const std::string& name : obj.names) {
     const auto it = defined.find(name);
     if (it == defined.end()) {
+      log_warning(file.string(), ": material '", name, "' is defined by no material library; default properties");
       Material m;
       m.name = name;
       mesh.materials.push_back(m);
@@ -1510,6 +1523,17 @@ void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) 
   mesh.face_materials.resize(mesh.triangles.size());
   for (size_t f = 0; f < mesh.triangles.size(); ++f)
     mesh.face_materials[f] = obj.triangle_material[f] == kNone ? 0u : base + obj.triangle_material[f];
+}
+
+// Info: what a load brought in.
+void log_loaded(const Mesh& mesh, const fs::path& file) {
+  if (!log_enabled(LogLevel::Info)) return;
+  std::string extras;
+  if (!mesh.normals.empty()) extras += ", normals";
+  if (!mesh.colors.empty()) extras += ", colours";
+  if (!mesh.texcoords.empty()) extras += ", texture coordinates";
+  log_info("loaded mesh ", file.string(), ": ", mesh.positions.size(), " vertices, ", mesh.triangles.size(),
+           " triangles, ", mesh.materials.size(), " material(s)", extras);
 }
 
 }  // namespace
@@ -1550,6 +1574,9 @@ Mesh load_mesh(const std::filesystem::path& file) {
   }
   if (format == Format::obj) apply_obj_surface(mesh, ex.obj, file);
   mesh.validate(file.string());
+  for (const std::string& what : importer.dropped())
+    log_warning(file.string(), ": vertex ", what, " given for only some of the vertices the faces use are ignored");
+  log_loaded(mesh, file);
   return mesh;
 }
 

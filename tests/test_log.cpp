@@ -365,3 +365,65 @@ TEST_CASE("log: a program build reports its time (info) and its full build log (
     CHECK(log.messages().empty());
   }
 }
+
+TEST_CASE("log: loading a mesh reports it (info) and warns of what it cannot honour") {
+  test::TempDir dir("sensorcl-log-mesh");
+  CapturedLog log(LogLevel::Info);
+
+  write_text(dir / "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  const Mesh plain = load_mesh(dir / "plain.obj");
+  const auto loaded = log.texts_containing("loaded mesh " + (dir / "plain.obj").string());
+  REQUIRE(loaded.size() == 1);
+  CHECK(contains(loaded[0], std::to_string(plain.positions.size()) + " vertices, " +
+                                std::to_string(plain.triangles.size()) + " triangles"));
+  CHECK(contains(loaded[0], "4 vertices, 2 triangles"));
+  for (const Message& m : log.messages()) CHECK(m.level == LogLevel::Info);
+
+  // A library that is not there, and a material nobody defines: both load
+  // (with default properties), both are said.
+  write_text(dir / "materials.obj", "mtllib absent.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\nf 1 2 3\n");
+  const Mesh painted = load_mesh(dir / "materials.obj");
+  CHECK(painted.materials.size() == 1);
+  const auto library = log.first_containing("'absent.mtl' not found");
+  REQUIRE(library.has_value());
+  CHECK(library->level == LogLevel::Warning);
+  CHECK(contains(library->text, "line 1"));
+  CHECK(contains(library->text, (dir / "materials.obj").string()));
+  const auto material = log.first_containing("material 'paint' is defined by no material library");
+  REQUIRE(material.has_value());
+  CHECK(material->level == LogLevel::Warning);
+
+  // Normals or colours for some vertices only are dropped: said, not silent.
+  write_text(dir / "some_normals.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 2 4 3\n");
+  CHECK(load_mesh(dir / "some_normals.obj").normals.empty());
+  const auto normals = log.first_containing("some_normals.obj: vertex normals given for only some");
+  REQUIRE(normals.has_value());
+  CHECK(normals->level == LogLevel::Warning);
+  write_text(dir / "some_colours.obj", "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  CHECK(load_mesh(dir / "some_colours.obj").colors.empty());
+  CHECK(log.first_containing("some_colours.obj: vertex colours given for only some").has_value());
+  // Complete normals: kept, nothing to warn of.
+  const size_t warnings = log.texts_containing("given for only some").size();
+  write_text(dir / "all_normals.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n");
+  CHECK(load_mesh(dir / "all_normals.obj").normals.size() == 3);
+  CHECK(log.texts_containing("given for only some").size() == warnings);
+  CHECK(contains(log.texts_containing("all_normals.obj").at(0), "normals"));
+}
+
+TEST_CASE("log: a clamped steering input warns once per vehicle") {
+  CapturedLog log(LogLevel::Warning);
+  World world;
+  const BicycleParams params{};
+  const BodyId a = world.add_vehicle(Pose{}, params);
+  const BodyId b = world.add_vehicle(Pose{}, params);
+  world.set_vehicle_input(a, 5, 0.5 * params.max_steer);  // within bounds: nothing
+  CHECK(log.messages().empty());
+  world.set_vehicle_input(a, 5, 10.0);
+  world.set_vehicle_input(a, 5, -10.0);
+  world.set_vehicle_input(b, 5, -2.0);
+  REQUIRE(log.messages().size() == 2);
+  CHECK(log.messages()[0].level == LogLevel::Warning);
+  CHECK(contains(log.messages()[0].text, "vehicle " + std::to_string(a)));
+  CHECK(contains(log.messages()[0].text, "clamped"));
+  CHECK(contains(log.messages()[1].text, "vehicle " + std::to_string(b)));
+}
