@@ -5,6 +5,7 @@
 #include <set>
 
 #include "engine/error.hpp"
+#include "engine/log.hpp"
 #include "engine/noise_stream.hpp"
 
 namespace sensorcl {
@@ -34,6 +35,8 @@ SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceS
     : scene_(scene), world_(world), devices_(devices), options_(options), last_time_(world.time()) {
   if (devices.size() == 0) throw Error("the device set is empty", "SensorManager");
   if (options.max_frames_per_update == 0) throw Error("max_frames_per_update must be at least 1", "SensorManager");
+  if (!(options.progress_interval >= 0) || !std::isfinite(options.progress_interval))
+    throw Error("progress_interval must be finite and >= 0 (seconds)", "SensorManager");
   // Frame 0 starts now: keep every body's state of this moment, before the
   // first step moves them (which bodies matter is known only at start()).
   initial_.time = world.time();
@@ -107,6 +110,7 @@ void SensorManager::start() {
                                           std::to_string(initial_.time) + " s (the manager's creation)");
   static_transforms_ = scene_.transforms();
   plan();
+  if (log_enabled(LogLevel::Info)) log_plan();
   std::set<size_t> used;
   for (const auto& g : plan_.groups) used.insert(g.device);
   workers_.resize(devices_.size());
@@ -305,11 +309,31 @@ void SensorManager::update() {
   submit_due_frames();
   prune_history();
   deliver_due_frames(now, false);
+  progress_clock_.count_update(now);
+  report_progress(false);
 }
 
 void SensorManager::flush() {
   if (!started_) return;
   deliver_due_frames(last_time_, true);
+  report_progress(true);
+}
+
+// The plan as a user reads it: sensor ids with their names, then describe().
+void SensorManager::log_plan() const {
+  std::string sensors;
+  for (const auto& s : sensors_) sensors += (sensors.empty() ? "" : ", ") + std::to_string(s->id()) + " " + s->name();
+  log_info("SensorManager", options_.name.empty() ? "" : " '" + options_.name + "'", ": sensors ", sensors, " on ",
+           devices_.size(), " device(s), plan:\n", plan_.describe());
+}
+
+void SensorManager::report_progress(bool final) {
+  if (!options_.progress || !progress_clock_.due(options_.progress_interval, final)) return;
+  Progress p = progress_clock_.snapshot(last_time_);
+  for (const auto& s : sensors_) p.frames_delivered += s->output().delivered();
+  p.frames_in_flight = pending_.size();
+  p.final = final;
+  options_.progress(p);
 }
 
 std::vector<DeviceReport> SensorManager::report() const {

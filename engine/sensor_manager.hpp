@@ -23,6 +23,7 @@
 
 #include "engine/device_worker.hpp"
 #include "engine/dynamics.hpp"
+#include "engine/progress.hpp"
 #include "engine/scheduler.hpp"
 #include "engine/sensor.hpp"
 
@@ -40,6 +41,11 @@ struct ManagerOptions {
   // so memory stays bounded and the manager keeps what it had: step the
   // world in smaller steps, or raise this bound for a long-lagged rig.
   uint64_t max_frames_per_update = 10000;
+  // Called with the run's progress at the first update(), then at most every
+  // progress_interval wall seconds (0: every update), and at every flush();
+  // on the caller's thread (engine/progress.hpp). Empty: never.
+  ProgressCallback progress = {};
+  double progress_interval = 1.0;  // s of wall time, finite and >= 0
 };
 
 struct DeviceReport {
@@ -102,6 +108,8 @@ private:
   void deliver_due_frames(double now, bool wait_all);
   void deliver(Pending& p);
   void prune_history();
+  void log_plan() const;
+  void report_progress(bool final);
 
   const Scene& scene_;
   const WorldView& world_;
@@ -123,6 +131,7 @@ private:
   bool plan_ready_ = false;
   double last_time_ = 0;
   Plan plan_;
+  ProgressClock progress_clock_;
   std::vector<std::unique_ptr<DeviceWorker>> workers_;  // last: destroyed first
 };
 

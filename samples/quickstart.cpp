@@ -3,7 +3,12 @@
 // reference scene; every frame of every sensor is written.
 //
 //   quickstart [--out DIR] [--seconds S] [--seed N] [--devices N] [--width W] [--height H]
-//              [--hood-width W] [--hood-height H]
+//              [--hood-width W] [--hood-height H] [--progress]
+//
+// --progress prints the run's progress on stderr about once a wall second
+// (ManagerOptions::progress): one line, rewritten in place on a terminal, one
+// line per report otherwise. Without it stderr stays silent unless
+// something goes wrong (SENSORCL_LOG=info tells what the library does).
 //
 // The scene is build_reference_scene(seed) (200 m square of terrain, 200
 // trees). The car is a kinematic bicycle (World::add_vehicle) driving
@@ -85,6 +90,8 @@
 #include <system_error>
 #include <vector>
 
+#include <unistd.h>
+
 #include "engine/device_set.hpp"
 #include "engine/dynamics.hpp"
 #include "engine/error.hpp"
@@ -149,6 +156,20 @@ const CameraSpec kCameras[] = {
     {"left", kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
     {"right", -kPi / 2, {.rate = 10.0, .lag = 0.05, .window = 0.01}},
 };
+
+// --progress: simulated seconds of the total, frames delivered, wall time.
+// On a terminal the line is rewritten in place ('\r'); in a file each report
+// is a line of its own.
+ProgressCallback progress_printer(double total_seconds) {
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  return [total_seconds, terminal](const Progress& p) {
+    std::fprintf(stderr, "%squickstart: %.2f of %.2f s simulated, %llu frames, %.1f s wall, real-time factor %.2f%s",
+                 terminal ? "\r" : "", p.simulated_time, total_seconds,
+                 static_cast<unsigned long long>(p.frames_delivered), p.wall_seconds, p.real_time_factor(),
+                 terminal && !p.final ? "" : "\n");
+    std::fflush(stderr);
+  };
+}
 
 // printf into a std::string (plan.txt's lines).
 template <class... Args>
@@ -287,6 +308,7 @@ int main(int argc, char** argv) {
   double seconds = 3.0;
   uint64_t seed = 1;
   int devices_arg = 0, width = 320, height = 180, hood_width = 160, hood_height = 90;
+  bool show_progress = false;
   cli::CommandLine cmd(
       "quickstart",
       "A car with four depth cameras (front and rear at 30 Hz; left and right at 10 Hz with a\n"
@@ -314,6 +336,8 @@ int main(int argc, char** argv) {
   cmd.option("--height", "H", "depth camera image height in pixels (default 180)", &height, side);
   cmd.option("--hood-width", "W", "hood camera image width in pixels (default 160)", &hood_width, hood_side);
   cmd.option("--hood-height", "H", "hood camera image height in pixels (default 90)", &hood_height, hood_side);
+  cmd.flag("--progress", "print progress on stderr about once a second (simulated time, frames, wall time)",
+           &show_progress);
   cmd.parse(argc, argv);
   const LensConfig hood_lens{.model = LensModel::FovLens, .hfov = kHoodHfov};
   cmd.require("--hood-width / --hood-height", [&] {  // too tall for the FOV lens
@@ -349,7 +373,9 @@ int main(int argc, char** argv) {
     world.set_vehicle_input(car, kSpeed, steering);
 
     Recorder recorder(out_dir);  // outlives the manager, whose callbacks use it
-    SensorManager manager(scene, world, devices, {.seed = seed});
+    ManagerOptions options{.seed = seed};
+    if (show_progress) options.progress = progress_printer(static_cast<double>(steps) * kStep);
+    SensorManager manager(scene, world, devices, options);
     std::vector<std::shared_ptr<DepthCamera>> cameras;
     std::map<SensorId, std::string> details;  // what plan.txt says of each sensor beyond its timing
     for (const CameraSpec& spec : kCameras) {

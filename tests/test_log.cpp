@@ -427,3 +427,164 @@ TEST_CASE("log: a clamped steering input warns once per vehicle") {
   CHECK(contains(log.messages()[0].text, "clamped"));
   CHECK(contains(log.messages()[1].text, "vehicle " + std::to_string(b)));
 }
+
+namespace {
+
+// A wall 20 m ahead, a body moving towards it, a small depth camera (10 Hz)
+// and an IMU (100 Hz) on the body: frames of both kinds to count.
+struct SmallRig {
+  Scene scene;
+  World world;
+  std::shared_ptr<DepthCamera> camera;
+  std::shared_ptr<Imu> imu;
+  uint64_t frames_seen = 0;  // by the outputs' callbacks, independently of Progress
+
+  SmallRig() {
+    const MeshId box = scene.add_mesh(make_box({0.5f, 20.0f, 20.0f}), "wall");
+    scene.add_instance(box, Eigen::Affine3f(Eigen::Translation3f(20.5f, 0, 0)));
+    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{1.0, 0, 0}, {0, 0, 0}});
+    DepthCameraParams p;
+    p.width = 8;
+    p.height = 8;
+    p.hfov = 0.2;
+    camera = std::make_shared<DepthCamera>("cam", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+    imu = std::make_shared<Imu>("imu", Mount{body, Pose{}}, SensorTiming{.rate = 100}, ImuParams{});
+    for (Sensor* s : {static_cast<Sensor*>(camera.get()), static_cast<Sensor*>(imu.get())}) {
+      s->output().set_history(1);
+      s->output().on_frame([this](const Frame&) { ++frames_seen; });
+    }
+  }
+};
+
+}  // namespace
+
+TEST_CASE("progress: with interval 0 every update reports, times increase, counts match the outputs") {
+  SmallRig rig;
+  std::vector<Progress> reports;
+  std::vector<uint64_t> seen_then;
+  ManagerOptions options{.seed = 3};
+  options.progress_interval = 0;
+  options.progress = [&](const Progress& p) {
+    reports.push_back(p);
+    seen_then.push_back(rig.frames_seen);
+  };
+  SensorManager manager(rig.scene, rig.world, test::devices(), options);
+  manager.add_sensor(rig.camera);
+  manager.add_sensor(rig.imu);
+  constexpr int kSteps = 100;
+  manager.update();
+  for (int i = 0; i < kSteps; ++i) {
+    rig.world.step(0.01);
+    manager.update();
+  }
+  manager.flush();
+
+  REQUIRE(reports.size() == size_t(kSteps) + 2);  // every update, then the flush
+  for (size_t i = 0; i < reports.size(); ++i) {
+    CAPTURE(i);
+    const Progress& p = reports[i];
+    CHECK(p.simulated_start == 0.0);
+    CHECK(p.frames_delivered == seen_then[i]);
+    CHECK(p.final == (i + 1 == reports.size()));
+    if (i + 1 < reports.size()) CHECK(p.updates == i + 1);
+    if (i == 0) continue;
+    const Progress& q = reports[i - 1];
+    if (!p.final) CHECK(p.simulated_time > q.simulated_time);
+    CHECK(p.wall_seconds >= q.wall_seconds);
+    CHECK(p.frames_delivered >= q.frames_delivered);
+  }
+  const Progress& last = reports.back();
+  CHECK(last.simulated_time == doctest::Approx(rig.world.time()));
+  CHECK(last.frames_in_flight == 0);
+  CHECK(last.frames_delivered == rig.camera->output().delivered() + rig.imu->output().delivered());
+  CHECK(last.frames_delivered > 100);  // 1 s of a 100 Hz IMU and a 10 Hz camera
+  CHECK(last.wall_seconds > 0);
+  CHECK(last.real_time_factor() == doctest::Approx(1.0 / last.wall_seconds));
+}
+
+TEST_CASE("progress: a long interval reports at the first update and at flush only; bad intervals are refused") {
+  SmallRig rig;
+  std::vector<Progress> reports;
+  ManagerOptions options;
+  options.progress_interval = 1e6;
+  options.progress = [&](const Progress& p) { reports.push_back(p); };
+  SensorManager manager(rig.scene, rig.world, test::devices(), options);
+  manager.add_sensor(rig.camera);
+  manager.update();
+  for (int i = 0; i < 30; ++i) {
+    rig.world.step(0.01);
+    manager.update();
+  }
+  manager.flush();
+  REQUIRE(reports.size() == 2);
+  CHECK(reports[0].updates == 1);
+  CHECK_FALSE(reports[0].final);
+  CHECK(reports[1].updates == 31);
+  CHECK(reports[1].final);
+  CHECK(reports[1].simulated_time == doctest::Approx(0.3));
+
+  for (double bad : {-1.0, std::nan(""), HUGE_VAL}) {
+    ManagerOptions o;
+    o.progress_interval = bad;
+    CHECK_THROWS_AS(SensorManager(rig.scene, rig.world, test::devices(), o), Error);
+  }
+}
+
+TEST_CASE("log: the manager's plan is reported at the first update (info)") {
+  SmallRig rig;
+  CapturedLog log(LogLevel::Info);
+  SensorManager manager(rig.scene, rig.world, test::devices(), {.name = "car 7"});
+  manager.add_sensor(rig.camera);
+  manager.add_sensor(rig.imu);
+  CHECK(log.texts_containing("plan:").empty());
+  manager.update();
+  const auto plans = log.texts_containing("plan:");
+  REQUIRE(plans.size() == 1);
+  CHECK(contains(plans[0], "'car 7'"));
+  CHECK(contains(plans[0], "0 cam, 1 imu"));
+  CHECK(contains(plans[0], manager.plan().describe()));
+  rig.world.step(0.01);
+  manager.update();
+  CHECK(log.texts_containing("plan:").size() == 1);  // once
+}
+
+TEST_CASE("log: in a fresh process SENSORCL_LOG is read at the first use; the main job's --progress") {
+  test::TempDir dir("sensorcl-log-tools");
+  write_text(dir / "tri.obj", "v 0 0 5\nv 5 0 5\nv 0 5 5\nf 1 2 3\n");
+  write_text(dir / "rays.txt", "1 1 0 0 0 1\n");
+  const std::string raycast = test::quote(test::tool("raycast")) + " tri.obj rays.txt --out rc";
+
+  const auto bogus = test::run_process(dir, "SENSORCL_LOG=chatty " + raycast);
+  CHECK(bogus.code == 0);
+  const auto lines = test::lines_of(bogus.err);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0].rfind("sensorcl: warning: SENSORCL_LOG='chatty' is not a log level", 0) == 0);
+
+  const auto quiet = test::run_process(dir, raycast);
+  CHECK(quiet.code == 0);
+  CHECK(quiet.err.empty());
+
+  const auto info = test::run_process(dir, "SENSORCL_LOG=info " + raycast);
+  CHECK(info.code == 0);
+  INFO(info.err);
+  CHECK(contains(info.err, "sensorcl: info: loaded mesh tri.obj: 3 vertices, 1 triangles"));
+  CHECK(contains(info.err, "sensorcl: info: opened device 0"));
+  CHECK(contains(info.err, "sensorcl: info: device 0 ("));
+  for (const std::string& line : test::lines_of(info.err)) CHECK(line.rfind("sensorcl: info: ", 0) == 0);
+
+  // The main job: progress lines on stderr (not a terminal here: one per
+  // report, the last with the full simulated time), nothing else there.
+  const auto job = test::run_process(
+      dir, test::quote(test::tool("quickstart")) +
+               " --seconds 0.2 --width 16 --height 9 --hood-width 32 --hood-height 18 --progress --out qs");
+  REQUIRE(job.code == 0);
+  const auto progress = test::lines_of(job.err);
+  INFO(job.err);
+  REQUIRE(progress.size() >= 2);
+  for (const std::string& line : progress) {
+    CHECK(line.rfind("quickstart: ", 0) == 0);
+    CHECK(contains(line, " of 0.20 s simulated, "));
+    CHECK_FALSE(contains(line, "warning"));
+  }
+  CHECK(progress.back().rfind("quickstart: 0.20 of 0.20 s simulated", 0) == 0);
+}
