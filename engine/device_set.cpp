@@ -113,7 +113,7 @@ void log_build(const Device& device, std::string_view name, const std::string& o
     build_log = "(no build log)";
   }
   if (build_log.find_first_not_of(" \t\r\n") == std::string::npos)
-    build_log = "(empty; a build taken from the driver's cache may have none)";
+    build_log = "(empty)";
   log_debug(device.label(), ": build log of program '", name, "' (options '", options, "'):\n", build_log);
 }
 

@@ -20,8 +20,9 @@ namespace sensorcl {
 //    (0,i,i+1); triangles are in the file's face order. STL facets keep their file order
 //    and count, degenerate facets included (OpenMesh merges equal STL vertices).
 //  - Per-vertex normals and colours are kept when the file has them for every vertex a
-//    triangle uses. Colours become float RGB: 8-bit values are divided by 255, float values
-//    are kept as given (no sRGB decoding). Alpha is dropped.
+//    triangle uses (given for only some, they are dropped with a warning, engine/log.hpp).
+//    Colours become float RGB: 8-bit values are divided by 255, float values are kept as
+//    given (no sRGB decoding). Alpha is dropped.
 //  - OBJ materials and texture coordinates (read by this loader's own scan of the file:
 //    OpenMesh's OBJ reader gives an importer neither per-face material names nor
 //    per-corner texture coordinates):
@@ -29,18 +30,18 @@ namespace sensorcl {
 //      Mesh::texcoords, per triangle corner; corners without vt in a file that has some get
 //      (0, 0). A vt index past the file's vt lines, or a malformed one, is an error.
 //    * "mtllib a.mtl ..." files (relative to the OBJ's folder) are read when they exist; a
-//      missing library is harmless (its names stay undefined). Of an MTL, newmtl, Kd (r g b
-//      or one gray value, >= 0) and map_Kd (a PNG or JPEG file relative to the MTL's folder;
-//      options such as -s or -o are an error, not silently ignored) are read, every other
-//      statement ignored. The first definition of a name counts. Kd defaults to the
-//      Material default (0.7 gray), or to 1 for a material with map_Kd and no Kd (MTL
-//      multiplies the map by Kd).
+//      missing library is harmless (its names stay undefined; a warning names it). Of an
+//      MTL, newmtl, Kd (r g b or one gray value, >= 0) and map_Kd (a PNG or JPEG file
+//      relative to the MTL's folder; options such as -s or -o are an error, not silently
+//      ignored) are read, every other statement ignored. The first definition of a name
+//      counts. Kd defaults to the Material default (0.7 gray), or to 1 for a material with
+//      map_Kd and no Kd (MTL multiplies the map by Kd).
 //    * usemtl NAME sets the material of the faces that follow. Mesh::materials are then a
 //      default Material for faces before any usemtl (only when there are such faces),
 //      followed by one Material per usemtl name in order of first use; face_materials index
-//      them. A name no library defines gets a default Material of that name (not an error:
-//      files referring to absent libraries load as before). Files without usemtl keep
-//      one default material and empty face_materials.
+//      them. A name no library defines gets a default Material of that name and a warning
+//      (not an error: files referring to absent libraries load as before). Files without
+//      usemtl keep one default material and empty face_materials.
 //    * Textures (map_Kd) are decoded with load_texture; the same file is decoded once per
 //      load. A missing, unreadable or corrupt texture file throws sensorcl::Error naming it.
 //    Malformed MTL statements throw sensorcl::Error with where = the MTL file and "line N"
@@ -49,6 +50,7 @@ namespace sensorcl {
 //    extension, a file the reader rejects or would misread (truncated, malformed, layouts
 //    OpenMesh 9 cannot read), non-finite vertices, out-of-range face indices, a mesh without
 //    faces and any face count that differs from what the file declares.
+// Logs the file and its vertex and triangle counts at info level (engine/log.hpp).
 // Thread-safe: OpenMesh's reader singletons are shared, so reads are serialised internally.
 Mesh load_mesh(const std::filesystem::path& file);
 
