@@ -1,13 +1,13 @@
-#include "engine/device_set.hpp"
+#include "sensorcl/engine/device_set.hpp"
 
 #include <chrono>
 #include <cstdlib>
 #include <functional>
 #include <iomanip>
 
-#include "engine/error.hpp"
-#include "engine/kernel_sources.hpp"
-#include "engine/log.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
+#include "sensorcl/engine/base/log.hpp"
 
 namespace sensorcl {
 namespace {

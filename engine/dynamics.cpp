@@ -1,4 +1,4 @@
-#include "engine/dynamics.hpp"
+#include "sensorcl/engine/dynamics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "engine/error.hpp"
-#include "engine/log.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/log.hpp"
 
 namespace sensorcl {
 

@@ -39,7 +39,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

@@ -20,14 +20,14 @@
 #include <utility>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/log.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/mesh_io.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/imu.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/log.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/imu.hpp"
 #include "tests/process.hpp"
 #include "tests/support.hpp"
 

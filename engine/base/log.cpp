@@ -1,6 +1,6 @@
 // The logger of engine/log.hpp: one level (an atomic, so testing it costs a
 // load), one sink behind one mutex, the environment read once.
-#include "engine/log.hpp"
+#include "sensorcl/engine/base/log.hpp"
 
 #include <atomic>
 #include <cstdio>
