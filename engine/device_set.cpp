@@ -1,11 +1,14 @@
 #include "sensorcl/engine/device_set.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <functional>
+#include <iomanip>
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/opencl.hpp"
 #include "sensorcl/engine/kernel_sources.hpp"
+#include "sensorcl/engine/base/log.hpp"
 
 namespace sensorcl {
 namespace {
@@ -88,6 +91,33 @@ std::string no_device_message(const std::vector<Found>& all, DeviceKind kind) {
   return msg;
 }
 
+// Info: which device opened, and with which packet width and why.
+void log_opened(const Device& device, bool forced) {
+  const DeviceInfo& info = device.info();
+  log_info("opened ", device.label(), ": ", to_string(info.kind), " of platform '", info.platform, "', ",
+           info.version, ", ", info.compute_units, " compute units, ", info.global_memory >> 20,
+           " MiB, packet width ", device.packet_width(),
+           forced ? " (set by DeviceSelector or SENSORCL_PACKET_WIDTH)" : "", ", native float width ",
+           info.native_float_width);
+}
+
+// Info: a program's build time; debug: its full build log, even when the
+// build succeeded (the compiler's warnings and the options used).
+void log_build(const Device& device, std::string_view name, const std::string& options, const cl::Program& program,
+               double seconds) {
+  log_info(device.label(), ": built program '", name, "' in ", std::fixed, std::setprecision(3), seconds, " s");
+  if (!log_enabled(LogLevel::Debug)) return;
+  std::string build_log;
+  try {
+    build_log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device.device());
+  } catch (const cl::Error&) {
+    build_log = "(no build log)";
+  }
+  if (build_log.find_first_not_of(" \t\r\n") == std::string::npos)
+    build_log = "(empty)";
+  log_debug(device.label(), ": build log of program '", name, "' (options '", options, "'):\n", build_log);
+}
+
 std::string hash_hex(std::string_view text) {
   return std::to_string(std::hash<std::string_view>{}(text));
 }
@@ -143,6 +173,7 @@ DeviceSet DeviceSet::open(const DeviceSelector& selector) {
     set.devices_.push_back(std::make_unique<Device>(f->platform, f->device, f->info,
                                                     static_cast<int>(set.devices_.size()),
                                                     forced ? forced : choose_packet_width(f->info)));
+  for (const auto& device : set.devices_) log_opened(*device, forced != 0);
   return set;
 }
 
@@ -200,13 +231,16 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
   std::lock_guard lock(state_->mutex);
   if (auto it = state_->programs.find(key); it != state_->programs.end()) return it->second;
   cl::Program prog(state_->context, source);
+  double build_seconds = 0;
   try {
     // Builds of different devices are serialised: PoCL's LLVM compiler raced
     // under ThreadSanitizer when two device workers built at once. Builds
     // happen once per program and device, so this costs nothing later.
     static std::mutex build_mutex;
     std::lock_guard build_lock(build_mutex);
+    const auto build_start = std::chrono::steady_clock::now();
     prog.build(std::vector<cl::Device>{state_->device}, options.c_str());
+    build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
   } catch (const cl::Error&) {
     std::string log;
     try {
@@ -218,6 +252,7 @@ cl::Program& Device::program(std::string_view name, const std::string& source, c
                     "' failed. Build log:\n" + log,
                 label());
   }
+  log_build(*this, name, options, prog, build_seconds);
   return state_->programs.emplace(key, std::move(prog)).first->second;
 }
 

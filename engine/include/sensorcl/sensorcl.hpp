@@ -22,6 +22,7 @@
 #include "sensorcl/engine/access_point.hpp"
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/engine/device_set.hpp"
 #include "sensorcl/engine/dynamics.hpp"
 #include "sensorcl/engine/filter.hpp"
