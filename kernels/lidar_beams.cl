@@ -4,7 +4,8 @@
  * samples of neighbouring columns: coherent rays.
  * Writes, per sample, the range of the first surface (+INFINITY: none within
  * [min_range, max_range]) and the power it returns: its share of the beam x
- * lidar reflectance x cos(incidence) [x range falloff]. The incidence is
+ * lidar reflectance x cos(incidence) [x range falloff], and for a hit the
+ * surface's ids (Scene instance index, class_id) for semantic points. The incidence is
  * taken against the surface normal of kernels/surface.h (interpolated vertex
  * normals where the mesh has them, else the face normal) at the column's
  * moment: a moving instance has turned by then. */
@@ -14,7 +15,7 @@
 
 kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns, global const CosSin* channels,
                           global const LidarSample* table, global float* sample_range, global float* sample_power,
-                          SCL_SCENE_PARAMS) {
+                          global uint* sample_ids, SCL_SCENE_PARAMS) {
   const LidarDeviceParams* p = &params;
   const uint total = p->columns * p->channels * p->samples;
   const uint base = (uint)get_global_id(0) * SCL_PACKET;
@@ -79,5 +80,7 @@ kernel void lidar_samples(LidarDeviceParams params, global const CosSin* columns
     if (p->falloff_range > 0.0f) power *= fmin(1.0f, (p->falloff_range / t[l]) * (p->falloff_range / t[l]));
     sample_range[r] = t[l];
     sample_power[r] = power;
+    sample_ids[(size_t)r * SCL_LIDAR_SAMPLE_IDS + 0] = scene.instances[slot[l]].instance;
+    sample_ids[(size_t)r * SCL_LIDAR_SAMPLE_IDS + 1] = scene.shading[slot[l]].class_id;
   }
 }

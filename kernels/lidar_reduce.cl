@@ -4,8 +4,10 @@
  * power-weighted mean. The return mode picks up to two echoes; noise is then
  * added to the raw measurements (range, intensity, azimuth, elevation) before
  * they become points (report section 4.2), from the counter-based RNG keyed
- * by (seed, sensor, frame, beam, return).
- * Outputs per (beam, return): range and intensity (NaN and 0: no return) and
+ * by (seed, sensor, frame, beam, return). An echo carries the ids of its
+ * strongest sample (the nearer of equals): one surface, never a blend.
+ * Outputs per (beam, return): range and intensity (NaN and 0: no return),
+ * instance and class ids as floats (-1: no return) and
  * SCL_LIDAR_POINT_FLOATS floats x, y, z (sensor frame at the column's time),
  * intensity, ring, time offset in the window, return index, valid (0 or 1). */
 #include "lidar_types.h"
@@ -14,6 +16,8 @@
 typedef struct Echo {
   float range;
   float power;
+  float best_power; /* of its strongest sample, */
+  uint best;        /* that sample's index in the beam */
 } Echo;
 
 /* Indices of the returns the mode reports; -1 where none. */
@@ -40,7 +44,8 @@ inline void pick_returns(uint mode, const Echo* e, int n, int* first, int* secon
 
 kernel void lidar_reduce(LidarDeviceParams params, global const float* elevations, global const CosSin* columns,
                          global const CosSin* channels, global const float* sample_range,
-                         global const float* sample_power, global float* out_range, global float* out_intensity,
+                         global const float* sample_power, global const uint* sample_ids, global float* out_range,
+                         global float* out_intensity, global float* out_instance, global float* out_class,
                          global float* out_points) {
   const LidarDeviceParams* p = &params;
   const uint beam = (uint)get_global_id(0);
@@ -50,6 +55,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
 
   /* Samples that hit, sorted by range (insertion sort: at most 121). */
   float r[SCL_LIDAR_MAX_SAMPLES], w[SCL_LIDAR_MAX_SAMPLES];
+  uint idx[SCL_LIDAR_MAX_SAMPLES];
   int n = 0;
   for (uint s = 0; s < p->samples; ++s) {
     const float range = sample_range[beam * p->samples + s];
@@ -59,9 +65,11 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
     for (; i > 0 && r[i - 1] > range; --i) {
       r[i] = r[i - 1];
       w[i] = w[i - 1];
+      idx[i] = idx[i - 1];
     }
     r[i] = range;
     w[i] = power;
+    idx[i] = s;
   }
   Echo echoes[SCL_LIDAR_MAX_SAMPLES];
   int ne = 0;
@@ -71,9 +79,12 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
     if (!joins) {
       if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[i - 1];
       echoes[ne].power = 0.0f;
+      echoes[ne].best_power = w[i];
+      echoes[ne].best = idx[i];
       weighted = 0.0f;
       ++ne;
     }
+    if (w[i] > echoes[ne - 1].best_power) echoes[ne - 1].best_power = w[i], echoes[ne - 1].best = idx[i];
     echoes[ne - 1].power += w[i];
     weighted += w[i] * r[i];
   }
@@ -85,7 +96,8 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
   const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
   const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
                     p->sigma_elevation > 0.0f;
-  const float az0 = -0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns;
+  const float az_sign = p->clockwise ? -1.0f : 1.0f; /* as the host's column table (sensors/lidar.cpp) */
+  const float az0 = az_sign * (-0.5f * p->hfov + p->hfov * ((float)c + 0.5f) / (float)p->columns);
   /* Without angle noise the beam's direction is its table entry (the host's
    * cos / sin of az0 and of the channel's elevation): four scalar trig calls
    * per beam were most of the reduction of a one-sample beam. */
@@ -109,6 +121,9 @@ kernel void lidar_reduce(LidarDeviceParams params, global const float* elevation
     }
     out_range[o] = valid ? range : NAN;
     out_intensity[o] = valid ? intensity : 0.0f;
+    const global uint* ids = sample_ids + ((size_t)beam * p->samples + (valid ? echoes[e].best : 0)) * SCL_LIDAR_SAMPLE_IDS;
+    out_instance[o] = valid ? (float)ids[0] : -1.0f;
+    out_class[o] = valid ? (float)ids[1] : -1.0f;
     pt[0] = valid ? range * ce * ca : NAN;
     pt[1] = valid ? range * ce * sa : NAN;
     pt[2] = valid ? range * se : NAN;

@@ -8,9 +8,10 @@ SCL_NAMESPACE_BEGIN
 
 /* One scan. pose: sensor-to-world over the window; column i fires at
  * fraction i / columns of it, from the pose there, and meets moving
- * instances at their pose of that moment. Column i points at
- * azimuth -hfov/2 + hfov (i + 0.5) / columns about the sensor's z axis (x
- * forward, counter-clockwise); channel j at elevation elevations[j]. */
+ * instances at their pose of that moment. Column i points at azimuth
+ * s (-hfov/2 + hfov (i + 0.5) / columns) about the sensor's z axis, from x
+ * (forward) towards y (left), s = -1 when clockwise is 1 (seen from above),
+ * else +1 (docs/conventions.md); channel j at elevation elevations[j]. */
 typedef struct LidarDeviceParams {
   PoseWindow pose;
   uint columns;
@@ -32,7 +33,7 @@ typedef struct LidarDeviceParams {
   uint stream_hi;
   uint frame_lo;
   uint frame_hi;
-  uint pad;
+  uint clockwise;         /* 1: azimuth falls with the column, 0: it rises */
 } LidarDeviceParams;
 
 /* One sample ray of a beam, relative to the beam axis: cosine and sine of
@@ -60,6 +61,9 @@ SCL_NAMESPACE_END
 #define SCL_RETURN_LAST 2u
 #define SCL_RETURN_MEAN 3u
 #define SCL_RETURN_DUAL 4u
+/* Ids of a sample ray's surface: uints per sample of the stage-1 id buffer
+ * (Scene instance index, class_id). */
+#define SCL_LIDAR_SAMPLE_IDS 2
 /* Floats per point of the dense point channel. */
 #define SCL_LIDAR_POINT_FLOATS 8
 #define SCL_LIDAR_MAX_SAMPLES 121
@@ -68,11 +72,13 @@ SCL_NAMESPACE_END
   X(LidarDeviceParams, pose) X(LidarDeviceParams, columns)       \
   X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
   X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
+  X(LidarDeviceParams, clockwise)                                                                \
   X(LidarSample, cos_d_azimuth) X(LidarSample, power) X(CosSin, s)
 #define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin)
 
 #ifndef __OPENCL_C_VERSION__
-static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136);
+static_assert(sizeof(sensorcl::LidarDeviceParams) == 144 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136 &&
+              offsetof(sensorcl::LidarDeviceParams, clockwise) == 140);
 static_assert(sizeof(sensorcl::LidarSample) == 32 && sizeof(sensorcl::CosSin) == 8);
 #endif
 

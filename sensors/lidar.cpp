@@ -1,3 +1,6 @@
+// The lidar's host side: presets, parameter checks, the beam's sample-ray
+// table, the column and channel angle tables, and the two kernel launches
+// (kernels/lidar_beams.cl, kernels/lidar_reduce.cl) that are the model.
 #include "sensors/lidar.hpp"
 
 #include <cmath>
@@ -9,6 +12,15 @@
 #include "kernels/lidar_types.h"
 
 namespace sensorcl {
+
+struct Lidar::DeviceState {
+  Device* device = nullptr;
+  cl::Kernel samples_kernel, reduce_kernel;
+  cl::Buffer elevations, column_angles, channel_angles, table;
+  // Per sample ray, reused every frame (the device queue runs in order).
+  cl::Buffer sample_range, sample_power, sample_ids;
+};
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -22,6 +34,28 @@ uint32_t mode_code(ReturnMode m) {
     case ReturnMode::Strongest: break;
   }
   return SCL_RETURN_STRONGEST;
+}
+
+// Column c's azimuth (header of sensors/lidar.hpp, docs/conventions.md); the
+// kernels' angle-noise path computes the same in float.
+double column_azimuth(const LidarParams& p, uint32_t c) {
+  const double sign = p.scan_direction == ScanDirection::Clockwise ? -1.0 : 1.0;
+  return sign * (-0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns);
+}
+
+// A channel of `count` floats per element beside "points", or null when the
+// frame has none; the wrong size throws.
+const Channel* id_channel(const Frame& frame, const char* name, size_t count, const std::string& where) {
+  const Channel* c = frame.find(name);
+  if (c && c->values.size() != count)
+    throw Error(std::string("the '") + name + "' channel has " + std::to_string(c->values.size()) + " values for " +
+                    std::to_string(count) + " points",
+                where);
+  return c;
+}
+
+uint32_t id_at(const Channel* c, size_t i) {
+  return c && c->values[i] >= 0.0f ? static_cast<uint32_t>(c->values[i]) : kNoLidarId;
 }
 
 }  // namespace
@@ -62,10 +96,12 @@ std::vector<LidarPoint> lidar_points(const Frame& frame) {
   if (!pts) throw Error("the frame has no 'points' channel: not a lidar frame", where);
   if (pts->components != SCL_LIDAR_POINT_FLOATS || pts->values.size() != size_t(pts->width) * pts->height * pts->components)
     throw Error("the 'points' channel is not " + std::to_string(SCL_LIDAR_POINT_FLOATS) + " floats per point", where);
+  const Channel* instance = id_channel(frame, "instance", pts->width, where);
+  const Channel* class_id = id_channel(frame, "class", pts->width, where);
   for (uint32_t i = 0; i < pts->width; ++i) {
     const float* v = &pts->values[size_t(i) * SCL_LIDAR_POINT_FLOATS];
     if (v[7] != 1.0f) continue;
-    out.push_back({v[0], v[1], v[2], v[3], uint32_t(v[4]), v[5], uint32_t(v[6])});
+    out.push_back({v[0], v[1], v[2], v[3], uint32_t(v[4]), v[5], uint32_t(v[6]), id_at(instance, i), id_at(class_id, i)});
   }
   return out;
 }
@@ -74,6 +110,10 @@ Lidar::Lidar(std::string name, Mount mount, SensorTiming timing, LidarParams par
     : RayTracedSensor(std::move(name), mount, timing), params_(std::move(params)) {
   build_sample_table();
 }
+
+Lidar::~Lidar() = default;
+
+uint32_t Lidar::samples_per_beam() const { return static_cast<uint32_t>(table_.size()); }
 
 // The beam's sample rays on a (2r - 1)^2 grid of cell centres over the
 // divergence, optionally cut to an ellipse; power uniform or Gaussian,
@@ -90,8 +130,8 @@ void Lidar::build_sample_table() {
       const double s = params_.beam_sigma;
       const double power = s > 0 ? std::exp(-(u * u + v * v) / (2 * s * s)) : 1.0;
       const double daz = 0.5 * u * params_.h_divergence, del = 0.5 * v * params_.v_divergence;
-      table_.push_back({float(std::cos(daz)), float(std::sin(daz)), float(std::cos(del)), float(std::sin(del)),
-                        float(power), {0, 0, 0}});
+      table_.push_back(LidarSample{float(std::cos(daz)), float(std::sin(daz)), float(std::cos(del)),
+                                   float(std::sin(del)), float(power), {0, 0, 0}});
       total += power;
     }
   for (auto& t : table_) t.power = float(t.power / total);
@@ -149,37 +189,45 @@ void Lidar::check_frame_size(const std::string& where) const {
 
 uint64_t Lidar::rays_per_frame() const { return uint64_t(params_.columns) * params_.channels * table_.size(); }
 
+// Kernels and the tables that stay fixed for the lidar's life.
+std::unique_ptr<Lidar::DeviceState> Lidar::make_device_state(Device& dev) const {
+  const auto& p = params_;
+  auto st = std::make_unique<DeviceState>();
+  st->device = &dev;
+  const std::string packet = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
+  st->samples_kernel = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
+  st->reduce_kernel = dev.kernel("lidar_reduce.cl", "lidar_reduce");
+  std::vector<float> elev;
+  std::vector<CosSin> channel_cs, column_cs;
+  for (double e : channel_elevations()) {
+    elev.push_back(float(e));
+    channel_cs.push_back({float(std::cos(e)), float(std::sin(e))});
+  }
+  for (uint32_t c = 0; c < p.columns; ++c) {
+    const double az = column_azimuth(p, c);
+    column_cs.push_back({float(std::cos(az)), float(std::sin(az))});
+  }
+  auto make = [&](const auto& v) {
+    return cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]),
+                      const_cast<void*>(static_cast<const void*>(v.data())));
+  };
+  st->elevations = make(elev);
+  st->channel_angles = make(channel_cs);
+  st->column_angles = make(column_cs);
+  st->table = make(table_);
+  const size_t samples = size_t(p.columns) * p.channels * table_.size();
+  st->sample_range = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+  st->sample_power = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+  st->sample_ids = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * SCL_LIDAR_SAMPLE_IDS * sizeof(uint32_t));
+  return st;
+}
+
 void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
   const auto& p = params_;
   const size_t beams = size_t(p.columns) * p.channels, samples = beams * table_.size();
-  if (device_ != &dev) {
-    const std::string packet = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
-    samples_kernel_ = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
-    reduce_kernel_ = dev.kernel("lidar_reduce.cl", "lidar_reduce");
-    std::vector<float> elev;
-    std::vector<CosSin> channel_cs, column_cs;
-    for (double e : channel_elevations()) {
-      elev.push_back(float(e));
-      channel_cs.push_back({float(std::cos(e)), float(std::sin(e))});
-    }
-    for (uint32_t c = 0; c < p.columns; ++c) {
-      const double az = -0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns;  // as in lidar_reduce.cl
-      column_cs.push_back({float(std::cos(az)), float(std::sin(az))});
-    }
-    auto make = [&](auto& v) {
-      return cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]), v.data());
-    };
-    elevations_ = make(elev);
-    channel_angles_ = make(channel_cs);
-    column_angles_ = make(column_cs);
-    table_buffer_ = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, table_.size() * sizeof(SampleRay),
-                               table_.data());
-    // Reused every frame: the device queue runs in order.
-    sample_range_ = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
-    sample_power_ = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
-    device_ = &dev;
-  }
+  if (!device_ || device_->device != &dev) device_ = make_device_state(dev);
+  DeviceState& st = *device_;
   LidarDeviceParams d{};
   d.pose = pose_window(ctx.pose_start, ctx.pose_end);
   d.columns = p.columns;
@@ -199,35 +247,42 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.window = float(ctx.end - ctx.start);
   d.stream_lo = uint32_t(ctx.stream), d.stream_hi = uint32_t(ctx.stream >> 32);
   d.frame_lo = uint32_t(ctx.frame), d.frame_hi = uint32_t(ctx.frame >> 32);
+  d.clockwise = p.scan_direction == ScanDirection::Clockwise ? 1u : 0u;
 
-  samples_kernel_.setArg(0, sizeof(d), &d);
-  samples_kernel_.setArg(1, column_angles_);
-  samples_kernel_.setArg(2, channel_angles_);
-  samples_kernel_.setArg(3, table_buffer_);
-  samples_kernel_.setArg(4, sample_range_);
-  samples_kernel_.setArg(5, sample_power_);
-  ctx.scene->set_args(samples_kernel_, 6);
+  cl::Kernel& k1 = st.samples_kernel;
+  k1.setArg(0, sizeof(d), &d);
+  k1.setArg(1, st.column_angles);
+  k1.setArg(2, st.channel_angles);
+  k1.setArg(3, st.table);
+  k1.setArg(4, st.sample_range);
+  k1.setArg(5, st.sample_power);
+  k1.setArg(6, st.sample_ids);
+  ctx.scene->set_args(k1, 7);
   const int pw = dev.packet_width();
-  dev.launch("lidar samples", samples_kernel_, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
+  dev.launch("lidar samples", k1, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
 
   const uint32_t R = returns_per_beam();
   DeviceChannel range{"range", p.columns, p.channels, R, {}}, intensity{"intensity", p.columns, p.channels, R, {}};
+  // Ids are float channels like the others (exact below 2^24).
+  DeviceChannel instance{"instance", p.columns, p.channels, R, {}}, class_id{"class", p.columns, p.channels, R, {}};
   DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {}};
-  for (DeviceChannel* c : {&range, &intensity, &points})
+  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
-  reduce_kernel_.setArg(0, sizeof(d), &d);
-  reduce_kernel_.setArg(1, elevations_);
-  reduce_kernel_.setArg(2, column_angles_);
-  reduce_kernel_.setArg(3, channel_angles_);
-  reduce_kernel_.setArg(4, sample_range_);
-  reduce_kernel_.setArg(5, sample_power_);
-  reduce_kernel_.setArg(6, range.buffer);
-  reduce_kernel_.setArg(7, intensity.buffer);
-  reduce_kernel_.setArg(8, points.buffer);
-  dev.launch("lidar reduce", reduce_kernel_, packet_global_range(beams, 1), packet_local_range(1));
-  out.channels.push_back(std::move(range));
-  out.channels.push_back(std::move(intensity));
-  out.channels.push_back(std::move(points));
+  cl::Kernel& k2 = st.reduce_kernel;
+  k2.setArg(0, sizeof(d), &d);
+  k2.setArg(1, st.elevations);
+  k2.setArg(2, st.column_angles);
+  k2.setArg(3, st.channel_angles);
+  k2.setArg(4, st.sample_range);
+  k2.setArg(5, st.sample_power);
+  k2.setArg(6, st.sample_ids);
+  k2.setArg(7, range.buffer);
+  k2.setArg(8, intensity.buffer);
+  k2.setArg(9, instance.buffer);
+  k2.setArg(10, class_id.buffer);
+  k2.setArg(11, points.buffer);
+  dev.launch("lidar reduce", k2, packet_global_range(beams, 1), packet_local_range(1));
+  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points}) out.channels.push_back(std::move(*c));
 }
 
 }  // namespace sensorcl

@@ -6,7 +6,8 @@
  * |---------------------|------|--------------|--------------------------------------------------|
  * | columns             | -    | 1800         | horizontal samples (beams per channel) per scan   |
  * | channels            | -    | 16           | vertical channels (rings)                         |
- * | hfov                | rad  | 2 pi         | horizontal field of view, (0, 2 pi]               |
+ * | hfov                | rad  | 2 pi         | horizontal field of view, (0, 2 pi], centred on +x |
+ * | scan_direction      | -    | clockwise    | seen from above: azimuth falls (clockwise) or rises with column |
  * | vfov_min, vfov_max  | rad  | -15°, +15°   | uniform channel elevations, when no table         |
  * | elevations          | rad  | (empty)      | explicit per-channel elevations (size channels)   |
  * | min_range/max_range | m    | 0.5 / 100    | returns outside are dropped                       |
@@ -25,26 +26,52 @@
  * whole beam back from a perpendicular perfect reflector). Dual mode reports
  * the strongest and the last echo (the second strongest when they coincide).
  *
+ * Geometry (docs/conventions.md states it in full, tests/test_conventions.cpp
+ * checks it): sensor axes x forward, y left, z up. Column i points at azimuth
+ *   a_i = s (-hfov/2 + hfov (i + 0.5) / columns),  s = +1 anticlockwise, -1 clockwise
+ * about z from +x (a full turn: column 0 just beside straight back, the scan
+ * passing forward at its middle); channel (ring) j at channel_elevations()[j].
+ *
+ * Scan direction: the default is Clockwise, for LidarParams{} as for the
+ * presets, because every spinning lidar sold (Velodyne, Ouster, Hesai) turns
+ * clockwise seen from above, so a hand-built lidar orders its columns like
+ * the sensor it stands for. Anticlockwise is SensorCL's order before 0.2.
+ *
  * Timing: with a collection window w, column i fires at start + w i / columns
  * with the sensor pose and every moving instance interpolated there (6-DoF:
  * positions lerped, rotations nlerped): ranges and the incidence angle of
  * intensity are those of that moment. The incidence is measured against the
  * surface normal of kernels/surface.h: the mesh's vertex normals
  * interpolated with the hit's barycentrics where it has them (OBJ vn, PLY
- * nx/ny/nz, procedural shapes), else the face normal. Outputs: "range" and "intensity" (columns x channels x returns) and
- * "points" (columns * channels * returns elements of 8 floats: x, y, z in the
- * sensor frame at the column's time, intensity, ring, time offset, return
- * index, valid). lidar_points() extracts the valid points.
+ * nx/ny/nz, procedural shapes), else the face normal.
+ *
+ * Outputs, each (columns x channels x returns), element (column i, channel j,
+ * return k) at index (j columns + i) returns + k:
+ *   "range"      m; NaN: no return
+ *   "intensity"  relative; 0: no return
+ *   "instance"   Scene instance index of the surface the return came from,
+ *                as float (as the camera's "instance"); -1: no return
+ *   "class"      that instance's Scene::instance(i).class_id as float; -1: no return
+ *   "points"     a list of columns * channels * returns elements of 8 floats,
+ *                same order: x, y, z in the sensor frame at the column's
+ *                time, intensity, ring, time offset, return index, valid.
+ * An echo's ids are those of its strongest sample ray (the nearer of equals).
+ * lidar_points() extracts the valid points.
  */
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "engine/sensor.hpp"
 
 namespace sensorcl {
 
+struct LidarSample;  // kernels/lidar_types.h
+
 enum class ReturnMode { Strongest, First, Last, Mean, Dual };
 enum class BeamShape { Rectangular, Elliptical };
+// Seen from above (from +z): the way the columns turn as the scan proceeds.
+enum class ScanDirection { Clockwise, Anticlockwise };
 
 struct LidarNoise {
   double range = 0;      // m
@@ -57,6 +84,7 @@ struct LidarParams {
   uint32_t columns = 1800;
   uint32_t channels = 16;
   double hfov = 6.283185307179586;
+  ScanDirection scan_direction = ScanDirection::Clockwise;  // see the top of the file for why
   double vfov_min = -0.2617993877991494;
   double vfov_max = 0.2617993877991494;
   std::vector<double> elevations;
@@ -81,19 +109,27 @@ LidarParams hdl32e();
 LidarParams vlp16();
 constexpr double kVelodyneRate = 10.0;
 
+// The id of a point whose source surface is unknown (a file without ids).
+constexpr uint32_t kNoLidarId = 0xFFFFFFFFu;
+
 struct LidarPoint {
   float x, y, z, intensity;
   uint32_t ring;
   float time;  // s after the frame's start
   uint32_t return_index;
+  uint32_t instance = kNoLidarId;  // Scene instance index of the surface hit
+  uint32_t class_id = kNoLidarId;  // that instance's class_id
 };
 // Throws sensorcl::Error for a frame that is not a lidar frame (no 'points'
-// channel of 8 floats per point): an empty result means no valid return.
+// channel of 8 floats per point, or "instance" / "class" channels of another
+// size): an empty result means no valid return. A frame without "instance"
+// and "class" channels gives kNoLidarId ids.
 std::vector<LidarPoint> lidar_points(const Frame& frame);
 
 class Lidar : public RayTracedSensor {
 public:
   Lidar(std::string name, Mount mount, SensorTiming timing, LidarParams params);
+  ~Lidar() override;
 
   void validate() const override;
   uint64_t rays_per_frame() const override;
@@ -102,21 +138,20 @@ public:
 
   const LidarParams& params() const { return params_; }
   std::vector<double> channel_elevations() const;
-  uint32_t samples_per_beam() const { return static_cast<uint32_t>(table_.size()); }
+  uint32_t samples_per_beam() const;
   uint32_t returns_per_beam() const { return params_.return_mode == ReturnMode::Dual ? 2 : 1; }
 
 private:
-  struct SampleRay {
-    float cos_daz, sin_daz, cos_del, sin_del, power, pad[3];
-  };
+  // Kernels and constant buffers of the device the lidar runs on (defined
+  // in lidar.cpp: this header names no OpenCL type).
+  struct DeviceState;
   void build_sample_table();
   void check_frame_size(const std::string& where) const;
+  std::unique_ptr<DeviceState> make_device_state(Device& dev) const;
 
   LidarParams params_;
-  std::vector<SampleRay> table_;
-  Device* device_ = nullptr;
-  cl::Kernel samples_kernel_, reduce_kernel_;
-  cl::Buffer elevations_, column_angles_, channel_angles_, table_buffer_, sample_range_, sample_power_;
+  std::vector<LidarSample> table_;  // the beam's sample rays (kernels/lidar_types.h)
+  std::unique_ptr<DeviceState> device_;
 };
 
 }  // namespace sensorcl

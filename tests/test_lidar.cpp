@@ -10,9 +10,11 @@
 #include "scene/procedural.hpp"
 #include "sensors/lidar.hpp"
 #include "tests/smooth_triangle.hpp"
+#include "tests/lidar_support.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
+using sensorcl::test::scan;
 
 namespace {
 
@@ -20,25 +22,6 @@ Mesh slab(Eigen::Vector3f half, float reflectance) {
   Mesh m = make_box(half);
   m.materials[0].lidar_reflectance = reflectance;
   return m;
-}
-
-// Runs one or more frames of `lidar` over `scene`, the lidar on `body`.
-std::vector<Frame> scan(const Scene& scene, World& world, std::shared_ptr<Lidar> lidar, int frames,
-                        const std::vector<std::pair<InstanceId, BodyId>>& attached = {}, uint64_t seed = 1) {
-  SensorManager manager(scene, world, test::devices(), {.seed = seed});
-  for (auto [i, b] : attached) manager.attach_instance(i, b);
-  manager.add_sensor(lidar);
-  const double period = 1.0 / lidar->timing().rate;
-  const int steps = static_cast<int>(std::round((frames - 1) * period / 0.01)) + 1 +
-                    static_cast<int>(std::ceil(lidar->timing().window / 0.01));
-  for (int i = 0; i < steps; ++i) {
-    world.step(0.01);
-    manager.update();
-  }
-  manager.flush();
-  std::vector<Frame> out;
-  while (auto f = lidar->output().pop()) out.push_back(*f);
-  return out;
 }
 
 LidarParams narrow(uint32_t columns, uint32_t channels, double hfov, double vmin, double vmax) {
@@ -62,7 +45,11 @@ Scene wall_at(float d, float reflectance = 1.0f) {
   return s;
 }
 
-double azimuth(const LidarParams& p, uint32_t c) { return -0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns; }
+// Column c's azimuth as docs/conventions.md states it.
+double azimuth(const LidarParams& p, uint32_t c) {
+  const double sign = p.scan_direction == ScanDirection::Clockwise ? -1.0 : 1.0;
+  return sign * (-0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns);
+}
 
 }  // namespace
 
