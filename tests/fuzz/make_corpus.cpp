@@ -104,9 +104,17 @@ void write_corpus(const fs::path& dir) {
   put(dir / "texture/gray.jpg", jpeg(4, 4, 1));
 
   fs::create_directories(dir / "pcd");
-  const std::vector<LidarPoint> points = {{1, 2, 3, 0.5f, 0, 0.01f, 0}, {-1, 0, 2, 1, 31, 0.05f, 1}};
+  const std::vector<LidarPoint> points = {{1, 2, 3, 0.5f, 0, 0.01f, 0, 4, 2}, {-1, 0, 2, 1, 31, 0.05f, 1}};
   write_pcd(dir / "pcd/ascii.pcd", points, false);
   write_pcd(dir / "pcd/binary.pcd", points, true);
+  put(dir / "pcd/velodyne.pcd",
+      "VERSION 0.7\nFIELDS x y z intensity ring time\nSIZE 4 4 4 4 2 4\nTYPE F F F F U F\nWIDTH 1\nHEIGHT 1\n"
+      "POINTS 1\nDATA ascii\n1 2 3 0.5 7 0.01\n");
+  fs::create_directories(dir / "plypoints");
+  write_ply_points(dir / "plypoints/binary.ply", points);
+  put(dir / "plypoints/ascii.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+      "property ushort ring\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n1 2 3 4\n");
 
   fs::create_directories(dir / "exr");
   write_exr(dir / "exr/range.exr", Channel{"range", 2, 2, 1, {1, 2, 3, INFINITY}});
