@@ -62,7 +62,7 @@
 //   DIR/imu.csv                t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z (sensor frame, SI)
 //   DIR/lidar/<k:06d>.pcd      HDL-32E on the roof (10 Hz, 9 rays per beam, dual returns, a
 //                              rolling scan over the whole revolution): binary PCD, fields
-//                              x y z intensity ring time return (pointcloud_io.hpp)
+//                              x y z intensity ring time return instance class (pointcloud_io.hpp)
 //   DIR/hood/<k:06d>.png       every hood camera frame: 8-bit sRGB PNG (RGB, no alpha)
 // The lidar and the hood camera are added after the GPS and IMU, so the
 // sensors before them keep their ids (and so their noise).

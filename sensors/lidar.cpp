@@ -13,7 +13,9 @@
 
 namespace sensorcl {
 
+// Kernels and the buffers that stay for the lidar's life on one device.
 struct Lidar::DeviceState {
+  DeviceState(Device& dev, const Lidar& lidar);
   Device* device = nullptr;
   cl::Kernel samples_kernel, reduce_kernel;
   cl::Buffer elevations, column_angles, channel_angles, table;
@@ -189,17 +191,14 @@ void Lidar::check_frame_size(const std::string& where) const {
 
 uint64_t Lidar::rays_per_frame() const { return uint64_t(params_.columns) * params_.channels * table_.size(); }
 
-// Kernels and the tables that stay fixed for the lidar's life.
-std::unique_ptr<Lidar::DeviceState> Lidar::make_device_state(Device& dev) const {
-  const auto& p = params_;
-  auto st = std::make_unique<DeviceState>();
-  st->device = &dev;
+Lidar::DeviceState::DeviceState(Device& dev, const Lidar& lidar) : device(&dev) {
+  const LidarParams& p = lidar.params_;
   const std::string packet = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
-  st->samples_kernel = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
-  st->reduce_kernel = dev.kernel("lidar_reduce.cl", "lidar_reduce");
+  samples_kernel = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
+  reduce_kernel = dev.kernel("lidar_reduce.cl", "lidar_reduce");
   std::vector<float> elev;
   std::vector<CosSin> channel_cs, column_cs;
-  for (double e : channel_elevations()) {
+  for (double e : lidar.channel_elevations()) {
     elev.push_back(float(e));
     channel_cs.push_back({float(std::cos(e)), float(std::sin(e))});
   }
@@ -211,22 +210,21 @@ std::unique_ptr<Lidar::DeviceState> Lidar::make_device_state(Device& dev) const 
     return cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]),
                       const_cast<void*>(static_cast<const void*>(v.data())));
   };
-  st->elevations = make(elev);
-  st->channel_angles = make(channel_cs);
-  st->column_angles = make(column_cs);
-  st->table = make(table_);
-  const size_t samples = size_t(p.columns) * p.channels * table_.size();
-  st->sample_range = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
-  st->sample_power = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
-  st->sample_ids = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * SCL_LIDAR_SAMPLE_IDS * sizeof(uint32_t));
-  return st;
+  elevations = make(elev);
+  channel_angles = make(channel_cs);
+  column_angles = make(column_cs);
+  table = make(lidar.table_);
+  const size_t samples = size_t(p.columns) * p.channels * lidar.table_.size();
+  sample_range = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+  sample_power = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
+  sample_ids = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * SCL_LIDAR_SAMPLE_IDS * sizeof(uint32_t));
 }
 
 void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
   const auto& p = params_;
   const size_t beams = size_t(p.columns) * p.channels, samples = beams * table_.size();
-  if (!device_ || device_->device != &dev) device_ = make_device_state(dev);
+  if (!device_ || device_->device != &dev) device_ = std::make_unique<DeviceState>(dev, *this);
   DeviceState& st = *device_;
   LidarDeviceParams d{};
   d.pose = pose_window(ctx.pose_start, ctx.pose_end);

@@ -147,7 +147,6 @@ private:
   struct DeviceState;
   void build_sample_table();
   void check_frame_size(const std::string& where) const;
-  std::unique_ptr<DeviceState> make_device_state(Device& dev) const;
 
   LidarParams params_;
   std::vector<LidarSample> table_;  // the beam's sample rays (kernels/lidar_types.h)
