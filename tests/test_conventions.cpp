@@ -98,6 +98,8 @@ TEST_CASE("conventions: Axes and units: forward is +x, left is +y, up is +z; pos
   CHECK(seen[front] > 0);
   CHECK(seen[left] > 0);
   CHECK(seen[ceiling] == 720);
+  CHECK(World().gravity() == Eigen::Vector3d(0, 0, -9.81));  // down is -z
+  CHECK(ExternalWorld().gravity() == Eigen::Vector3d(0, 0, -9.81));
 }
 
 TEST_CASE("conventions: Axes and units: intensity 1 is the whole beam back from a perpendicular perfect reflector") {
@@ -122,6 +124,8 @@ TEST_CASE("conventions: Poses: sensor-to-world = body pose o mount pose; quatern
   const Frame f = one_frame(scene, ideal(21, 0.4, {-0.1, 0.0, 0.1}, ScanDirection::Clockwise), {.rate = 10}, body, mount);
   const Pose sensor = compose(body, mount);
   CHECK((sensor.position - Eigen::Vector3d(5, 1, 0)).norm() < 1e-12);
+  CHECK(body.orientation.coeffs()[3] == doctest::Approx(std::cos(M_PI / 4)));  // stored x, y, z, w
+  CHECK(body.orientation.coeffs()[2] == doctest::Approx(std::sin(M_PI / 4)));
   const auto points = lidar_points(f);
   CHECK(points.size() == 21 * 3);
   for (const LidarPoint& q : points) {
@@ -307,6 +311,57 @@ TEST_CASE("conventions: Time offsets: column i fires window i / columns after th
         CHECK(std::atan2(points[n].y, points[n].x) < std::atan2(points[n - 1].y, points[n - 1].x));
       }
     }
+  }
+}
+
+TEST_CASE("conventions: Time offsets: a point is in the sensor frame of its column's moment, the pose interpolated") {
+  // The sensor yaws at `spin` over the window in front of the plane x = d:
+  // column i sees it from the yaw of its moment, so its range is
+  // d / cos(yaw_i + a_i), and its point, in the sensor frame of then, lies
+  // along a_i.
+  const double d = 15, w = 0.08, spin = 4.0;
+  Scene scene;
+  add_box(scene, {float(d) + 0.5f, 0, 0}, {0.5f, 100, 100});
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{{0, 0, 0}, {0, 0, spin}});
+  const LidarParams p = ideal(40, 0.3, {0.0}, ScanDirection::Clockwise);
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10, .window = w}, p);
+  const auto points = lidar_points(scan(scene, world, lidar, 1).at(0));
+  REQUIRE(points.size() == 40);
+  const double half = 0.5 * spin * w;
+  for (uint32_t i = 0; i < 40; ++i) {
+    CAPTURE(i);
+    const double f = i / 40.0, a = documented_azimuth(p, i);
+    const double yaw = 2 * std::atan2(f * std::sin(half), 1 - f + f * std::cos(half));
+    const double range = d / std::cos(yaw + a);
+    CHECK(norm(points[i]) == doctest::Approx(range).epsilon(1e-5));
+    CHECK(std::atan2(points[i].y, points[i].x) == doctest::Approx(a).epsilon(1e-5).scale(1));
+  }
+}
+
+TEST_CASE("conventions: Semantic ids: an echo of several sample rays takes the ids of its strongest sample") {
+  // One beam of 3 x 3 samples on the plane x = 20, one echo: its left sample
+  // column (y = +0.013 m) on box A, the other two on box B. The strongest
+  // sample decides, not the majority.
+  for (bool a_bright : {true, false}) {
+    CAPTURE(a_bright);
+    Scene scene;
+    Mesh a = make_box({0.5f, 5, 5}), b = make_box({0.5f, 5, 5});
+    a.materials[0].lidar_reflectance = a_bright ? 1.0f : 0.2f;
+    b.materials[0].lidar_reflectance = a_bright ? 0.2f : 1.0f;
+    const InstanceId box_a = scene.add_instance(scene.add_mesh(std::move(a), "a"),
+                                                Eigen::Affine3f(Eigen::Translation3f(20.5f, 5.01f, 0)), 0, 1);
+    const InstanceId box_b = scene.add_instance(scene.add_mesh(std::move(b), "b"),
+                                                Eigen::Affine3f(Eigen::Translation3f(20.5f, -4.99f, 0)), 0, 2);
+    LidarParams p = ideal(1, 0.01, {0.0}, ScanDirection::Clockwise);
+    p.sample_radius = 2;
+    p.h_divergence = p.v_divergence = 2e-3;  // samples at 0, +-0.67 mrad (+-0.013 m at 20 m)
+    const auto points = lidar_points(one_frame(scene, p));
+    REQUIRE(points.size() == 1);
+    CHECK(points[0].instance == (a_bright ? box_a : box_b));
+    CHECK(points[0].class_id == (a_bright ? 1u : 2u));
+    // One echo of all nine samples: 3 on A, 6 on B.
+    CHECK(points[0].intensity == doctest::Approx(a_bright ? (3 * 1.0 + 6 * 0.2) / 9 : (3 * 0.2 + 6 * 1.0) / 9).epsilon(1e-4));
   }
 }
 

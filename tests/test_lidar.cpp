@@ -388,3 +388,22 @@ TEST_CASE("lidar: on a mesh with vertex normals the incidence is against the int
   CHECK(checked > 40);
   CHECK(largest_tilt_effect > 0.05);  // the test can tell the two normals apart
 }
+
+TEST_CASE("lidar: with angle noise each column keeps its direction's azimuth (both scan directions)") {
+  // The noisy-angle path recomputes the azimuth on the device: it must turn
+  // the same way as the host's column table.
+  Scene scene = wall_at(20.0f);
+  for (ScanDirection dir : {ScanDirection::Clockwise, ScanDirection::Anticlockwise}) {
+    CAPTURE(int(dir));
+    World world;
+    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+    LidarParams p = narrow(21, 1, 1.0, 0, 0);
+    p.scan_direction = dir;
+    p.noise.azimuth = 1e-4;
+    p.noise.elevation = 1e-4;
+    auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+    const auto pts = lidar_points(scan(scene, world, lidar, 1).at(0));
+    REQUIRE(pts.size() == 21);
+    for (uint32_t i = 0; i < 21; ++i) CHECK(std::abs(std::atan2(pts[i].y, pts[i].x) - azimuth(p, i)) < 1e-3);
+  }
+}
