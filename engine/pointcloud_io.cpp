@@ -200,6 +200,8 @@ void assign(LidarPoint& q, const Field& f, double v, const std::string& at) {
     else q.class_id = n;
     return;
   }
+  if (std::isfinite(v) && std::abs(v) > std::numeric_limits<float>::max())
+    throw Error("field '" + f.name + "' holds " + std::to_string(v) + ", beyond the range of a float", at);
   const float x = static_cast<float>(v);
   switch (f.target) {
     case Target::X: q.x = x; break;

@@ -56,8 +56,10 @@ const Channel* id_channel(const Frame& frame, const char* name, size_t count, co
   return c;
 }
 
+// -1 (no return), NaN or anything a uint32 cannot hold: no id.
 uint32_t id_at(const Channel* c, size_t i) {
-  return c && c->values[i] >= 0.0f ? static_cast<uint32_t>(c->values[i]) : kNoLidarId;
+  const float v = c ? c->values[i] : -1.0f;
+  return v >= 0.0f && v < 4294967296.0f ? static_cast<uint32_t>(v) : kNoLidarId;
 }
 
 }  // namespace

@@ -332,6 +332,7 @@ TEST_CASE("pointcloud io: errors name the file") {
         "not an integer");
   fails("negid.pcd", top + "FIELDS x y z class\nSIZE 4 4 4 4\nTYPE F F F I\n" + one + "DATA ascii\n1 2 3 -2\n",
         "not an integer");
+  fails("huge.pcd", top + "FIELDS x y z\nSIZE 8 4 4\nTYPE F F F\n" + one + "DATA ascii\n1e300 2 3\n", "range of a float");
   fails("width.pcd", top + layout + "WIDTH many\nHEIGHT 1\nPOINTS 1\nDATA ascii\n", "WIDTH");
   fails("key.pcd", top + layout + one + "COLOR red\nDATA ascii\n", "COLOR");
 
