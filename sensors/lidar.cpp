@@ -68,6 +68,7 @@ LidarParams hdl32e() {
   LidarParams p;
   p.channels = 32;
   p.columns = 2250;  // 0.16 deg at 10 Hz
+  p.scan_direction = ScanDirection::Clockwise;  // as the sensor spins, whatever LidarParams' default
   p.vfov_min = -30.67 * kDeg;
   p.vfov_max = 10.67 * kDeg;
   for (int i = 0; i < 32; ++i) p.elevations.push_back((-30.67 + 1.33 * i) * kDeg);
@@ -82,6 +83,7 @@ LidarParams vlp16() {
   LidarParams p;
   p.channels = 16;
   p.columns = 1800;  // 0.2 deg at 10 Hz
+  p.scan_direction = ScanDirection::Clockwise;
   p.vfov_min = -15.0 * kDeg;
   p.vfov_max = 15.0 * kDeg;
   for (int i = 0; i < 16; ++i) p.elevations.push_back((-15.0 + 2.0 * i) * kDeg);
