@@ -33,9 +33,9 @@
  * passing forward at its middle); channel (ring) j at channel_elevations()[j].
  *
  * Scan direction: the default is Clockwise, for LidarParams{} as for the
- * presets, because every spinning lidar sold (Velodyne, Ouster, Hesai) turns
+ * presets, because the common spinning lidars (Velodyne, Ouster) turn
  * clockwise seen from above, so a hand-built lidar orders its columns like
- * the sensor it stands for. Anticlockwise is SensorCL's order before 0.2.
+ * the sensors it stands for. Anticlockwise is SensorCL's order before 0.2.
  *
  * Timing: with a collection window w, column i fires at start + w i / columns
  * with the sensor pose and every moving instance interpolated there (6-DoF:
