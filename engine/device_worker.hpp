@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/device_scene.hpp"
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

@@ -27,8 +27,8 @@
 //   "enu_true"   3 floats  the window-averaged truth, local metres
 #include <memory>
 
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace GeographicLib {
 class LocalCartesian;

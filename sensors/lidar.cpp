@@ -1,15 +1,15 @@
 // The lidar's host side: presets, parameter checks, the beam's sample-ray
 // table, the column and channel angle tables, and the two kernel launches
 // (kernels/lidar_beams.cl, kernels/lidar_reduce.cl) that are the model.
-#include "sensors/lidar.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 #include <cmath>
 
-#include "engine/device_scene.hpp"
-#include "engine/error.hpp"
-#include "engine/pose_window.hpp"
-#include "engine/raycaster.hpp"
-#include "kernels/lidar_types.h"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/pose_window.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/kernels/lidar_types.h"
 
 namespace sensorcl {
 

@@ -62,7 +62,7 @@
 #include <memory>
 #include <vector>
 
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

@@ -5,8 +5,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/sensor_manager.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 #include "tests/support.hpp"
 
 namespace sensorcl::test {

@@ -8,10 +8,10 @@
 #include <map>
 #include <set>
 
-#include "engine/sensor_manager.hpp"
-#include "kernels/lidar_types.h"
-#include "scene/procedural.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/kernels/lidar_types.h"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 #include "tests/lidar_support.hpp"
 #include "tests/support.hpp"
 

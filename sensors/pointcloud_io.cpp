@@ -2,7 +2,7 @@
 // SensorCL's record layout, and readers that map any field layout onto
 // LidarPoint by field name. Both readers describe the file's record as a
 // Layout (fields with type, size, count and offset) and share its decoding.
-#include "engine/pointcloud_io.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
 
 #include <bit>
 #include <charconv>
@@ -18,8 +18,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "engine/error.hpp"
-#include "engine/text_encoding.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/text_encoding.hpp"
 
 namespace sensorcl {
 namespace {
