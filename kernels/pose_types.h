@@ -3,7 +3,7 @@
  * moving instances alike. Object-to-world position and unit quaternion (xyzw)
  * at the window's start and end, both quaternions in one hemisphere so that
  * the kernels' normalised lerp takes the short way. The host packs it with
- * pose_window() (engine/pose_window.hpp); kernels read it with scl_pose_at
+ * pose_window() (scene/pose_window.hpp); kernels read it with scl_pose_at
  * (kernels/pose.h) at the fraction of the window of each sample. */
 #ifndef SENSORCL_KERNELS_POSE_TYPES_H
 #define SENSORCL_KERNELS_POSE_TYPES_H

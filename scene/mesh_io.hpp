@@ -21,7 +21,7 @@ namespace sensorcl {
 //    (0,i,i+1); triangles are in the file's face order. STL facets keep their file order
 //    and count, degenerate facets included (OpenMesh merges equal STL vertices).
 //  - Per-vertex normals and colours are kept when the file has them for every vertex a
-//    triangle uses (given for only some, they are dropped with a warning, engine/log.hpp).
+//    triangle uses (given for only some, they are dropped with a warning, engine/base/log.hpp).
 //    Colours become float RGB: 8-bit values are divided by 255, float values are kept as
 //    given (no sRGB decoding). Alpha is dropped.
 //  - OBJ materials and texture coordinates (read by this loader's own scan of the file:
@@ -51,11 +51,11 @@ namespace sensorcl {
 //    extension, a file the reader rejects or would misread (truncated, malformed, layouts
 //    OpenMesh 9 cannot read), non-finite vertices, out-of-range face indices, a mesh without
 //    faces and any face count that differs from what the file declares.
-// Logs the file and its vertex and triangle counts at info level (engine/log.hpp).
+// Logs the file and its vertex and triangle counts at info level (engine/base/log.hpp).
 // Thread-safe: OpenMesh's reader singletons are shared, so reads are serialised internally.
 SENSORCL_API Mesh load_mesh(const std::filesystem::path& file);
 
-// A texture from a PNG or JPEG file (engine/image_io.hpp read_rgb8): its 8-bit texels are
+// A texture from a PNG or JPEG file (engine/base/image_io.hpp read_rgb8): its 8-bit texels are
 // taken as sRGB-encoded and converted to linear RGB floats (IEC 61966-2-1). Throws
 // sensorcl::Error (where = the file path) for a missing, unreadable or corrupt file.
 SENSORCL_API Texture load_texture(const std::filesystem::path& file);

@@ -175,7 +175,7 @@ private:
 
 // An image writer: frame k's channel as DIR/<k:06d>.png (Png: a 4-component
 // "rgba8" channel written as 8-bit RGB) or DIR/<k:06d>.exr (Exr: a float
-// channel, engine/image_io.hpp's layout), and the camera's calibration as
+// channel, engine/base/image_io.hpp's layout), and the camera's calibration as
 // DIR/camera_info.yaml (sensors/camera_info.hpp) before the first image.
 // The directory must exist. A channel whose size is not the calibration's
 // (a Resize in the chain) throws Error, as the file would describe other

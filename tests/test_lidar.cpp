@@ -10,9 +10,11 @@
 #include "sensorcl/scene/procedural.hpp"
 #include "sensorcl/sensors/lidar.hpp"
 #include "tests/smooth_triangle.hpp"
+#include "tests/lidar_support.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
+using sensorcl::test::scan;
 
 namespace {
 
@@ -20,25 +22,6 @@ Mesh slab(Eigen::Vector3f half, float reflectance) {
   Mesh m = make_box(half);
   m.materials[0].lidar_reflectance = reflectance;
   return m;
-}
-
-// Runs one or more frames of `lidar` over `scene`, the lidar on `body`.
-std::vector<Frame> scan(const Scene& scene, World& world, std::shared_ptr<Lidar> lidar, int frames,
-                        const std::vector<std::pair<InstanceId, BodyId>>& attached = {}, uint64_t seed = 1) {
-  SensorManager manager(scene, world, test::devices(), {.seed = seed});
-  for (auto [i, b] : attached) manager.attach_instance(i, b);
-  manager.add_sensor(lidar);
-  const double period = 1.0 / lidar->timing().rate;
-  const int steps = static_cast<int>(std::round((frames - 1) * period / 0.01)) + 1 +
-                    static_cast<int>(std::ceil(lidar->timing().window / 0.01));
-  for (int i = 0; i < steps; ++i) {
-    world.step(0.01);
-    manager.update();
-  }
-  manager.flush();
-  std::vector<Frame> out;
-  while (auto f = lidar->output().pop()) out.push_back(*f);
-  return out;
 }
 
 LidarParams narrow(uint32_t columns, uint32_t channels, double hfov, double vmin, double vmax) {
@@ -62,7 +45,11 @@ Scene wall_at(float d, float reflectance = 1.0f) {
   return s;
 }
 
-double azimuth(const LidarParams& p, uint32_t c) { return -0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns; }
+// Column c's azimuth as docs/conventions.md states it.
+double azimuth(const LidarParams& p, uint32_t c) {
+  const double sign = p.scan_direction == ScanDirection::Clockwise ? -1.0 : 1.0;
+  return sign * (-0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns);
+}
 
 }  // namespace
 
@@ -400,4 +387,23 @@ TEST_CASE("lidar: on a mesh with vertex normals the incidence is against the int
   }
   CHECK(checked > 40);
   CHECK(largest_tilt_effect > 0.05);  // the test can tell the two normals apart
+}
+
+TEST_CASE("lidar: with angle noise each column keeps its direction's azimuth (both scan directions)") {
+  // The noisy-angle path recomputes the azimuth on the device: it must turn
+  // the same way as the host's column table.
+  Scene scene = wall_at(20.0f);
+  for (ScanDirection dir : {ScanDirection::Clockwise, ScanDirection::Anticlockwise}) {
+    CAPTURE(int(dir));
+    World world;
+    const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+    LidarParams p = narrow(21, 1, 1.0, 0, 0);
+    p.scan_direction = dir;
+    p.noise.azimuth = 1e-4;
+    p.noise.elevation = 1e-4;
+    auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10}, p);
+    const auto pts = lidar_points(scan(scene, world, lidar, 1).at(0));
+    REQUIRE(pts.size() == 21);
+    for (uint32_t i = 0; i < 21; ++i) CHECK(std::abs(std::atan2(pts[i].y, pts[i].x) - azimuth(p, i)) < 1e-3);
+  }
 }

@@ -1,4 +1,4 @@
-// The logger (engine/log.hpp) and the manager's progress callback
+// The logger (engine/base/log.hpp) and the manager's progress callback
 // (engine/progress.hpp): level filtering, SENSORCL_LOG, the stderr format,
 // user sinks fed from several threads, what the library reports (devices,
 // program builds with their build logs, meshes, the plan, a clamped input),

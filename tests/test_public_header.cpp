@@ -6,7 +6,7 @@
 #include <sensorcl/sensorcl.hpp>
 
 #if defined(CL_VERSION_1_0) || defined(CL_HPP_TARGET_OPENCL_VERSION) || defined(__OPENCL_CL_H)
-// TEMP #error "<sensorcl/sensorcl.hpp> must not include OpenCL headers"
+#error "<sensorcl/sensorcl.hpp> must not include OpenCL headers"
 #endif
 
 static_assert(SENSORCL_VERSION_MAJOR == 0 && SENSORCL_VERSION_MINOR == 2);

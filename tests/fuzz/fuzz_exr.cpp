@@ -1,4 +1,4 @@
-// libFuzzer harness of the OpenEXR reader (engine/image_io read_exr).
+// libFuzzer harness of the OpenEXR reader (engine/base/image_io read_exr).
 #include <cstddef>
 #include <cstdint>
 

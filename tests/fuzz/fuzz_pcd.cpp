@@ -1,4 +1,4 @@
-// libFuzzer harness of the point-cloud reader (engine/pointcloud_io read_pcd).
+// libFuzzer harness of the point-cloud reader (sensors/pointcloud_io read_pcd).
 #include <cstddef>
 #include <cstdint>
 

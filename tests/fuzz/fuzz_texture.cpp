@@ -1,5 +1,5 @@
 // libFuzzer harness of the texture reader (scene/mesh_io load_texture): PNG
-// and JPEG, recognised by their signature (engine/image_io read_rgb8).
+// and JPEG, recognised by their signature (engine/base/image_io read_rgb8).
 #include <cstddef>
 #include <cstdint>
 
