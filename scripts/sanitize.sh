@@ -28,5 +28,7 @@ export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:detect_stack_use_after_ret
 export LSAN_OPTIONS="suppressions=$root/scripts/asan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/scripts/ubsan.supp"
 cd "$build"
-ctest -j"$jobs" --output-on-failure --timeout 1800 "$@"
+# The package test builds samples/downstream, an uninstrumented program, against
+# this instrumented library: it belongs to the Release suite (scripts/test.sh).
+ctest -j"$jobs" --output-on-failure --timeout 1800 -LE package "$@"
 echo "sanitize: the test suite passed under ASan and UBSan"

@@ -2,7 +2,7 @@
 /* Camera calibration out: the OpenCV / ROS description of a lens
  * (sensor_msgs/CameraInfo) and its camera_calibration YAML file.
  *
- * Conventions (docs/conventions-camera.md):
+ * Conventions (docs/conventions.md (Camera)):
  *   - pixel centres: pixel (0, 0)'s centre is at (0, 0) (OpenCV, ROS), so
  *     cx, cy here are the device's continuous ones (sensors/lens.hpp
  *     Intrinsics::K) minus 0.5;

@@ -6,7 +6,7 @@
 # static and once with the shared library.
 #   tests/package_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
 set -euo pipefail
-build=$1 source=$2 work=$3
+build=$(realpath "$1") source=$(realpath "$2") work=$(realpath -m "$3")
 rm -rf "$work" && mkdir -p "$work"
 prefix=$work/prefix
 fail() { echo "package test: $*" >&2; exit 1; }
@@ -23,7 +23,7 @@ done
 # No installed header includes a header that is not installed.
 while IFS= read -r header; do
   dir=$(dirname "$header")
-  grep -ho '#include "[^"]*"' "$header" | sed 's/#include "\(.*\)"/\1/' | while IFS= read -r inc; do
+  { grep -ho '#include "[^"]*"' "$header" || true; } | sed 's/#include "\(.*\)"/\1/' | while IFS= read -r inc; do
     [ -e "$prefix/include/$inc" ] || [ -e "$dir/$inc" ] || fail "${header#$prefix/} includes $inc, which is not installed"
   done
 done < <(find "$prefix/include" -name '*.hpp' -o -name '*.h')

@@ -3,7 +3,7 @@
 // planes, projected through OpenCV's projectPoints formulas (written here
 // independently, double precision) lands on that pixel's centre; hfov is
 // the edge-to-edge FOV it is documented to be; camera_info.yaml reads back;
-// the optical-frame conventions of docs/conventions-camera.md.
+// the optical-frame conventions of docs/conventions.md (Camera).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -494,7 +494,7 @@ TEST_CASE("camera calibration: WriteImages puts camera_info.yaml beside a camera
 }
 
 TEST_CASE("camera calibration: optical frame x right, y down, z forward; row 0 at the top") {
-  // The rotation docs/conventions-camera.md states, as matrix and quaternion.
+  // The rotation docs/conventions.md (Camera) states, as matrix and quaternion.
   const Eigen::Matrix3d R = optical_to_sensor_matrix();
   CHECK((optical_to_sensor().toRotationMatrix() - R).norm() < 1e-15);
   CHECK(R * Eigen::Vector3d::UnitX() == -Eigen::Vector3d::UnitY());  // optical right = sensor -y (y is left)

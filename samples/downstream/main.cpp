@@ -99,14 +99,14 @@ int main(int argc, char** argv) {
     camera_params.height = 180;
     camera_params.lens = {.model = LensModel::Pinhole, .hfov = M_PI / 2};
     auto camera = std::make_shared<Camera>("camera", Mount{car, hood}, SensorTiming{.rate = 10}, camera_params);
-    camera->add_filter(std::make_shared<SrgbEncode>());
-    camera->add_filter(std::make_shared<ToRgba8>());
-    manager.add_sensor(lidar);
-    manager.add_sensor(camera);
-
     const auto out = options.out;
     std::filesystem::create_directories(out / "lidar");
     std::filesystem::create_directories(out / "camera");
+    camera->add_filter(std::make_shared<SrgbEncode>());
+    camera->add_filter(std::make_shared<ToRgba8>());  // "rgba8": uint8 RGBA
+    camera->add_filter(std::make_shared<WriteImages>(out / "camera", camera->camera_info(), "camera"));
+    manager.add_sensor(lidar);
+    manager.add_sensor(camera);
     std::ofstream poses(out / "poses.csv");
     poses << "sensor,frame,start,end,x,y,z,qw,qx,qy,qz\n";
     poses.precision(9);
@@ -120,10 +120,7 @@ int main(int argc, char** argv) {
       write_pcd(out / "lidar" / frame_name(f.sequence, "pcd"), lidar_points(f), /*binary=*/true);
       log_pose(f);
     });
-    camera->output().on_frame([&](const Frame& f) {
-      write_png_channel(out / "camera" / frame_name(f.sequence, "png"), *f.find("color"));
-      log_pose(f);
-    });
+    camera->output().on_frame(log_pose);  // the images are written by WriteImages
     lidar->output().set_retain(false);  // read in the callbacks only
     camera->output().set_retain(false);
 
