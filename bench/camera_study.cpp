@@ -233,9 +233,10 @@ void save_view(const Scene& scene, DeviceSet& devices, DriveSpec spec, const Pos
   const auto frame = cam->output().newest();
   const Channel* c = frame ? frame->find("color") : nullptr;
   if (!c) throw Error("no frame to save", path.string());
-  std::vector<uint8_t> rgb(c->values.size());
+  const std::span<const float> color = c->floats();
+  std::vector<uint8_t> rgb(color.size());
   for (size_t i = 0; i < rgb.size(); ++i) {
-    const double v = std::clamp(double(c->values[i]), 0.0, 1.0);
+    const double v = std::clamp(double(color[i]), 0.0, 1.0);
     const double e = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
     rgb[i] = uint8_t(std::lround(255 * e));
   }

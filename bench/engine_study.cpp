@@ -215,8 +215,8 @@ RigResult run_rig(const RigSpec& spec, const StudyOptions& opt) {
   for (auto& cam : cams)
     if (const auto f = cam->output().newest())
       if (const Channel* c = f->find("range")) {
-        for (float v : c->values) hits += std::isfinite(v);
-        pixels += c->values.size();
+        for (float v : c->floats()) hits += std::isfinite(v);
+        pixels += c->size();
       }
   r.hit_share = pixels ? double(hits) / pixels : 0.0;
   return r;

@@ -105,17 +105,16 @@ std::unique_ptr<DeviceWorker::InFlight> DeviceWorker::begin(RenderTask& task) {
 
   Frame& frame = f->out.frame;
   frame.sensor = sensor.id();
+  frame.sensor_name = sensor.name();
+  frame.frame_id = sensor.frame_id();
   frame.sequence = task.frame;
   frame.start = ctx.start;
   frame.end = ctx.end;
   frame.available = sensor.frame_available(task.frame);
-  for (auto& dc : dframe.channels) {
-    Channel c{dc.name, dc.width, dc.height, dc.components, std::vector<float>(dc.size())};
-    // The vector's storage stays put when the Channel moves; the read lands there.
-    if (!c.values.empty())
-      device_.queue().enqueueReadBuffer(dc.buffer, CL_FALSE, 0, c.values.size() * sizeof(float), c.values.data());
-    frame.channels.push_back(std::move(c));
-  }
+  frame.pose_start = task.pose_start;
+  frame.pose_end = task.pose_end;
+  f->downloads.reserve(dframe.channels.size());
+  for (auto& dc : dframe.channels) f->downloads.push_back(enqueue_download(device_.queue(), dc));
   device_.queue().enqueueMarkerWithWaitList(nullptr, &f->downloaded);
   device_.queue().flush();
   f->task = std::move(task);
@@ -127,6 +126,8 @@ std::unique_ptr<DeviceWorker::InFlight> DeviceWorker::begin(RenderTask& task) {
 void DeviceWorker::complete(InFlight& f) {
   try {
     f.downloaded.wait();
+    for (auto& d : f.downloads) f.out.frame.channels.push_back(finish_download(std::move(d)));
+    f.downloads.clear();
     for (auto& filter : f.task.sensor->host_filters()) {
       filter->apply(f.out.frame, f.ctx);
       if (auto tap = std::dynamic_pointer_cast<Tap>(filter)) f.out.taps.emplace_back(tap->point(), f.out.frame);

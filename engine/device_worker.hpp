@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/channel_transfer.hpp"
 #include "engine/device_scene.hpp"
 #include "engine/sensor.hpp"
 
@@ -59,7 +60,8 @@ private:
     RenderTask task;
     RenderContext ctx;
     FrameOutput out;
-    cl::Event downloaded;  // marker after the frame's reads
+    std::vector<ChannelDownload> downloads;  // become out.frame.channels once read
+    cl::Event downloaded;                    // marker after the frame's reads
   };
   void run();
   std::unique_ptr<InFlight> begin(RenderTask& task);  // moves from task on success

@@ -18,11 +18,15 @@
 
 namespace sensorcl {
 
-// A channel while it lives on the device.
+// A channel while it lives on the device: always floats. `type` and `unit`
+// are what the downloaded Channel declares (engine/frame.hpp): the download
+// converts each float by device_to_host_value().
 struct DeviceChannel {
   std::string name;
   uint32_t width = 0, height = 1, components = 1;
   cl::Buffer buffer;  // width * height * components floats
+  ElementType type = ElementType::Float32;
+  std::string unit = "";  // a default, so that older aggregate initialisers stay warning-free
   size_t size() const { return size_t(width) * height * components; }
 };
 

@@ -1,6 +1,7 @@
 #include "engine/image_io.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <csetjmp>
@@ -9,7 +10,9 @@
 #include <exception>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <ImfChannelList.h>
@@ -72,9 +75,14 @@ void write_exr(const std::filesystem::path& path, const Channel& channel) {
     throw Error("cannot write an empty image (" + std::to_string(channel.width) + " x " +
                     std::to_string(channel.height) + " x " + std::to_string(channel.components) + ") as OpenEXR",
                 where);
+  const bool is_uint = channel.type() == ElementType::UInt32;
+  if (!is_uint && channel.type() != ElementType::Float32)
+    throw Error(std::string("OpenEXR holds float32 or uint32 channels; channel '") + channel.name + "' is " +
+                    element_type_name(channel.type()) + " (write 8- and 16-bit images as PNG)",
+                where);
   const size_t expected = size_t(channel.width) * channel.height * channel.components;
-  if (channel.values.size() != expected)
-    throw Error("channel '" + channel.name + "' has " + std::to_string(channel.values.size()) + " values, " +
+  if (channel.size() != expected)
+    throw Error("channel '" + channel.name + "' has " + std::to_string(channel.size()) + " values, " +
                     std::to_string(channel.width) + " x " + std::to_string(channel.height) + " x " +
                     std::to_string(channel.components) + " = " + std::to_string(expected) + " expected",
                 where);
@@ -85,14 +93,15 @@ void write_exr(const std::filesystem::path& path, const Channel& channel) {
     header.compression() = Imf::ZIP_COMPRESSION;
     header.insert(kNameAttribute, Imf::StringAttribute(channel.name));
     const auto names = exr_names(channel.components);
-    for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    const Imf::PixelType type = is_uint ? Imf::UINT : Imf::FLOAT;
+    for (const auto& n : names) header.channels().insert(n, Imf::Channel(type));
 
     Imf::FrameBuffer buffer;
-    const size_t x_stride = sizeof(float) * channel.components, y_stride = x_stride * channel.width;
+    const size_t x_stride = 4 * size_t(channel.components), y_stride = x_stride * channel.width;  // 4-byte values
     // OpenEXR only reads through the slices; the cast drops const for its API.
-    char* base = reinterpret_cast<char*>(const_cast<float*>(channel.values.data()));
+    char* base = static_cast<char*>(const_cast<void*>(channel.data()));
     for (uint32_t c = 0; c < channel.components; ++c)
-      buffer.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+      buffer.insert(names[c], Imf::Slice(type, base + c * 4, x_stride, y_stride));
 
     Imf::OutputFile file(where.c_str(), header);
     file.setFrameBuffer(buffer);
@@ -225,30 +234,40 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
 // Reads the pixels in strips of about 16 MB, the values growing strip by
 // strip: a header declaring a huge data window over a short file fails at
 // its first missing strip instead of allocating the whole window first.
-void read_exr_rows(Imf::InputFile& file, const std::vector<std::string>& names, Channel& out,
-                   const std::string& where) {
+// T is float (pixel type FLOAT: HALF and UINT converted) or uint32_t (UINT).
+template <class T>
+std::vector<T> read_exr_rows(Imf::InputFile& file, const std::vector<std::string>& names, uint32_t width,
+                             uint32_t components, const std::string& where) {
+  constexpr Imf::PixelType kType = std::is_same_v<T, float> ? Imf::FLOAT : Imf::UINT;
   constexpr size_t kStripValues = size_t(1) << 22;  // 16 MB
-  const size_t row_values = size_t(out.width) * out.components;
+  const size_t row_values = size_t(width) * components;
   if (row_values > kMaxRowValues)
-    throw Error("OpenEXR rows of " + std::to_string(out.width) + " px x " + std::to_string(out.components) +
+    throw Error("OpenEXR rows of " + std::to_string(width) + " px x " + std::to_string(components) +
                     " channels exceed the reader's limit of " + std::to_string(kMaxRowValues) + " values",
                 where);
   const Imath::Box2i window = file.header().dataWindow();
   const int64_t strip_rows = int64_t(std::max<size_t>(1, kStripValues / row_values));
-  const size_t x_stride = sizeof(float) * out.components, y_stride = x_stride * out.width;
+  const size_t x_stride = sizeof(T) * components, y_stride = x_stride * width;
+  std::vector<T> values;
   for (int64_t y0 = window.min.y; y0 <= window.max.y; y0 += strip_rows) {
     const int64_t y1 = std::min<int64_t>(window.max.y, y0 + strip_rows - 1);
-    const size_t first = out.values.size();
-    out.values.resize(first + size_t(y1 - y0 + 1) * row_values, 0.0f);
+    const size_t first = values.size();
+    values.resize(first + size_t(y1 - y0 + 1) * row_values, T(0));
     const Imath::Box2i strip(Imath::V2i(window.min.x, static_cast<int>(y0)),
                              Imath::V2i(window.max.x, static_cast<int>(y1)));
     Imf::FrameBuffer buffer;
-    for (uint32_t c = 0; c < out.components; ++c)
-      buffer.insert(names[c],
-                    Imf::Slice::Make(Imf::FLOAT, out.values.data() + first + c, strip, x_stride, y_stride));
+    for (uint32_t c = 0; c < components; ++c)
+      buffer.insert(names[c], Imf::Slice::Make(kType, values.data() + first + c, strip, x_stride, y_stride));
     file.setFrameBuffer(buffer);
     file.readPixels(static_cast<int>(y0), static_cast<int>(y1));
   }
+  return values;
+}
+
+bool all_uint(const Imf::ChannelList& list) {
+  for (auto it = list.begin(); it != list.end(); ++it)
+    if (it.channel().type != Imf::UINT) return false;
+  return true;
 }
 
 }  // namespace
@@ -271,13 +290,13 @@ Channel read_exr(const std::filesystem::path& path) {
                       ") are not Y, RGB, RGBA or C0..Cn-1, nor a single channel",
                   where);
 
-    Channel out;
-    if (const auto* name = header.findTypedAttribute<Imf::StringAttribute>(kNameAttribute)) out.name = name->value();
-    out.width = static_cast<uint32_t>(width);
-    out.height = static_cast<uint32_t>(height);
-    out.components = static_cast<uint32_t>(names.size());
-    read_exr_rows(file, names, out, where);
-    return out;
+    std::string name;
+    if (const auto* attr = header.findTypedAttribute<Imf::StringAttribute>(kNameAttribute)) name = attr->value();
+    const auto w = static_cast<uint32_t>(width), h = static_cast<uint32_t>(height);
+    const auto n = static_cast<uint32_t>(names.size());
+    if (all_uint(header.channels()))
+      return Channel(std::move(name), w, h, n, read_exr_rows<uint32_t>(file, names, w, n, where));
+    return Channel(std::move(name), w, h, n, read_exr_rows<float>(file, names, w, n, where));
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -452,6 +471,167 @@ Rgb8Image decode_jpeg(const std::vector<uint8_t>& bytes, const std::string& wher
 
 }  // namespace
 
+// --- Typed PNG ------------------------------------------------------------------
+
+namespace {
+
+static constexpr uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+struct PngFailure {
+  std::jmp_buf jump;
+  char message[256];
+};
+
+void png_fail(png_structp png, png_const_charp message) {
+  auto* failure = static_cast<PngFailure*>(png_get_error_ptr(png));
+  std::snprintf(failure->message, sizeof failure->message, "%s", message);
+  std::longjmp(failure->jump, 1);
+}
+
+void png_ignore_warning(png_structp, png_const_charp) {}
+
+int png_color_type(uint32_t components) {
+  static constexpr int kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                   PNG_COLOR_TYPE_RGB_ALPHA};
+  return kTypes[components - 1];
+}
+
+// 16-bit samples, big-endian in the file (png_set_swap: the host's order in
+// memory). Plain C-style between setjmp and longjmp: no object with a
+// destructor lives in this frame.
+bool write_png16_c(const char* path, const uint16_t* samples, uint32_t width, uint32_t height, uint32_t components,
+                   PngFailure* failure) {
+  failure->message[0] = 0;
+  FILE* file = std::fopen(path, "wb");
+  if (!file) {
+    std::snprintf(failure->message, sizeof failure->message, "cannot open for writing: %s", std::strerror(errno));
+    return false;
+  }
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, png_fail, png_ignore_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info || setjmp(failure->jump)) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(file);
+    if (!failure->message[0]) std::snprintf(failure->message, sizeof failure->message, "libpng error");
+    return false;
+  }
+  png_init_io(png, file);
+  png_set_IHDR(png, info, width, height, 16, png_color_type(components), PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  if (std::endian::native == std::endian::little) png_set_swap(png);
+  const size_t row = size_t(width) * components;
+  for (uint32_t y = 0; y < height; ++y)
+    png_write_row(png, reinterpret_cast<png_const_bytep>(samples + y * row));
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return std::fclose(file) == 0;
+}
+
+struct PngSource {
+  const uint8_t* data;
+  size_t size, pos;
+};
+
+void png_read_memory(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (n > src->size - src->pos) png_error(png, "truncated PNG");
+  std::memcpy(out, src->data + src->pos, n);
+  src->pos += n;
+}
+
+// What decode_png_c found: the samples (malloc'ed) and their layout.
+struct PngPixels {
+  uint8_t* samples;
+  uint32_t width, height, components, bit_depth;  // bit depth 8 or 16
+};
+
+// Decodes as stored: gray, gray + alpha, RGB, RGBA at 8 or 16 bits; palettes
+// become RGB(A), gray below 8 bits becomes 8-bit, tRNS becomes alpha.
+bool decode_png_c(const uint8_t* data, size_t size, PngPixels* out, PngFailure* failure) {
+  failure->message[0] = 0;
+  out->samples = nullptr;
+  PngSource src{data, size, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, failure, png_fail, png_ignore_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info || setjmp(failure->jump)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::free(out->samples);
+    out->samples = nullptr;
+    if (!failure->message[0]) std::snprintf(failure->message, sizeof failure->message, "libpng error");
+    return false;
+  }
+  png_set_read_fn(png, &src, png_read_memory);
+  png_read_info(png, info);
+  png_set_palette_to_rgb(png);
+  png_set_expand_gray_1_2_4_to_8(png);
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+  if (png_get_bit_depth(png, info) == 16 && std::endian::native == std::endian::little) png_set_swap(png);
+  const int passes = png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out->width = png_get_image_width(png, info);
+  out->height = png_get_image_height(png, info);
+  out->components = png_get_channels(png, info);
+  out->bit_depth = png_get_bit_depth(png, info);
+  const size_t row = png_get_rowbytes(png, info), pixels = size_t(out->width) * out->height;
+  // Deflate expands at most 1032:1 and a pixel takes at least 1 bit: refuse
+  // sizes the file cannot hold before allocating them.
+  if (pixels == 0 || pixels > (size_t(1) << 31) || pixels > size * 1032 * 8)
+    png_error(png, "image size too large for the file or empty");
+  out->samples = static_cast<uint8_t*>(std::malloc(row * out->height));
+  if (!out->samples) png_error(png, "out of memory");
+  for (int pass = 0; pass < passes; ++pass)  // an interlaced file fills each row over its passes
+    for (uint32_t y = 0; y < out->height; ++y) png_read_row(png, out->samples + y * row, nullptr);
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace
+
+void write_png(const std::filesystem::path& path, const Channel& image) {
+  const std::string where = path.string();
+  if (image.holds<uint8_t>()) {
+    const std::span<const uint8_t> v = image.values<uint8_t>();
+    return write_png(path, std::vector<uint8_t>(v.begin(), v.end()), image.width, image.height, image.components);
+  }
+  if (!image.holds<uint16_t>())
+    throw Error(std::string("PNG holds uint8 or uint16 channels; channel '") + image.name + "' is " +
+                    element_type_name(image.type()),
+                where);
+  if (image.width == 0 || image.height == 0) throw Error("cannot write an empty PNG", where);
+  if (image.components < 1 || image.components > 4)
+    throw Error("PNG needs 1 to 4 channels per pixel, got " + std::to_string(image.components), where);
+  if (image.width > uint32_t(INT32_MAX) / 8 || image.height > uint32_t(INT32_MAX))
+    throw Error("image too large for PNG", where);
+  image.check_shape();
+  PngFailure failure;
+  if (!write_png16_c(where.c_str(), image.values<uint16_t>().data(), image.width, image.height, image.components,
+                     &failure))
+    throw Error(std::string("cannot write PNG: ") + failure.message, where);
+}
+
+Channel read_png(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  const std::vector<uint8_t> bytes = read_bytes(path);
+  if (bytes.size() < 8 || !std::equal(kPngSignature, kPngSignature + 8, bytes.begin()))
+    throw Error("not a PNG file (unknown signature)", where);
+  PngPixels px{};
+  PngFailure failure;
+  if (!decode_png_c(bytes.data(), bytes.size(), &px, &failure))
+    throw Error(std::string("cannot read PNG: ") + failure.message, where);
+  const size_t n = size_t(px.width) * px.height * px.components;
+  Channel out;
+  if (px.bit_depth == 16) {
+    const auto* s = reinterpret_cast<const uint16_t*>(px.samples);
+    out = Channel("", px.width, px.height, px.components, std::vector<uint16_t>(s, s + n), "1");
+  } else {
+    out = Channel("", px.width, px.height, px.components, std::vector<uint8_t>(px.samples, px.samples + n), "1");
+  }
+  std::free(px.samples);
+  return out;
+}
+
 Rgb8Image read_rgb8(const std::filesystem::path& path) {
   const std::string where = path.string();
   const std::vector<uint8_t> bytes = read_bytes(path);
@@ -469,13 +649,15 @@ std::vector<uint8_t> range_to_gray8(const Channel& range, float max_range) {
     throw Error("channel '" + range.name + "' has " + std::to_string(range.components) +
                     " components; a range image has 1",
                 where);
-  if (range.values.size() != size_t(range.width) * range.height)
-    throw Error("channel '" + range.name + "' has " + std::to_string(range.values.size()) + " values for " +
+  if (!range.holds<float>()) throw Error("channel '" + range.name + "' is not float32", where);
+  if (range.size() != size_t(range.width) * range.height)
+    throw Error("channel '" + range.name + "' has " + std::to_string(range.size()) + " values for " +
                     std::to_string(range.width) + " x " + std::to_string(range.height) + " pixels",
                 where);
-  std::vector<uint8_t> gray(range.values.size(), 0);
+  const std::span<const float> values = range.floats();
+  std::vector<uint8_t> gray(values.size(), 0);
   for (size_t i = 0; i < gray.size(); ++i) {
-    const float r = range.values[i];
+    const float r = values[i];
     if (!std::isfinite(r) || r < 0.0f) continue;
     const float closeness = 1.0f - std::min(r, max_range) / max_range;
     gray[i] = static_cast<uint8_t>(1 + std::lround(254.0f * closeness));

@@ -44,6 +44,9 @@ public:
   virtual void validate() const;
 
   const std::string& name() const { return name_; }
+  // The frame id its frames carry (Frame::frame_id, for TF): the name unless set.
+  const std::string& frame_id() const { return frame_id_.empty() ? name_ : frame_id_; }
+  void set_frame_id(std::string frame_id) { frame_id_ = std::move(frame_id); }
   const Mount& mount() const { return mount_; }
   const SensorTiming& timing() const { return timing_; }
   SensorId id() const { return id_; }
@@ -69,6 +72,7 @@ public:
 private:
   friend class SensorManager;
   std::string name_;
+  std::string frame_id_;  // empty: the name
   Mount mount_;
   SensorTiming timing_;
   SensorId id_ = 0;

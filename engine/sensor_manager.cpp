@@ -215,14 +215,16 @@ void SensorManager::submit_due_frames() {
     uint64_t& k = next_frame_[s.id()];
     for (; s.frame_end(k) <= now + kTimeEps; ++k) {
       const double t0 = s.frame_start(k), t1 = s.frame_end(k);
+      // Sensor-to-world: the mount body's interpolated pose composed with the mount.
+      const auto sensor_pose_at = [&](double t) { return compose(state_at(s.mount().body, t).pose, s.mount().pose); };
       Pending p{s.frame_available(k), s.id(), k, {}};
       if (auto* rt = dynamic_cast<RayTracedSensor*>(&s)) {
         RenderTask task;
         task.sensor = rt;
         task.frame = k;
         task.stream = s.noise_stream();
-        task.pose_start = compose(state_at(s.mount().body, t0).pose, s.mount().pose);
-        task.pose_end = compose(state_at(s.mount().body, t1).pose, s.mount().pose);
+        task.pose_start = sensor_pose_at(t0);
+        task.pose_end = sensor_pose_at(t1);
         task.scene_start = snapshot_at(t0);
         task.scene_end = snapshot_at(t1);
         if (rt->samples_window()) task.scene_motion = motion_snapshot(t0, t1);
@@ -236,10 +238,14 @@ void SensorManager::submit_due_frames() {
           FilterContext ctx{nullptr, s.id(), k, s.noise_stream(), t0, t1};
           out.frame = ls.make_frame(k, ctx);
           out.frame.sensor = s.id();
+          out.frame.sensor_name = s.name();
+          out.frame.frame_id = s.frame_id();
           out.frame.sequence = k;
           out.frame.start = t0;
           out.frame.end = t1;
           out.frame.available = p.available;
+          out.frame.pose_start = sensor_pose_at(t0);
+          out.frame.pose_end = sensor_pose_at(t1);
           for (auto& f : s.host_filters()) {
             f->apply(out.frame, ctx);
             if (auto tap = std::dynamic_pointer_cast<Tap>(f)) out.taps.emplace_back(tap->point(), out.frame);

@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
       if (!f) throw Error("no frame rendered", lenses[i].file);
       const Channel* rgba = f->find("rgba8");
       if (!rgba) throw Error("no rgba8 channel", lenses[i].file);
-      write_png(out / lenses[i].file, rgba8_bytes(*rgba), rgba->width, rgba->height, 4);
+      write_png(out / lenses[i].file, *rgba);
       const Intrinsics& k = cams[i]->intrinsics();
       std::printf("%s: %s lens, %ux%u, hfov %.4f rad, fx %.2f px, omega %.4f, s %.5f\n", lenses[i].file,
                   std::string(lens_model_name(k.model)).c_str(), k.width, k.height, k.hfov, k.fx(), k.omega,

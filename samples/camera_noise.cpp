@@ -49,10 +49,10 @@ struct Bin {
 
 Frame synthetic(uint32_t w, uint32_t h) {
   Frame f;
-  Channel c{"color", w, h, 3, std::vector<float>(size_t(w) * h * 3)};
+  Channel c("color", ElementType::Float32, w, h, 3, "1");
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x) {
-      float* p = c.values.data() + (size_t(y) * w + x) * 3;
+      float* p = c.floats().data() + (size_t(y) * w + x) * 3;
       const float u = float(x) / float(w - 1), v = float(y) / float(h - 1);
       p[0] = u;
       p[1] = v;
@@ -68,13 +68,14 @@ std::vector<float> apply(Device& dev, const Frame& clean, std::vector<std::share
                          const FilterContext& ctx, const fs::path& png) {
   DeviceFrame d = upload(dev, clean);
   run_device_filters(filters, d, ctx);
-  std::vector<float> linear = download(dev, d).channels[0].values;
+  const Frame noisy = download(dev, d);
+  std::vector<float> linear(noisy.channels[0].floats().begin(), noisy.channels[0].floats().end());
   if (!png.empty()) {
     run_device_filters({std::make_shared<SrgbEncode>()}, d, ctx);
     Frame encoded = download(dev, d);
     ToRgba8().apply(encoded, ctx);
     const Channel& rgba = *encoded.find("rgba8");
-    write_png(png, rgba8_bytes(rgba), rgba.width, rgba.height, 4);
+    write_png(png, rgba);
   }
   return linear;
 }
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
     DeviceSet devices = DeviceSet::open();
     Device& dev = devices[0];
     const Frame clean = synthetic(width, height);
-    const std::vector<float>& truth = clean.channels[0].values;
+    const std::span<const float> truth = clean.channels[0].floats();
     {
       Frame view = clean;
       DeviceFrame d = upload(dev, view);

@@ -39,8 +39,8 @@ public:
     // Drop what no later window needs.
     std::erase_if(samples_, [&](const auto& s) { return s.first < frame_start(k + 1) - 1e-9; });
     Frame f;
-    f.channels.push_back({"speed", 1, 1, 1, {float(n ? sum / n : 0.0)}});
-    f.channels.push_back({"speed_true", 1, 1, 1, {float(n ? sum / n : 0.0)}});
+    f.channels.push_back(Channel("speed", 1, 1, 1, std::vector<float>{float(n ? sum / n : 0.0)}, "m/s"));
+    f.channels.push_back(Channel("speed_true", 1, 1, 1, std::vector<float>{float(n ? sum / n : 0.0)}, "m/s"));
     return f;
   }
 
@@ -55,7 +55,7 @@ public:
   void apply(Frame& frame, const FilterContext& ctx) override {
     float z0, z1;
     scl_gaussian2(scl_random_u32x4(ctx.stream, ctx.frame, 0, 0), &z0, &z1);
-    frame.channels[0].values[0] += sigma_ * z0;
+    frame.channel("speed").floats()[0] += sigma_ * z0;
   }
 
 private:
@@ -136,14 +136,14 @@ int main(int argc, char** argv) {
     cli::OutputFile speed(std::filesystem::path(out) / "speed.csv");
     speed << "t_start,t_end,speed_true,speed_noisy\n";
     while (auto f = speedo->output().pop())
-      speed << f->start << ',' << f->end << ',' << f->find("speed_true")->values[0] << ','
-            << f->find("speed")->values[0] << '\n';
+      speed << f->start << ',' << f->end << ',' << f->channel("speed_true").at<float>(0, 0) << ','
+            << f->channel("speed").at<float>(0, 0) << '\n';
     speed.close();
     cli::OutputFile ranges(std::filesystem::path(out) / "range_clamped.csv");
     ranges << "frame,min_range_m,max_range_m\n";
     size_t frames = 0;
     while (auto f = cam->output().pop()) {
-      const auto& v = f->find("range")->values;
+      const std::span<const float> v = f->channel("range").floats();
       ranges << f->sequence << ',' << *std::min_element(v.begin(), v.end()) << ','
              << *std::max_element(v.begin(), v.end()) << '\n';
       ++frames;

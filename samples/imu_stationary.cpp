@@ -88,8 +88,8 @@ int main(int argc, char** argv) {
     imu->output().set_history(1);
     imu->output().on_frame([&](const Frame& f) {
       char line[256];
-      const auto& a = f.find("accel")->values;
-      const auto& g = f.find("gyro")->values;
+      const std::span<const float> a = f.channel("accel").floats();
+      const std::span<const float> g = f.channel("gyro").floats();
       std::snprintf(line, sizeof line, "%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.start, a[0], a[1], a[2], g[0], g[1],
                     g[2]);
       csv << line;

@@ -232,7 +232,7 @@ public:
   void write_image(const std::string& sensor, const Frame& frame) {
     const Channel* rgba = frame.find("rgba8");
     if (!rgba) throw Error("frame " + std::to_string(frame.sequence) + " has no 'rgba8' channel", sensor);
-    const std::vector<uint8_t> rgba_bytes = rgba8_bytes(*rgba);
+    const std::span<const uint8_t> rgba_bytes = rgba->values<uint8_t>();
     std::vector<uint8_t> rgb(size_t(rgba->width) * rgba->height * 3);
     for (size_t i = 0, n = rgb.size() / 3; i < n; ++i)
       for (size_t c = 0; c < 3; ++c) rgb[3 * i + c] = rgba_bytes[4 * i + c];
@@ -263,17 +263,17 @@ private:
 };
 
 void write_gps_row(cli::OutputFile& csv, const Frame& f) {
-  const Channel* enu = f.find("enu");
+  const std::span<const float> enu = f.channel("enu").floats();
   char line[256];
   std::snprintf(line, sizeof line, "%llu,%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f\n",
                 static_cast<unsigned long long>(f.sequence), gps_value(f, "time"), gps_value(f, "latitude"),
-                gps_value(f, "longitude"), gps_value(f, "altitude"), enu->values[0], enu->values[1], enu->values[2]);
+                gps_value(f, "longitude"), gps_value(f, "altitude"), enu[0], enu[1], enu[2]);
   csv << line;
 }
 
 void write_imu_row(cli::OutputFile& csv, const Frame& f) {
-  const auto& a = f.find("accel")->values;
-  const auto& g = f.find("gyro")->values;
+  const std::span<const float> a = f.channel("accel").floats();
+  const std::span<const float> g = f.channel("gyro").floats();
   char line[256];
   std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.start, a[0], a[1], a[2], g[0], g[1],
                 g[2]);

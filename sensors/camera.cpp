@@ -100,16 +100,17 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);
 
   const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;
-  const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps) {
-    DeviceChannel c{nm, w, h, comps, {}};
+  const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps, ElementType type, const char* unit) {
+    DeviceChannel c{nm, w, h, comps, {}, type, unit};
     c.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c.size() * sizeof(float));
     return c;
   };
-  DeviceChannel color = make("color", sw, sh, 3);
-  DeviceChannel depth = make("depth", params_.width, params_.height, 1);
-  DeviceChannel normal = make("normal", params_.width, params_.height, 3);
-  DeviceChannel instance = make("instance", params_.width, params_.height, 1);
-  DeviceChannel class_id = make("class", params_.width, params_.height, 1);
+  const uint32_t w = params_.width, h = params_.height;
+  DeviceChannel color = make("color", sw, sh, 3, ElementType::Float32, "1");
+  DeviceChannel depth = make("depth", w, h, 1, ElementType::Float32, "m");
+  DeviceChannel normal = make("normal", w, h, 3, ElementType::Float32, "1");
+  DeviceChannel instance = make("instance", w, h, 1, ElementType::UInt32, "1");
+  DeviceChannel class_id = make("class", w, h, 1, ElementType::UInt32, "1");
   kernel_.setArg(0, sizeof(k), &k);
   kernel_.setArg(1, color.buffer);
   kernel_.setArg(2, depth.buffer);

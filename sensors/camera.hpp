@@ -70,13 +70,13 @@
  * are deterministic for a given seed. depth / normal / instance / class come
  * from the middle sample at its moment.
  *
- * Output channels (all width x height, row-major, v down):
- *   "color"    3 comps, linear RGB radiance (above)
- *   "depth"    1 comp, distance along the ray, m; +inf for a miss
- *   "normal"   3 comps, unit world-frame normal facing the camera; 0 for a miss
- *   "instance" 1 comp, Scene instance index as float; -1 for a miss
- *   "class"    1 comp, that instance's Scene::instance(i).class_id as float
- *              (exact up to 2^24); -1 for a miss
+ * Output channels (all width x height, row-major, v down; type, unit):
+ *   "color"    3 comps, float32, "1": linear RGB radiance (above)
+ *   "depth"    1 comp, float32, "m": distance along the ray; +inf for a miss
+ *   "normal"   3 comps, float32, "1": unit world-frame normal facing the camera; 0 for a miss
+ *   "instance" 1 comp, uint32, "1": Scene instance index; kNoId for a miss
+ *   "class"    1 comp, uint32, "1": that instance's Scene::instance(i).class_id
+ *              (exact up to 2^24: the kernel writes floats); kNoId for a miss
  * depth / normal / instance / class are NOT averaged: they come from one
  * sample per pixel (the same one for all four), sub-sample (s/2, s/2), i.e.
  * the point (u + (s/2 + 0.5)/s, v + (s/2 + 0.5)/s): the pixel centre for odd

@@ -9,6 +9,7 @@
 
 #include <jpeglib.h>
 
+#include "engine/channel_transfer.hpp"
 #include "engine/error.hpp"
 
 namespace sensorcl {
@@ -362,13 +363,15 @@ void JpegArtifacts::apply(Frame& frame, const FilterContext&) {
     throw Error("channel '" + channel_ + "' has " + std::to_string(n) + " components (needs 1, 3 or 4)", name());
   const uint32_t jc = n == 1 ? 1 : 3;
   const size_t pixels = size_t(c->width) * c->height;
-  if (c->values.size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
+  if (!c->holds<float>()) throw Error("channel '" + channel_ + "' is not float32", name());
+  if (c->size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
+  const std::span<float> v = c->floats();
   std::vector<uint8_t> bytes(pixels * jc);
   for (size_t p = 0; p < pixels; ++p)
-    for (uint32_t k = 0; k < jc; ++k) bytes[p * jc + k] = to_byte(c->values[p * n + k]);
+    for (uint32_t k = 0; k < jc; ++k) bytes[p * jc + k] = to_byte(v[p * n + k]);
   const std::vector<uint8_t> back = jpeg_round_trip(bytes, c->width, c->height, jc, quality_);
   for (size_t p = 0; p < pixels; ++p)
-    for (uint32_t k = 0; k < jc; ++k) c->values[p * n + k] = float(back[p * jc + k]) / 255.0f;
+    for (uint32_t k = 0; k < jc; ++k) v[p * n + k] = float(back[p * jc + k]) / 255.0f;
 }
 
 // --- RGBA8 -----------------------------------------------------------------------
@@ -384,13 +387,16 @@ void ToRgba8::apply(Frame& frame, const FilterContext&) {
   if (n != 1 && n != 3 && n != 4)
     throw Error("channel '" + channel_ + "' has " + std::to_string(n) + " components (needs 1, 3 or 4)", name());
   const size_t pixels = size_t(c->width) * c->height;
-  if (c->values.size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
-  Channel out{output_, c->width, c->height, 4, std::vector<float>(pixels * 4)};
+  if (!c->holds<float>()) throw Error("channel '" + channel_ + "' is not float32", name());
+  if (c->size() != pixels * n) throw Error("channel '" + channel_ + "' has the wrong value count", name());
+  Channel out(output_, ElementType::UInt8, c->width, c->height, 4, "1");
+  const std::span<const float> in = c->floats();
+  const std::span<uint8_t> bytes = out.values<uint8_t>();
   for (size_t p = 0; p < pixels; ++p) {
-    const float* v = c->values.data() + p * n;
-    float* o = out.values.data() + p * 4;
+    const float* v = in.data() + p * n;
+    uint8_t* o = bytes.data() + p * 4;
     for (int k = 0; k < 3; ++k) o[k] = to_byte(v[n == 1 ? 0 : k]);
-    o[3] = n == 4 ? to_byte(v[3]) : 255.0f;
+    o[3] = n == 4 ? to_byte(v[3]) : 255;
   }
   for (auto& ch : frame.channels)
     if (ch.name == output_) {
@@ -401,12 +407,10 @@ void ToRgba8::apply(Frame& frame, const FilterContext&) {
 }
 
 std::vector<uint8_t> rgba8_bytes(const Channel& rgba8) {
-  if (rgba8.components != 4 || rgba8.values.size() != size_t(rgba8.width) * rgba8.height * 4)
-    throw Error("not an rgba8 channel (4 components, width x height pixels)", rgba8.name);
-  std::vector<uint8_t> bytes(rgba8.values.size());
-  for (size_t i = 0; i < bytes.size(); ++i)
-    bytes[i] = static_cast<uint8_t>(std::clamp(std::lround(rgba8.values[i]), 0L, 255L));
-  return bytes;
+  if (rgba8.components != 4 || !rgba8.holds<uint8_t>() || rgba8.size() != size_t(rgba8.width) * rgba8.height * 4)
+    throw Error("not an rgba8 channel (uint8, 4 components, width x height pixels)", rgba8.name);
+  const std::span<const uint8_t> v = rgba8.values<uint8_t>();
+  return {v.begin(), v.end()};
 }
 
 // --- Without a sensor ------------------------------------------------------------
@@ -414,12 +418,13 @@ std::vector<uint8_t> rgba8_bytes(const Channel& rgba8) {
 DeviceFrame upload(Device& device, const Frame& frame) {
   DeviceFrame out;
   for (const auto& c : frame.channels) {
-    if (c.values.size() != size_t(c.width) * c.height * c.components)
+    if (c.size() != size_t(c.width) * c.height * c.components)
       throw Error("channel '" + c.name + "' has the wrong value count", "upload");
-    DeviceChannel d{c.name, c.width, c.height, c.components, {}};
-    if (!c.values.empty())
-      d.buffer = cl::Buffer(device.context(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, c.values.size() * sizeof(float),
-                            const_cast<float*>(c.values.data()));
+    DeviceChannel d{c.name, c.width, c.height, c.components, {}, c.type(), c.unit};
+    std::vector<float> floats = device_values(c);
+    if (!floats.empty())
+      d.buffer = cl::Buffer(device.context(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats.size() * sizeof(float),
+                            floats.data());
     out.channels.push_back(std::move(d));
   }
   return out;
@@ -427,13 +432,11 @@ DeviceFrame upload(Device& device, const Frame& frame) {
 
 Frame download(Device& device, const DeviceFrame& frame) {
   Frame out;
-  for (const auto& d : frame.channels) {
-    Channel c{d.name, d.width, d.height, d.components, std::vector<float>(d.size())};
-    if (!c.values.empty())
-      device.queue().enqueueReadBuffer(d.buffer, CL_FALSE, 0, c.values.size() * sizeof(float), c.values.data());
-    out.channels.push_back(std::move(c));
-  }
+  std::vector<ChannelDownload> reads;
+  reads.reserve(frame.channels.size());
+  for (const auto& d : frame.channels) reads.push_back(enqueue_download(device.queue(), d));
   device.queue().finish();
+  for (auto& r : reads) out.channels.push_back(finish_download(std::move(r)));
   return out;
 }
 

@@ -17,7 +17,7 @@
  * | SrgbEncode()                 | device | -               | sRGB transfer function on clamp(v, 0, 1); a 4th (alpha) component only clamped |
  * | Grayscale()                  | device | -               | Rec. 709 weights 0.2126 R + 0.7152 G + 0.0722 B; 3 or 4 components in, 1 out |
  * | JpegArtifacts(q)             | host   | q in 1..100     | libjpeg-turbo encode + decode (4:2:0) of round(255 clamp(v, 0, 1)); back as k / 255 |
- * | ToRgba8()                    | host   | -               | adds channel "rgba8": 4 components, round(255 clamp(v, 0, 1)) as floats 0..255 |
+ * | ToRgba8()                    | host   | -               | adds channel "rgba8": uint8, 4 components, round(255 clamp(v, 0, 1)) |
  *
  * Noise belongs in linear space, before Gamma/SrgbEncode (report §3.2). The
  * noise filters never clip (a pixel may leave [0, 1]); the encodings and the
@@ -42,8 +42,12 @@
  * throws sensorcl::Error naming the filter and channel; bad parameters throw
  * from the constructor.
  *
+ * Device filters work on float32 channels (as every device channel is); the
+ * host filters JpegArtifacts and ToRgba8 take float32 channels too.
+ *
  * Without a sensor (tests, offline processing), upload()/download() move a
- * Frame to and from a device, and run_device_filters() enqueues a chain.
+ * Frame to and from a device (each channel's type kept, converted as
+ * engine/channel_transfer.hpp says), and run_device_filters() enqueues a chain.
  */
 #include <cstdint>
 #include <map>
@@ -169,7 +173,8 @@ private:
   std::string channel_, output_;
 };
 
-// Bytes of an "rgba8" channel (values 0..255) for write_png(..., 4).
+// Bytes of an "rgba8" channel (uint8, 4 components) for write_png(..., 4);
+// sensorcl::Error for any other channel.
 std::vector<uint8_t> rgba8_bytes(const Channel& rgba8);
 
 // JPEG round trip of interleaved 8-bit pixels (components 1 or 3) at quality

@@ -46,7 +46,7 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
   p.lens = make_lens(LensConfig{LensModel::Pinhole, params_.hfov}, params_.width, params_.height);
   p.max_range = static_cast<float>(params_.max_range);
 
-  DeviceChannel range{"range", params_.width, params_.height, 1, {}};
+  DeviceChannel range{"range", params_.width, params_.height, 1, {}, ElementType::Float32, "m"};
   range.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, range.size() * sizeof(float));
   kernel_.setArg(0, sizeof(p), &p);
   kernel_.setArg(1, range.buffer);

@@ -8,7 +8,7 @@
  * | hfov      | rad  | pi/2    | horizontal field of view, (0, pi)         |
  * | max_range | m    | 200     | farther surfaces read +infinity           |
  *
- * Output channel "range": width x height floats, row-major, v down, the
+ * Output channel "range": width x height float32 (unit "m"), row-major, v down, the
  * distance in metres from the sensor origin to the first surface along each
  * pixel's ray. The sensor frame is x forward, y left, z up; pixel (u, v) sees
  * direction (1, -(u + 0.5 - cx) / f, -(v + 0.5 - cy) / f) with

@@ -6,16 +6,18 @@
 
 namespace sensorcl {
 
-Channel split_double_channel(const char* name, double value) {
-  const float hi = static_cast<float>(value);
-  const float lo = static_cast<float>(value - static_cast<double>(hi));
-  return Channel{name, 1, 1, 2, {hi, lo}};
+namespace {
+
+Channel scalar_channel(const char* name, double value, const char* unit) {
+  return Channel(name, 1, 1, 1, std::vector<double>{value}, unit);
 }
 
+}  // namespace
+
 double gps_value(const Frame& frame, const char* name) {
-  const Channel* c = frame.find(name);
-  if (!c || c->values.size() != 2) throw Error("no two-float channel '" + std::string(name) + "'", "gps_value");
-  return static_cast<double>(c->values[0]) + static_cast<double>(c->values[1]);
+  const Channel& c = frame.channel(name);
+  if (c.size() != 1) throw Error("channel '" + std::string(name) + "' is not one value", "gps_value");
+  return c.values<double>()[0];
 }
 
 Gps::Gps(std::string name, Mount mount, SensorTiming timing, GpsParams params)
@@ -67,12 +69,12 @@ Frame Gps::make_frame(uint64_t k, const FilterContext& ctx) {
   const Eigen::Vector3d geo = to_geodetic(enu);
   Frame f;
   f.channels.reserve(6);
-  f.channels.push_back(split_double_channel("latitude", geo.x()));
-  f.channels.push_back(split_double_channel("longitude", geo.y()));
-  f.channels.push_back(split_double_channel("altitude", geo.z()));
-  f.channels.push_back(split_double_channel("time", 0.5 * (ctx.start + ctx.end)));
-  f.channels.push_back(vector_channel("enu", enu));
-  f.channels.push_back(vector_channel("enu_true", truth));
+  f.channels.push_back(scalar_channel("latitude", geo.x(), "deg"));
+  f.channels.push_back(scalar_channel("longitude", geo.y(), "deg"));
+  f.channels.push_back(scalar_channel("altitude", geo.z(), "m"));
+  f.channels.push_back(scalar_channel("time", 0.5 * (ctx.start + ctx.end), "s"));
+  f.channels.push_back(vector_channel("enu", enu, "m"));
+  f.channels.push_back(vector_channel("enu_true", truth, "m"));
   history_.drop_before(frame_start(k + 1));
   return f;
 }

@@ -17,14 +17,14 @@
 // GeographicLib::LocalCartesian (exact, via ECEF), so the noise keeps its
 // metric distribution far from the equator. Philox element 0.
 //
-// Channels (floats; geodetic values are doubles split into two floats,
-// value = c[0] + c[1], read them with gps_value()):
-//   "latitude"   2 floats  degrees, WGS84 geodetic
-//   "longitude"  2 floats  degrees, in [-180, 180)
-//   "altitude"   2 floats  metres above the WGS84 ellipsoid
-//   "time"       2 floats  s, the time of the fix: the window midpoint
-//   "enu"        3 floats  the noisy fix in local metres (east, north, up)
-//   "enu_true"   3 floats  the window-averaged truth, local metres
+// Channels (each 1 x 1 element; type, components, Channel::unit):
+//   "latitude"   float64, 1, "deg"  WGS84 geodetic
+//   "longitude"  float64, 1, "deg"  in [-180, 180)
+//   "altitude"   float64, 1, "m"    above the WGS84 ellipsoid
+//   "time"       float64, 1, "s"    the time of the fix: the window midpoint
+//   "enu"        float32, 3, "m"    the noisy fix in local metres (east, north, up)
+//   "enu_true"   float32, 3, "m"    the window-averaged truth, local metres
+// gps_value(frame, "latitude") reads one of the float64 channels.
 #include <memory>
 
 #include "engine/sensor.hpp"
@@ -69,9 +69,8 @@ private:
   BiasProcess bias_[1];
 };
 
-// A double stored as two floats (hi, lo): the channel `name` of `frame`,
-// c[0] + c[1] in double. Throws sensorcl::Error if the channel is missing.
+// The value of the float64 channel `name` of a GPS frame. Throws
+// sensorcl::Error if the channel is missing or not one float64.
 double gps_value(const Frame& frame, const char* name);
-Channel split_double_channel(const char* name, double value);
 
 }  // namespace sensorcl

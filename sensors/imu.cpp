@@ -39,11 +39,11 @@ Frame Imu::make_frame(uint64_t k, const FilterContext& ctx) {
   Frame f;
   f.channels.reserve(4);
   f.channels.push_back(vector_channel(
-      "accel", apply_axis_model(params_.accel, truth.col(0), bias.col(0), ctx.stream, k, 0)));
+      "accel", apply_axis_model(params_.accel, truth.col(0), bias.col(0), ctx.stream, k, 0), "m/s^2"));
   f.channels.push_back(vector_channel(
-      "gyro", apply_axis_model(params_.gyro, truth.col(1), bias.col(1), ctx.stream, k, 1)));
-  f.channels.push_back(vector_channel("accel_true", truth.col(0)));
-  f.channels.push_back(vector_channel("gyro_true", truth.col(1)));
+      "gyro", apply_axis_model(params_.gyro, truth.col(1), bias.col(1), ctx.stream, k, 1), "rad/s"));
+  f.channels.push_back(vector_channel("accel_true", truth.col(0), "m/s^2"));
+  f.channels.push_back(vector_channel("gyro_true", truth.col(1), "rad/s"));
   history_.drop_before(frame_start(k + 1));
   return f;
 }

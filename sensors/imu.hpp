@@ -2,10 +2,11 @@
 // Imu: a 3-axis accelerometer and a 3-axis gyroscope at one mount point, a
 // lockstep sensor (report section 6).
 //
-// Frames (sensor frame = body orientation * mount orientation; SI units):
-//   "accel"       3 floats  specific force, m/s^2 (at rest on a level table
-//                           with gravity (0, 0, -9.81): (0, 0, +9.81))
-//   "gyro"        3 floats  angular velocity, rad/s
+// Frames (sensor frame = body orientation * mount orientation; SI units;
+// channels of 1 x 1 element of 3 float32 components, unit as Channel::unit):
+//   "accel"       specific force, "m/s^2" (at rest on a level table
+//                 with gravity (0, 0, -9.81): (0, 0, +9.81))
+//   "gyro"        angular velocity, "rad/s"
 //   "accel_true", "gyro_true": the same without any error model (window
 //                           averaged ground truth)
 //

@@ -12,6 +12,9 @@ namespace sensorcl {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// Channel::unit of "points", one per component (x, y, z, intensity, ring,
+// time offset, return index, valid).
+constexpr const char* kLidarPointUnits = "m,m,m,1,1,s,1,1";
 
 uint32_t mode_code(ReturnMode m) {
   switch (m) {
@@ -60,10 +63,11 @@ std::vector<LidarPoint> lidar_points(const Frame& frame) {
   const Channel* pts = frame.find("points");
   const std::string where = "lidar_points (frame " + std::to_string(frame.sequence) + ")";
   if (!pts) throw Error("the frame has no 'points' channel: not a lidar frame", where);
-  if (pts->components != SCL_LIDAR_POINT_FLOATS || pts->values.size() != size_t(pts->width) * pts->height * pts->components)
+  if (pts->components != SCL_LIDAR_POINT_FLOATS || !pts->holds<float>() ||
+      pts->size() != size_t(pts->width) * pts->height * pts->components)
     throw Error("the 'points' channel is not " + std::to_string(SCL_LIDAR_POINT_FLOATS) + " floats per point", where);
   for (uint32_t i = 0; i < pts->width; ++i) {
-    const float* v = &pts->values[size_t(i) * SCL_LIDAR_POINT_FLOATS];
+    const float* v = &pts->floats()[size_t(i) * SCL_LIDAR_POINT_FLOATS];
     if (v[7] != 1.0f) continue;
     out.push_back({v[0], v[1], v[2], v[3], uint32_t(v[4]), v[5], uint32_t(v[6])});
   }
@@ -211,8 +215,10 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   dev.launch("lidar samples", samples_kernel_, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
 
   const uint32_t R = returns_per_beam();
-  DeviceChannel range{"range", p.columns, p.channels, R, {}}, intensity{"intensity", p.columns, p.channels, R, {}};
-  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {}};
+  DeviceChannel range{"range", p.columns, p.channels, R, {}, ElementType::Float32, "m"};
+  DeviceChannel intensity{"intensity", p.columns, p.channels, R, {}, ElementType::Float32, "1"};
+  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {},
+                       ElementType::Float32, kLidarPointUnits};
   for (DeviceChannel* c : {&range, &intensity, &points})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   reduce_kernel_.setArg(0, sizeof(d), &d);

@@ -31,10 +31,12 @@
  * intensity are those of that moment. The incidence is measured against the
  * surface normal of kernels/surface.h: the mesh's vertex normals
  * interpolated with the hit's barycentrics where it has them (OBJ vn, PLY
- * nx/ny/nz, procedural shapes), else the face normal. Outputs: "range" and "intensity" (columns x channels x returns) and
+ * nx/ny/nz, procedural shapes), else the face normal. Outputs (float32):
+ * "range" (unit "m") and "intensity" ("1") (columns x channels x returns) and
  * "points" (columns * channels * returns elements of 8 floats: x, y, z in the
  * sensor frame at the column's time, intensity, ring, time offset, return
- * index, valid). lidar_points() extracts the valid points.
+ * index, valid; unit "m,m,m,1,1,s,1,1"). lidar_points() extracts the valid
+ * points; Frame::pose_at (engine/frame.hpp) puts them in the world.
  */
 #include <cstdint>
 #include <vector>

@@ -79,8 +79,8 @@ Frame Magnetometer::make_frame(uint64_t k, const FilterContext& ctx) {
   Frame f;
   f.channels.reserve(2);
   f.channels.push_back(
-      vector_channel("field", apply_axis_model(params_.noise, truth, bias, ctx.stream, k, 0)));
-  f.channels.push_back(vector_channel("field_true", truth));
+      vector_channel("field", apply_axis_model(params_.noise, truth, bias, ctx.stream, k, 0), "T"));
+  f.channels.push_back(vector_channel("field_true", truth, "T"));
   history_.drop_before(frame_start(k + 1));
   return f;
 }

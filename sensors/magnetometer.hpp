@@ -23,7 +23,8 @@
 // development machine of this project, so the constant default is what the
 // samples use.
 //
-// Frames: "field" 3 floats, tesla, sensor frame, after the error model
+// Frames: "field" 3 float32 components (1 x 1 element), unit "T" (tesla),
+// sensor frame, after the error model
 // (AxisParams, as the IMU's channels: scale, bias processes, white noise,
 // saturation); "field_true" the window-averaged truth. Philox element 0.
 #include <string>

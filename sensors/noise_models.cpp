@@ -116,8 +116,8 @@ std::vector<size_t> allan_cluster_sizes(size_t n, int per_octave) {
   return sizes;
 }
 
-Channel vector_channel(const char* name, const Eigen::Vector3d& v) {
-  return Channel{name, 1, 1, 3, {float(v.x()), float(v.y()), float(v.z())}};
+Channel vector_channel(const char* name, const Eigen::Vector3d& v, const char* unit) {
+  return Channel(name, 1, 1, 3, std::vector<float>{float(v.x()), float(v.y()), float(v.z())}, unit);
 }
 
 }  // namespace sensorcl

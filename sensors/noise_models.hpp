@@ -224,7 +224,7 @@ std::vector<double> allan_deviation(const std::vector<double>& y, const std::vec
 // (`per_octave` per factor of two), for plots.
 std::vector<size_t> allan_cluster_sizes(size_t n, int per_octave = 4);
 
-// A float channel of one 3-vector.
-Channel vector_channel(const char* name, const Eigen::Vector3d& v);
+// A float32 channel of one 3-vector in `unit`.
+Channel vector_channel(const char* name, const Eigen::Vector3d& v, const char* unit);
 
 }  // namespace sensorcl

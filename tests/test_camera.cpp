@@ -157,17 +157,17 @@ TEST_CASE("camera: pinhole - a small box shows up at its projected pixel") {
   int n = 0;
   for (uint32_t v = 0; v < inst.height; ++v)
     for (uint32_t u = 0; u < inst.width; ++u)
-      if (inst.at(u, v) == 0.0f) {
+      if (inst.at<uint32_t>(u, v) == 0u) {
         su += u + 0.5, sv += v + 0.5, ++n;
         CHECK(std::abs(u + 0.5 - uv.x()) < 2.5);
         CHECK(std::abs(v + 0.5 - uv.y()) < 2.5);
       } else {
-        CHECK(inst.at(u, v) == -1.0f);
+        CHECK(inst.at<uint32_t>(u, v) == kNoId);
       }
   REQUIRE(n > 0);
   CHECK(std::abs(su / n - uv.x()) < 1.0);
   CHECK(std::abs(sv / n - uv.y()) < 1.0);
-  CHECK(inst.at(uint32_t(uv.x()), uint32_t(uv.y())) == 0.0f);
+  CHECK(inst.at<uint32_t>(uint32_t(uv.x()), uint32_t(uv.y())) == 0u);
   // Intrinsics: fx = (w/2) / tan(hfov/2).
   CHECK(cam.intrinsics().fx() == doctest::Approx(32.0 / std::tan(0.5)));
 }
@@ -193,7 +193,7 @@ TEST_CASE("camera: a lit plane reads albedo cos(theta) E; its shadow is darker b
   int lit = 0, dark = 0;
   for (uint32_t v = 0; v < color.height; ++v)
     for (uint32_t u = 0; u < color.width; ++u) {
-      if (inst.at(u, v) != 0.0f) continue;  // the ground only
+      if (inst.at<uint32_t>(u, v) != 0u) continue;  // the ground only
       const bool shadow = color.at(u, v, 0) < albedo[0] * (0.5 * std::cos(theta) * E[0] + ambient[0]);
       for (int c = 0; c < 3; ++c) {
         const double direct = albedo[c] * std::cos(theta) * E[c], amb = albedo[c] * ambient[c];
@@ -297,7 +297,7 @@ TEST_CASE("camera: depth of a plane matches the analytic depth; misses read the 
       CHECK(color.at(u, v, 1) == 0.5f);
       CHECK(color.at(u, v, 2) == 0.75f);
       CHECK(std::isinf(gd.at(u, v)));
-      CHECK(gi.at(u, v) == -1.0f);
+      CHECK(gi.at<uint32_t>(u, v) == kNoId);
     }
 }
 
@@ -420,7 +420,7 @@ TEST_CASE("camera: Brown-Conrady - small boxes at known points show up where pro
     const uint32_t u = uint32_t(uv.x()), v = uint32_t(uv.y());
     CHECK(u == t.u);
     CHECK(v == t.v);
-    CHECK(inst.at(u, v) == ids[i]);
+    CHECK(inst.at<uint32_t>(u, v) == ids[i]);
     CHECK(depth.at(u, v) == doctest::Approx(P.norm()).epsilon(1e-5));
     // Not a pinhole in disguise: near the corners (targets 1..4) the
     // pinhole image of P falls in another pixel.
@@ -432,9 +432,9 @@ TEST_CASE("camera: Brown-Conrady - small boxes at known points show up where pro
   // Every box is seen, and only around its own pixel.
   for (uint32_t v = 0; v < inst.height; ++v)
     for (uint32_t u = 0; u < inst.width; ++u) {
-      const float id = inst.at(u, v);
-      if (id < 0) continue;
-      const auto k = size_t(std::find(ids.begin(), ids.end(), id) - ids.begin());
+      const uint32_t id = inst.at<uint32_t>(u, v);
+      if (id == kNoId) continue;
+      const auto k = size_t(std::find(ids.begin(), ids.end(), float(id)) - ids.begin());
       REQUIRE(k < ids.size());
       CHECK(std::abs(double(u) - targets[k].u) <= 2);
       CHECK(std::abs(double(v) - targets[k].v) <= 2);
@@ -505,13 +505,13 @@ TEST_CASE("camera: equidistant fisheye (206 deg) - a pixel at radius r sees thet
       const Room::Hit hit = room.trace(d);
       CHECK(depth.at(u, v) == doctest::Approx(hit.t).epsilon(1e-5));
       if (hit.margin > 1e-3) {
-        CHECK(inst.at(u, v) == room.instance[hit.wall]);
+        CHECK(inst.at<uint32_t>(u, v) == room.instance[hit.wall]);
         ++checked;
       }
       // The angle off the axis, measured: cos(theta) = +-X / depth on the
       // front and back walls; the reference is theta = r / f.
       const double theta = std::hypot(u + 0.5 - 0.5 * w, v + 0.5 - 0.5 * h) / f;
-      const float id = inst.at(u, v);
+      const uint32_t id = inst.at<uint32_t>(u, v);
       if (id == room.instance[Room::Front])
         CHECK(std::acos(room.front / depth.at(u, v)) == doctest::Approx(theta).epsilon(1e-4));
       if (id == room.instance[Room::Back]) {
@@ -528,7 +528,7 @@ TEST_CASE("camera: equidistant fisheye (206 deg) - a pixel at radius r sees thet
   const uint32_t row = 16;
   const auto seen = [&](uint32_t u) {
     const double t = depth.at(u, row);
-    const float id = inst.at(u, row);
+    const uint32_t id = inst.at<uint32_t>(u, row);
     if (id == room.instance[Room::Front]) return std::acos(room.front / t);
     if (id == room.instance[Room::Back]) return M_PI - std::acos(room.back / t);
     if (id == room.instance[Room::LeftFront]) return std::asin(room.left / t);
@@ -553,8 +553,8 @@ TEST_CASE("camera: equidistant fisheye (206 deg) - a pixel at radius r sees thet
   }
   // Column 0 looks left and back onto the left wall's back half, column 63
   // right and back onto the back wall (the right wall is farther).
-  CHECK(inst.at(0, row) == room.instance[Room::LeftBack]);
-  CHECK(inst.at(63, row) == room.instance[Room::Back]);
+  CHECK(inst.at<uint32_t>(0, row) == room.instance[Room::LeftBack]);
+  CHECK(inst.at<uint32_t>(63, row) == room.instance[Room::Back]);
 }
 
 TEST_CASE("camera: on a mesh with vertex normals shading and the normal channel use the interpolated normal") {

@@ -26,7 +26,7 @@ Frame image(uint32_t w, uint32_t h, uint32_t comps, float (*f)(uint32_t x, uint3
   Channel c{name, w, h, comps, std::vector<float>(size_t(w) * h * comps)};
   for (uint32_t y = 0; y < h; ++y)
     for (uint32_t x = 0; x < w; ++x)
-      for (uint32_t k = 0; k < comps; ++k) c.values[(size_t(y) * w + x) * comps + k] = f(x, y, k);
+      for (uint32_t k = 0; k < comps; ++k) c.floats()[(size_t(y) * w + x) * comps + k] = f(x, y, k);
   frame.channels.push_back(std::move(c));
   return frame;
 }
@@ -55,11 +55,11 @@ struct Stats {
   size_t n = 0;
 };
 Stats noise_stats(const Channel& noisy, const Frame& clean) {
-  const auto& ref = clean.channels[0].values;
+  const auto& ref = clean.channels[0].floats();
   Stats s;
   double sum = 0, sum2 = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
-    const double e = double(noisy.values[i]) - ref[i];
+    const double e = double(noisy.floats()[i]) - ref[i];
     sum += e;
     sum2 += e * e;
   }
@@ -69,7 +69,7 @@ Stats noise_stats(const Channel& noisy, const Frame& clean) {
   return s;
 }
 
-double psnr(const std::vector<float>& a, const std::vector<float>& b) {
+double psnr(std::span<const float> a, std::span<const float> b) {
   double se = 0;
   for (size_t i = 0; i < a.size(); ++i) se += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
   const double mse = se / a.size();
@@ -84,7 +84,7 @@ public:
       : RayTracedSensor(std::move(name), mount, timing), image_(image(w, h, 3, [](uint32_t x, uint32_t y, uint32_t c) {
           return float((x + 3 * y + 17 * c) % 64) / 63.0f;
         })) {}
-  uint64_t rays_per_frame() const override { return image_.channels[0].values.size() / 3; }
+  uint64_t rays_per_frame() const override { return image_.channels[0].floats().size() / 3; }
   void generate(DeviceFrame& out, const RenderContext& ctx) override {
     out.channels.push_back(upload(*ctx.device, image_).channels[0]);
   }
@@ -130,9 +130,9 @@ TEST_CASE("camera filters: the chain runs inside a sensor on the device worker, 
     CHECK(rgba->width == 32);
     CHECK(rgba->height == 24);
     CHECK(a[k].find("color")->components == 3);
-    CHECK(rgba->values == b[k].find("rgba8")->values);
-    CHECK(a[k].find("color")->values != c[k].find("color")->values);
-    if (k > 0) CHECK(a[k].find("color")->values != a[k - 1].find("color")->values);  // noise per frame
+    CHECK(*rgba == *b[k].find("rgba8"));
+    CHECK(!std::ranges::equal(a[k].find("color")->floats(), c[k].find("color")->floats()));
+    if (k > 0) CHECK(!std::ranges::equal(a[k].find("color")->floats(), a[k - 1].find("color")->floats()));  // noise per frame
   }
 }
 
@@ -162,7 +162,7 @@ TEST_CASE("camera filters: box downsample of a checkerboard gives exact block av
   for (uint32_t y = 0; y < 2; ++y)
     for (uint32_t x = 0; x < 3; ++x) CHECK(g.at(x, y) == doctest::Approx((x + y) % 2 ? 5.0 / 9.0 : 4.0 / 9.0).epsilon(1e-6));
   // Factor 1 changes nothing.
-  CHECK(run(in, {std::make_shared<BoxDownsample>(1)}).values == in.channels[0].values);
+  CHECK(std::ranges::equal(run(in, {std::make_shared<BoxDownsample>(1)}).floats(), in.channels[0].floats()));
 }
 
 TEST_CASE("camera filters: resize of a linear ramp stays linear") {
@@ -206,8 +206,8 @@ TEST_CASE("camera filters: additive white Gaussian noise has the asked sigma and
     CHECK(std::abs(s.mean) < 3 * sigma / std::sqrt(double(s.n)) + 1e-6);
   }
   // Zero noise changes nothing.
-  CHECK(run(in, {std::make_shared<GaussianNoise>(0.0)}).values == in.channels[0].values);
-  CHECK(run(in, {std::make_shared<PixelDependentNoise>(0.0, 0.0)}).values == in.channels[0].values);
+  CHECK(std::ranges::equal(run(in, {std::make_shared<GaussianNoise>(0.0)}).floats(), in.channels[0].floats()));
+  CHECK(std::ranges::equal(run(in, {std::make_shared<PixelDependentNoise>(0.0, 0.0)}).floats(), in.channels[0].floats()));
 }
 
 // Every value against the documented draw, computed on the host: value i
@@ -231,9 +231,9 @@ TEST_CASE("camera filters: every noisy value is the documented Philox draw for i
         float z[4] = {};
         const uint32_t element = (i / 64) * 16 + i % 16;
         scl_gaussian4(scl_philox4x32_10(scl_philox_counter(ctx.frame, element, draw_base), key), z);
-        const float v = in.channels[0].values[i];
+        const float v = in.channels[0].floats()[i];
         const double expected = v + std::sqrt(s2 * s2 + s1 * s1 * std::max(v, 0.0f)) * z[(i / 16) % 4];
-        mismatches += std::abs(out.values[i] - expected) > 1e-5;
+        mismatches += std::abs(out.floats()[i] - expected) > 1e-5;
       }
       CHECK(mismatches == 0);
     }
@@ -245,7 +245,7 @@ TEST_CASE("camera filters: pixel-dependent noise variance is L sigma1^2 + sigma2
   for (float level : {0.0f, 0.1f, 0.3f, 0.6f, 1.0f}) {
     CAPTURE(level);
     Frame in = image(256, 256, 3, [](uint32_t, uint32_t, uint32_t) { return 0.0f; });  // 1.97e5 values
-    for (auto& v : in.channels[0].values) v = constant(level);
+    for (auto& v : in.channels[0].floats()) v = constant(level);
     const Channel out = run(in, {std::make_shared<PixelDependentNoise>(s1, s2)}, context(11, uint64_t(level * 10)));
     const Stats s = noise_stats(out, in);
     const double expected = level * s1 * s1 + s2 * s2;
@@ -262,14 +262,14 @@ TEST_CASE("camera filters: same seed gives the same bytes, another seed or frame
   };
   const Channel a = run(in, chain(), context(5));
   const Channel b = run(in, chain(), context(5));
-  REQUIRE(a.values.size() == b.values.size());
-  CHECK(std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)) == 0);
+  REQUIRE(a.floats().size() == b.floats().size());
+  CHECK(std::memcmp(a.floats().data(), b.floats().data(), a.floats().size() * sizeof(float)) == 0);
   const Channel c = run(in, chain(), context(6));
   const Channel d = run(in, chain(), context(5, 4));
   size_t same_c = 0, same_d = 0;
-  for (size_t i = 0; i < a.values.size(); ++i) same_c += a.values[i] == c.values[i], same_d += a.values[i] == d.values[i];
-  CHECK(same_c < a.values.size() / 100);
-  CHECK(same_d < a.values.size() / 100);
+  for (size_t i = 0; i < a.floats().size(); ++i) same_c += a.floats()[i] == c.floats()[i], same_d += a.floats()[i] == d.floats()[i];
+  CHECK(same_c < a.floats().size() / 100);
+  CHECK(same_d < a.floats().size() / 100);
 
   // Two noise stages in one chain draw different numbers: two AWGN stages of
   // sigma s with distinct stage ids add up to sigma s sqrt(2), and the same
@@ -289,14 +289,14 @@ TEST_CASE("camera filters: gamma and sRGB encodings follow their formulas") {
   const Frame in = image(1024, 1, 3, [](uint32_t x, uint32_t, uint32_t c) {
     return (float(x) - 20.0f) / 980.0f + 0.001f * float(c);  // a little below 0 and above 1 too
   });
-  const auto& v = in.channels[0].values;
+  const auto& v = in.channels[0].floats();
   const Channel g = run(in, {std::make_shared<Gamma>(2.2)});
   const Channel s = run(in, {std::make_shared<SrgbEncode>()});
   for (size_t i = 0; i < v.size(); ++i) {
     const double x = std::clamp(double(v[i]), 0.0, 1.0);
-    CHECK(g.values[i] == doctest::Approx(std::pow(x, 1 / 2.2)).epsilon(1e-5).scale(1e-6));
+    CHECK(g.floats()[i] == doctest::Approx(std::pow(x, 1 / 2.2)).epsilon(1e-5).scale(1e-6));
     const double srgb = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
-    CHECK(s.values[i] == doctest::Approx(srgb).epsilon(1e-5).scale(1e-6));
+    CHECK(s.floats()[i] == doctest::Approx(srgb).epsilon(1e-5).scale(1e-6));
   }
   // RGBA: alpha stays linear.
   const Frame rgba = image(4, 1, 4, [](uint32_t x, uint32_t, uint32_t) { return 0.25f * float(x); });
@@ -318,9 +318,9 @@ TEST_CASE("camera filters: grayscale uses the Rec. 709 weights and gives one com
   // Pure primaries give the weights themselves.
   const Frame prim = image(3, 1, 3, [](uint32_t x, uint32_t, uint32_t k) { return x == k ? 1.0f : 0.0f; });
   const Channel w = run(prim, {std::make_shared<Grayscale>()});
-  CHECK(w.values[0] == doctest::Approx(0.2126));
-  CHECK(w.values[1] == doctest::Approx(0.7152));
-  CHECK(w.values[2] == doctest::Approx(0.0722));
+  CHECK(w.floats()[0] == doctest::Approx(0.2126));
+  CHECK(w.floats()[1] == doctest::Approx(0.7152));
+  CHECK(w.floats()[2] == doctest::Approx(0.0722));
 }
 
 TEST_CASE("camera filters: a full Figure 2.3 chain on the device, then JPEG and RGBA8 on the host") {
@@ -340,12 +340,19 @@ TEST_CASE("camera filters: a full Figure 2.3 chain on the device, then JPEG and 
   CHECK(rgba->width == 100);
   CHECK(rgba->height == 50);
   CHECK(rgba->components == 4);
+  CHECK(rgba->type() == ElementType::UInt8);  // 8-bit output is bytes, not floats 0..255
   const auto bytes = rgba8_bytes(*rgba);
   REQUIRE(bytes.size() == 100 * 50 * 4);
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    CHECK(rgba->values[i] == float(bytes[i]));
-    if (i % 4 == 3) CHECK(bytes[i] == 255);
+  CHECK(std::ranges::equal(bytes, rgba->values<uint8_t>()));
+  const std::span<const float> color = f.channel("color").floats();
+  size_t wrong = 0;
+  for (size_t p = 0; p < 100 * 50; ++p) {
+    for (size_t k = 0; k < 3; ++k)
+      wrong += bytes[p * 4 + k] != std::lround(255.0f * std::clamp(color[p * 3 + k], 0.0f, 1.0f));
+    wrong += bytes[p * 4 + 3] != 255;
   }
+  CHECK(wrong == 0);
+  CHECK_THROWS_AS(rgba8_bytes(f.channel("color")), Error);  // not uint8
   CHECK(f.find("color")->components == 3);  // the source channel is kept
 }
 
@@ -356,14 +363,14 @@ TEST_CASE("camera filters: JPEG at lower quality has lower PSNR") {
   });
   // Quantize to 8 bits first so PSNR measures only the JPEG loss.
   Frame ref = in;
-  for (auto& v : ref.channels[0].values) v = std::round(v * 255.0f) / 255.0f;
+  for (auto& v : ref.channels[0].floats()) v = std::round(v * 255.0f) / 255.0f;
   double last = INFINITY;
   for (int q : {100, 90, 70, 40, 10}) {
     CAPTURE(q);
     Frame f = ref;
     JpegArtifacts(q).apply(f, context());
-    for (float v : f.channels[0].values) CHECK((v >= 0.0f && v <= 1.0f && std::abs(std::round(v * 255) - v * 255) < 1e-3f));
-    const double p = psnr(f.channels[0].values, ref.channels[0].values);
+    for (float v : f.channels[0].floats()) CHECK((v >= 0.0f && v <= 1.0f && std::abs(std::round(v * 255) - v * 255) < 1e-3f));
+    const double p = psnr(f.channels[0].floats(), ref.channels[0].floats());
     CHECK(p < last);
     CHECK(p > 15.0);
     last = p;
@@ -374,7 +381,7 @@ TEST_CASE("camera filters: JPEG at lower quality has lower PSNR") {
   Frame g2 = g1;
   JpegArtifacts(50).apply(g1, context());
   JpegArtifacts(50).apply(g2, context());
-  CHECK(g1.channels[0].values == g2.channels[0].values);
+  CHECK(std::ranges::equal(g1.channels[0].floats(), g2.channels[0].floats()));
 }
 
 TEST_CASE("camera filters: bad input throws sensorcl::Error") {

@@ -98,7 +98,7 @@ TEST_CASE("camera: a wall edge moving sideways during the exposure blurs into th
   auto cam2 = std::make_shared<Camera>("cam", Mount{still2, Pose{}}, SensorTiming{.rate = 10, .window = window},
                                        blur_params());
   const Frame g = test::render_frame(scene, again, cam2, {{0, mover2}});
-  CHECK(test::channel(g, "color").values == color.values);
+  CHECK(std::ranges::equal(test::channel(g, "color").floats(), color.floats()));
 }
 
 TEST_CASE("camera: without an exposure window the moving edge is sharp") {

@@ -32,15 +32,17 @@ TEST_CASE("camera: the class channel reads each instance's class id, -1 on the s
   CHECK(cls.width == 64);
   CHECK(cls.height == 40);
   CHECK(cls.components == 1);
+  CHECK(inst.type() == ElementType::UInt32);  // ids, not floats (engine/frame.hpp)
+  CHECK(cls.type() == ElementType::UInt32);
   std::map<int, int> seen;
   for (uint32_t v = 0; v < cls.height; ++v)
     for (uint32_t u = 0; u < cls.width; ++u) {
-      const float i = inst.at(u, v);
-      ++seen[int(i)];
-      if (i < 0) {
-        CHECK(cls.at(u, v) == -1.0f);
+      const uint32_t i = inst.at<uint32_t>(u, v);
+      ++seen[i == kNoId ? -1 : int(i)];
+      if (i == kNoId) {
+        CHECK(cls.at<uint32_t>(u, v) == kNoId);
       } else {
-        CHECK(cls.at(u, v) == float(scene.instance(InstanceId(i)).class_id));
+        CHECK(cls.at<uint32_t>(u, v) == scene.instance(InstanceId(i)).class_id);
       }
     }
   for (int i = -1; i < 4; ++i) CHECK(seen[i] > 8);

@@ -77,7 +77,7 @@ public:
   std::string name() const override { return "scale"; }
   void apply(Frame& frame, const FilterContext&) override {
     for (auto& c : frame.channels)
-      for (float& v : c.values) v *= s_;
+      for (float& v : c.floats()) v *= s_;
   }
 
 private:
@@ -229,8 +229,8 @@ TEST_CASE("engine: filters run in order, taps see the earlier stage, history can
   const Frame r = *raw->newest();
   const Frame out = *cam->output().newest();
   CHECK(r.sequence == out.sequence);
-  CHECK(r.channels[0].values[0] == -1.0f);
-  CHECK(out.channels[0].values[0] == -2.0f);
+  CHECK(r.channels[0].floats()[0] == -1.0f);
+  CHECK(out.channels[0].floats()[0] == -2.0f);
   CHECK(centre_range(out) == doctest::Approx(2.0f * centre_range(r)));
   CHECK(cam->output().pending() == 6);  // unbounded: nothing lost
 }
@@ -288,7 +288,7 @@ TEST_CASE("engine: a failing frame throws sensorcl::Error, earlier frames are de
   }
   CHECK(threw);
   CHECK(bad->output().delivered() == 2);
-  CHECK(bad->output().pop()->channels[0].values[0] == 0.0f);
+  CHECK(bad->output().pop()->channels[0].floats()[0] == 0.0f);
 }
 
 TEST_CASE("engine: destroying the manager with frames in flight does not hang") {
@@ -422,7 +422,7 @@ std::vector<double> imu_readings(const std::string& name, const std::string& sen
     for (const char* q : {"accel", "gyro"}) {
       const Channel *read = f->find(q), *truth = f->find(std::string(q) + "_true");
       REQUIRE((read && truth));
-      for (size_t i = 0; i < read->values.size(); ++i) noise.push_back(double(read->values[i]) - truth->values[i]);
+      for (size_t i = 0; i < read->floats().size(); ++i) noise.push_back(double(read->floats()[i]) - truth->floats()[i]);
     }
   return noise;
 }
@@ -475,7 +475,7 @@ TEST_CASE("engine: adding a camera before the lidar leaves the lidar's bytes unc
     manager.flush();
     std::vector<float> all;
     while (auto f = lidar->output().pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+      for (const auto& ch : f->channels) all.insert(all.end(), ch.floats().begin(), ch.floats().end());
     return all;
   };
   const auto alone = lidar_bytes(false);
@@ -650,7 +650,7 @@ std::vector<float> rig_output(size_t devices, uint64_t seed) {
   outputs.push_back(&lidar->output());
   for (AccessPoint* out : outputs)
     while (auto f = out->pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+      for (const auto& ch : f->channels) all.insert(all.end(), ch.floats().begin(), ch.floats().end());
   return all;
 }
 }  // namespace

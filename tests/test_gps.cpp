@@ -46,8 +46,8 @@ Pose at(const Eigen::Vector3d& p) { return Pose{p, Eigen::Quaterniond::Identity(
 Eigen::Vector3d vec3(const Frame& f, const char* name) {
   const Channel* c = f.find(name);
   REQUIRE(c);
-  REQUIRE(c->values.size() == 3);
-  return {c->values[0], c->values[1], c->values[2]};
+  REQUIRE(c->floats().size() == 3);
+  return {c->floats()[0], c->floats()[1], c->floats()[2]};
 }
 
 using test::Stats;
@@ -67,7 +67,7 @@ TEST_CASE("gps: at the origin it reports the reference point exactly") {
     const auto frames = record(Pose{}, ConstantVelocity{}, p, {.rate = 10}, 0.5);
     REQUIRE(frames.size() == 6);
     for (const auto& f : frames) {
-      // Two-float doubles hold ~1e-13 deg; LocalCartesian's round trip ~1e-14.
+      // float64 channels: only LocalCartesian's round trip (~1e-14 deg) remains.
       CHECK(std::abs(gps_value(f, "latitude") - lat) <= 1e-12);
       CHECK(std::abs(gps_value(f, "longitude") - lon) <= 1e-12);
       CHECK(std::abs(gps_value(f, "altitude") - h) <= 1e-8);
@@ -75,6 +75,34 @@ TEST_CASE("gps: at the origin it reports the reference point exactly") {
       CHECK(gps_value(f, "time") == doctest::Approx(f.start));
     }
   }
+}
+
+TEST_CASE("gps: geodetic values and the fix time are float64 channels, the ENU points float32, each with its unit") {
+  GpsParams p;
+  const auto frames = record(at({1000.0, -2000.0, 30.0}), ConstantVelocity{}, p, {.rate = 10}, 0.2);
+  REQUIRE(!frames.empty());
+  const Frame& f = frames.front();
+  for (const auto& [name, unit] : {std::pair{"latitude", "deg"}, {"longitude", "deg"}, {"altitude", "m"}, {"time", "s"}}) {
+    CAPTURE(name);
+    const Channel& c = f.channel(name);
+    CHECK(c.type() == ElementType::Float64);
+    CHECK(c.unit == unit);
+    CHECK(c.size() == 1);
+    CHECK(gps_value(f, name) == c.at<double>(0, 0));
+    CHECK_THROWS_AS((void)c.floats(), Error);  // typed: no silent float view of a double
+  }
+  // The full double survives: converting back to ENU lands on the truth far
+  // below a float's resolution of the latitude (~4e-6 deg = 0.4 m here).
+  const Gps gps("g", Mount{}, {.rate = 10}, p);
+  const Eigen::Vector3d enu =
+      gps.to_enu({gps_value(f, "latitude"), gps_value(f, "longitude"), gps_value(f, "altitude")});
+  CHECK((enu - Eigen::Vector3d(1000.0, -2000.0, 30.0)).norm() < 1e-6);
+  for (const char* name : {"enu", "enu_true"}) {
+    CHECK(f.channel(name).type() == ElementType::Float32);
+    CHECK(f.channel(name).unit == "m");
+  }
+  CHECK_THROWS_AS(gps_value(f, "enu"), Error);  // three float32 values, not one float64
+  CHECK_THROWS_AS(gps_value(f, "speed"), Error);
 }
 
 TEST_CASE("gps: 1 km north, its latitude matches GeographicLib's geodesic within a millimetre") {
@@ -201,9 +229,10 @@ TEST_CASE("gps: the same seed gives byte-identical fixes; another seed differs")
   p.noise.markov_stddev = {0.5, 0.5, 0.5};
   p.noise.markov_time = 3;
   auto go = [&](uint64_t seed) {
-    std::vector<float> v;
+    std::vector<double> v;  // every value of every channel, float32 and float64 alike
     for (const auto& f : record(Pose{}, ConstantVelocity{{5, 0, 0}, {0, 0, 0}}, p, {.rate = 10}, 2.0, 0.01, {}, seed))
-      for (const auto& c : f.channels) v.insert(v.end(), c.values.begin(), c.values.end());
+      for (const auto& c : f.channels)
+        for (size_t i = 0; i < c.size(); ++i) v.push_back(c.value(i));
     return v;
   };
   const auto a = go(3), b = go(3), c = go(4);

@@ -1,6 +1,8 @@
 // Image files: float OpenEXR round trips bit for bit, the EXR layout the
-// header documents, 8-bit PNG read back with libpng, the range preview
-// mapping, and errors that name the file.
+// header documents, uint32 EXR and hand-written HALF/UINT files, 8-bit PNG
+// read back with libpng, typed 8- and 16-bit PNG read back by read_png and by
+// an independent Python decoder, the range preview mapping, and errors that
+// name the file.
 #include <doctest/doctest.h>
 
 #include "tests/support.hpp"
@@ -8,6 +10,7 @@
 #include <png.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -23,6 +26,7 @@
 #include "engine/error.hpp"
 #include "engine/image_io.hpp"
 #include "tests/jpeg_encode.hpp"
+#include "tests/process.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;
@@ -59,7 +63,7 @@ float from_bits(uint32_t u) {
 // A channel whose values cover the special floats and then a deterministic
 // spread of ordinary ones (no two neighbours alike, so a stride error shows).
 Channel test_channel(const std::string& name, uint32_t w, uint32_t h, uint32_t components) {
-  Channel c{name, w, h, components, {}};
+  std::vector<float> values;
   const float specials[] = {std::numeric_limits<float>::infinity(),
                             -std::numeric_limits<float>::infinity(),
                             std::numeric_limits<float>::quiet_NaN(),
@@ -72,8 +76,8 @@ Channel test_channel(const std::string& name, uint32_t w, uint32_t h, uint32_t c
                             1.0f / 3.0f};
   const size_t n = size_t(w) * h * components;
   for (size_t i = 0; i < n; ++i)
-    c.values.push_back(i < std::size(specials) ? specials[i] : static_cast<float>(i) * 0.37f - 11.0f);
-  return c;
+    values.push_back(i < std::size(specials) ? specials[i] : static_cast<float>(i) * 0.37f - 11.0f);
+  return Channel(name, w, h, components, std::move(values));
 }
 
 void check_same_bits(const Channel& a, const Channel& b) {
@@ -81,9 +85,11 @@ void check_same_bits(const Channel& a, const Channel& b) {
   CHECK(a.width == b.width);
   CHECK(a.height == b.height);
   CHECK(a.components == b.components);
-  REQUIRE(a.values.size() == b.values.size());
+  REQUIRE(a.type() == ElementType::Float32);
+  REQUIRE(b.type() == ElementType::Float32);
+  REQUIRE(a.floats().size() == b.floats().size());
   size_t differing = 0;
-  for (size_t i = 0; i < a.values.size(); ++i) differing += bits(a.values[i]) != bits(b.values[i]);
+  for (size_t i = 0; i < a.floats().size(); ++i) differing += bits(a.floats()[i]) != bits(b.floats()[i]);
   CHECK(differing == 0);
 }
 
@@ -158,7 +164,7 @@ struct PngImage {
 };
 
 // Reads a PNG with libpng in its own stored format (no conversion).
-PngImage read_png(const fs::path& path) {
+PngImage libpng_read(const fs::path& path) {
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   REQUIRE_MESSAGE(png_image_begin_read_from_file(&image, path.string().c_str()), image.message);
@@ -203,7 +209,7 @@ TEST_CASE("image io: EXR round-trips 1-, 3- and 4-component channels bit for bit
     }
   }
   // A typical range image: +inf where nothing was hit.
-  Channel range{"range", 4, 2, 1, {1.5f, INFINITY, 199.99f, 0.25f, INFINITY, INFINITY, 3.0f, 42.0f}};
+  Channel range("range", 4, 2, 1, std::vector<float>{1.5f, INFINITY, 199.99f, 0.25f, INFINITY, INFINITY, 3.0f, 42.0f});
   write_exr(dir / "range.exr", range);
   const Channel back = read_exr(dir / "range.exr");
   check_same_bits(range, back);
@@ -262,10 +268,10 @@ TEST_CASE("image io: EXR errors are sensorcl::Error naming the file") {
   check_error_names(dir / "cut.exr", [&] { read_exr(dir / "cut.exr"); });
 
   Channel bad = test_channel("range", 4, 4, 1);
-  bad.values.pop_back();
+  bad.width = 5;  // 16 values for 5 x 4
   check_error_names(dir / "short.exr", [&] { write_exr(dir / "short.exr", bad); });
   CHECK(!fs::exists(dir / "short.exr"));
-  check_error_names(dir / "empty.exr", [&] { write_exr(dir / "empty.exr", Channel{"range", 0, 1, 1, {}}); });
+  check_error_names(dir / "empty.exr", [&] { write_exr(dir / "empty.exr", Channel("range", ElementType::Float32, 0, 1, 1)); });
   const fs::path nowhere = dir / "no_such_dir" / "x.exr";
   check_error_names(nowhere, [&] { write_exr(nowhere, test_channel("range", 2, 2, 1)); });
 }
@@ -285,7 +291,7 @@ TEST_CASE("image io: PNG round-trips gray, gray+alpha, RGB and RGBA, 8 bits, thr
       if (pixels.size() > 1) pixels[1] = 255;
       const fs::path file = dir / cat({"p", std::to_string(channels), "_", std::to_string(w), ".png"});
       write_png(file, pixels, w, h, channels);
-      const PngImage back = read_png(file);
+      const PngImage back = libpng_read(file);
       CHECK(back.width == w);
       CHECK(back.height == h);
       CHECK(back.format == formats[channels - 1]);  // stored as that colour type, 8 bits (no LINEAR flag)
@@ -311,15 +317,15 @@ TEST_CASE("image io: PNG errors are sensorcl::Error naming the file") {
 
 TEST_CASE("image io: range_to_gray8 maps near bright, far dim, no return black") {
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
-  const Channel range{"range", 9, 1, 1, {0.0f, 100.0f, 200.0f, 300.0f, inf, nan, -1.0f, 1e-6f, 199.0f}};
+  const Channel range("range", 9, 1, 1, std::vector<float>{0.0f, 100.0f, 200.0f, 300.0f, inf, nan, -1.0f, 1e-6f, 199.0f});
   const std::vector<uint8_t> gray = range_to_gray8(range, 200.0f);
   // 1 + round(254 * (1 - r / 200)) for finite r >= 0, clamped at the scale.
   const std::vector<uint8_t> expected = {255, 128, 1, 1, 0, 0, 0, 255, 2};
   CHECK(gray == expected);
 
   // Monotone: nearer is never darker, and every hit is brighter than black.
-  Channel ramp{"range", 1000, 1, 1, {}};
-  for (int i = 0; i < 1000; ++i) ramp.values.push_back(0.25f * i);
+  Channel ramp("range", ElementType::Float32, 1000, 1, 1);
+  for (int i = 0; i < 1000; ++i) ramp.floats()[size_t(i)] = 0.25f * i;
   const auto g = range_to_gray8(ramp, 200.0f);
   for (size_t i = 1; i < g.size(); ++i) CHECK(g[i] <= g[i - 1]);
   for (uint8_t v : g) CHECK(v >= 1);
@@ -327,8 +333,11 @@ TEST_CASE("image io: range_to_gray8 maps near bright, far dim, no return black")
   CHECK_THROWS_AS(range_to_gray8(range, 0.0f), Error);
   CHECK_THROWS_AS(range_to_gray8(range, inf), Error);
   CHECK_THROWS_AS(range_to_gray8(range, nan), Error);
-  CHECK_THROWS_AS(range_to_gray8(Channel{"rgb", 1, 1, 3, {1, 2, 3}}, 10.0f), Error);
-  CHECK_THROWS_AS(range_to_gray8(Channel{"range", 2, 2, 1, {1, 2, 3}}, 10.0f), Error);
+  CHECK_THROWS_AS(range_to_gray8(Channel("rgb", 1, 1, 3, std::vector<float>{1, 2, 3}), 10.0f), Error);
+  Channel short_range("range", 3, 1, 1, std::vector<float>{1, 2, 3});
+  short_range.width = 2, short_range.height = 2;  // 3 values for 2 x 2
+  CHECK_THROWS_AS(range_to_gray8(short_range, 10.0f), Error);
+  CHECK_THROWS_AS(range_to_gray8(Channel("ids", 3, 1, 1, std::vector<uint32_t>{1, 2, 3}), 10.0f), Error);
 }
 
 namespace {
@@ -485,4 +494,239 @@ TEST_CASE("image io: an EXR data window far wider than the file's data fails wit
   SmallExr exr(dir);
   exr.set_int(exr.size_at("dataWindow", "box2i") + 4 + 8, 9999999);  // 10^7 x 4 px: 160 MB of floats
   exr.check_refused(dir);
+}
+
+// --- Typed channels: uint32 EXR, 8- and 16-bit PNG --------------------------
+
+namespace {
+
+// An uncompressed scan-line EXR written by hand from the OpenEXR file layout
+// (magic, version 2, attributes, end byte, one offset per line, then per line
+// y, byte count and each channel's samples in name order), independent of
+// OpenEXR's writer. `types` maps each channel (sorted by name) to its pixel
+// type (0 UINT, 1 HALF, 2 FLOAT); `line(y)` gives the samples of line y.
+template <class Line>
+std::string hand_exr(const std::vector<std::pair<std::string, int>>& types, int32_t width, int32_t height, Line line) {
+  std::string s("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+  const auto i32 = [&](int32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); };
+  const auto attribute = [&](const std::string& name, const std::string& type, const std::string& value) {
+    s.append(name).push_back('\0');
+    s.append(type).push_back('\0');
+    i32(int32_t(value.size()));
+    s.append(value);
+  };
+  const auto box = [&](int32_t x1, int32_t y1) {
+    std::string b(16, '\0');
+    const int32_t v[4] = {0, 0, x1, y1};
+    std::memcpy(b.data(), v, 16);
+    return b;
+  };
+  std::string chlist;
+  for (const auto& [name, type] : types) {
+    chlist.append(name).push_back('\0');
+    const int32_t fields[4] = {type, 0, 1, 1};  // type, pLinear + reserved, x and y sampling
+    chlist.append(reinterpret_cast<const char*>(fields), 16);
+  }
+  chlist.push_back('\0');
+  const float one = 1.0f, zero[2] = {0, 0};
+  attribute("channels", "chlist", chlist);
+  attribute("compression", "compression", std::string(1, '\0'));
+  attribute("dataWindow", "box2i", box(width - 1, height - 1));
+  attribute("displayWindow", "box2i", box(width - 1, height - 1));
+  attribute("lineOrder", "lineOrder", std::string(1, '\0'));
+  attribute("pixelAspectRatio", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  attribute("screenWindowCenter", "v2f", std::string(reinterpret_cast<const char*>(zero), 8));
+  attribute("screenWindowWidth", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  s.push_back('\0');
+  std::vector<std::string> lines;
+  for (int32_t y = 0; y < height; ++y) lines.push_back(line(y));
+  uint64_t offset = s.size() + 8 * size_t(height);
+  for (const auto& l : lines) {
+    s.append(reinterpret_cast<const char*>(&offset), 8);
+    offset += 8 + l.size();
+  }
+  for (int32_t y = 0; y < height; ++y) {
+    i32(y);
+    i32(int32_t(lines[size_t(y)].size()));
+    s.append(lines[size_t(y)]);
+  }
+  return s;
+}
+
+template <class T>
+std::string raw(std::initializer_list<T> values) {
+  std::string s;
+  for (T v : values) s.append(reinterpret_cast<const char*>(&v), sizeof v);
+  return s;
+}
+
+// A PNG decoder in Python from the PNG specification (chunks, zlib,
+// filters 0-4; non-interlaced, as write_png writes): prints
+// "width height bit_depth colour_type" and then every sample, one per line.
+// Independent of libpng.
+constexpr const char* kPngDecoder = R"(import struct, sys, zlib
+data = open(sys.argv[1], 'rb').read()
+assert data[:8] == b'\x89PNG\r\n\x1a\n'
+pos, idat = 8, b''
+while pos < len(data):
+    n, kind = struct.unpack('>I4s', data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    if kind == b'IHDR': w, h, depth, ctype, _, _, interlace = struct.unpack('>IIBBBBB', body)
+    if kind == b'IDAT': idat += body
+    pos += 12 + n
+assert interlace == 0
+comps = {0: 1, 4: 2, 2: 3, 6: 4}[ctype]
+bpp = comps * depth // 8
+stride = w * bpp
+raw = zlib.decompress(idat)
+rows, prev = [], bytearray(stride)
+for y in range(h):
+    f = raw[y * (stride + 1)]
+    line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+    for i in range(stride):
+        a = line[i - bpp] if i >= bpp else 0
+        b = prev[i]
+        c = prev[i - bpp] if i >= bpp else 0
+        if f == 1: line[i] = (line[i] + a) & 255
+        elif f == 2: line[i] = (line[i] + b) & 255
+        elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
+        elif f == 4:
+            p = a + b - c
+            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+    rows.append(line)
+    prev = line
+print(w, h, depth, ctype)
+for line in rows:
+    for i in range(0, stride, depth // 8):
+        print(line[i] if depth == 8 else (line[i] << 8) | line[i + 1])
+)";
+
+// The samples of `png` as the Python decoder sees them: header line, samples.
+std::pair<std::string, std::vector<uint32_t>> python_png(const TempDir& dir, const fs::path& png) {
+  std::ofstream(dir / "decode_png.py") << kPngDecoder;
+  const test::ProcessResult r = test::run_process(dir, "/usr/bin/python3 decode_png.py " + test::quote(png));
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  std::istringstream in(r.out);
+  std::string header;
+  std::getline(in, header);
+  std::vector<uint32_t> samples;
+  for (uint32_t v; in >> v;) samples.push_back(v);
+  return {header, samples};
+}
+
+}  // namespace
+
+TEST_CASE("image io: uint32 channels (ids) are EXR UINT and read back as uint32, every value of 32 bits") {
+  TempDir dir;
+  for (uint32_t components : {1u, 2u, 3u, 4u}) {
+    CAPTURE(components);
+    std::vector<uint32_t> ids(size_t(7) * 3 * components);
+    for (size_t i = 0; i < ids.size(); ++i) ids[i] = uint32_t(i * 2654435761u);  // all 32 bits in play
+    ids[0] = kNoId;
+    const Channel c("instance", 7, 3, components, ids, "1");
+    const fs::path file = dir / cat({"ids", std::to_string(components), ".exr"});
+    write_exr(file, c);
+    const ExrHeader h = parse_exr_header(slurp(file));
+    REQUIRE(h.channels.size() == components);
+    for (const auto& ch : h.channels) CHECK(ch.second == 0);  // UINT
+    CHECK(h.channel_attribute == "instance");
+    const Channel back = read_exr(file);
+    CHECK(back.type() == ElementType::UInt32);
+    CHECK(back.name == "instance");
+    CHECK(back.width == 7);
+    CHECK(back.height == 3);
+    CHECK(back.components == components);
+    CHECK(std::ranges::equal(back.values<uint32_t>(), ids));
+  }
+  // Types EXR cannot hold losslessly, or that belong in PNG, are refused.
+  for (ElementType t : {ElementType::UInt8, ElementType::UInt16, ElementType::Float64}) {
+    CAPTURE(element_type_name(t));
+    check_error_names(dir / "t.exr", [&] { write_exr(dir / "t.exr", Channel("c", t, 2, 2, 1)); }, element_type_name(t));
+  }
+}
+
+TEST_CASE("image io: read_exr of hand-written files: HALF gives float32, all-UINT uint32, UINT mixed with FLOAT float32") {
+  TempDir dir;
+  // HALF 1, 0.5, -2, 65504 (largest half), +inf, 2^-24 (smallest subnormal).
+  const std::string half = hand_exr({{"Y", 1}}, 3, 2, [](int32_t y) {
+    return y == 0 ? raw<uint16_t>({0x3C00, 0x3800, 0xC000}) : raw<uint16_t>({0x7BFF, 0x7C00, 0x0001});
+  });
+  std::ofstream(dir / "half.exr", std::ios::binary) << half;
+  const Channel h = read_exr(dir / "half.exr");
+  CHECK(h.type() == ElementType::Float32);
+  REQUIRE(h.size() == 6);
+  const std::vector<float> expected = {1.0f, 0.5f, -2.0f, 65504.0f, INFINITY, std::ldexp(1.0f, -24)};
+  CHECK(std::ranges::equal(h.floats(), expected));
+
+  const std::string uints = hand_exr({{"Y", 0}}, 2, 1, [](int32_t) { return raw<uint32_t>({7, 0xFFFFFFFFu}); });
+  std::ofstream(dir / "uint.exr", std::ios::binary) << uints;
+  const Channel u = read_exr(dir / "uint.exr");
+  CHECK(u.type() == ElementType::UInt32);
+  CHECK(std::ranges::equal(u.values<uint32_t>(), std::vector<uint32_t>{7, 0xFFFFFFFFu}));
+
+  // Channels sorted by name: B (FLOAT), G (UINT), R (HALF); components R, G, B.
+  const std::string mixed = hand_exr({{"B", 2}, {"G", 0}, {"R", 1}}, 1, 1, [](int32_t) {
+    return raw<float>({0.25f}) + raw<uint32_t>({9}) + raw<uint16_t>({0x3C00});
+  });
+  std::ofstream(dir / "mixed.exr", std::ios::binary) << mixed;
+  const Channel m = read_exr(dir / "mixed.exr");
+  CHECK(m.type() == ElementType::Float32);
+  CHECK(std::ranges::equal(m.floats(), std::vector<float>{1.0f, 9.0f, 0.25f}));
+}
+
+TEST_CASE("image io: typed PNG - uint8 and uint16 channels of 1 to 4 components round-trip, and an independent decoder agrees") {
+  TempDir dir;
+  for (uint32_t comps = 1; comps <= 4; ++comps) {
+    CAPTURE(comps);
+    const uint32_t w = 5, h = 3;
+    std::vector<uint8_t> bytes(size_t(w) * h * comps);
+    std::vector<uint16_t> words(bytes.size());
+    for (size_t i = 0; i < bytes.size(); ++i) {
+      bytes[i] = uint8_t(i * 53 + 7);
+      words[i] = uint16_t(i * 40503u + 11);  // high and low bytes both vary
+    }
+    words[0] = 0, words[1] = 65535;
+    const Channel c8("rgba8", w, h, comps, bytes, "1"), c16("depth16", w, h, comps, words, "1");
+    const fs::path p8 = dir / cat({"c8_", std::to_string(comps), ".png"});
+    const fs::path p16 = dir / cat({"c16_", std::to_string(comps), ".png"});
+    write_png(p8, c8);
+    write_png(p16, c16);
+    // The typed writer gives the bytes of the byte-vector writer.
+    write_png(dir / "bytes.png", bytes, w, h, comps);
+    CHECK(slurp(dir / "bytes.png") == slurp(p8));
+
+    const Channel b8 = read_png(p8), b16 = read_png(p16);
+    CHECK(b8.type() == ElementType::UInt8);
+    CHECK(b16.type() == ElementType::UInt16);
+    for (const Channel* b : {&b8, &b16}) {
+      CHECK(b->width == w);
+      CHECK(b->height == h);
+      CHECK(b->components == comps);
+    }
+    CHECK(std::ranges::equal(b8.values<uint8_t>(), bytes));
+    CHECK(std::ranges::equal(b16.values<uint16_t>(), words));
+
+    const int colour_type[] = {0, 4, 2, 6};
+    const auto [h8, s8] = python_png(dir, p8);
+    CHECK(h8 == cat({"5 3 8 ", std::to_string(colour_type[comps - 1])}));
+    CHECK(std::ranges::equal(s8, bytes));
+    const auto [h16, s16] = python_png(dir, p16);
+    CHECK(h16 == cat({"5 3 16 ", std::to_string(colour_type[comps - 1])}));
+    CHECK(std::ranges::equal(s16, words));
+  }
+}
+
+TEST_CASE("image io: typed PNG errors - other element types, other files, corrupt data - name the file") {
+  TempDir dir;
+  check_error_names(dir / "f.png", [&] { write_png(dir / "f.png", Channel("c", ElementType::Float32, 2, 2, 1)); },
+                    "float32");
+  check_error_names(dir / "u.png", [&] { write_png(dir / "u.png", Channel("c", ElementType::UInt16, 2, 2, 5)); });
+  check_error_names(dir / "missing.png", [&] { read_png(dir / "missing.png"); });
+  std::ofstream(dir / "photo.jpg", std::ios::binary) << gradient_jpeg(8, 8);
+  check_error_names(dir / "photo.jpg", [&] { read_png(dir / "photo.jpg"); }, "not a PNG");
+  write_png(dir / "whole.png", Channel("c", ElementType::UInt16, 64, 64, 3));
+  const std::string whole = slurp(dir / "whole.png");
+  std::ofstream(dir / "cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  check_error_names(dir / "cut.png", [&] { read_png(dir / "cut.png"); });
 }

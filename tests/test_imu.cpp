@@ -33,8 +33,8 @@ constexpr double kPi = 3.14159265358979323846;
 Eigen::Vector3d vec3(const Frame& f, const char* name) {
   const Channel* c = f.find(name);
   REQUIRE(c);
-  REQUIRE(c->values.size() == 3);
-  return {c->values[0], c->values[1], c->values[2]};
+  REQUIRE(c->floats().size() == 3);
+  return {c->floats()[0], c->floats()[1], c->floats()[2]};
 }
 
 // Runs `seconds` of steps of dt, update() once before the first step (so
@@ -348,7 +348,7 @@ TEST_CASE("imu: the same seed gives identical frames, whatever sensors come afte
     std::vector<float> v;
     for (const auto& f : frames_of(*imu))
       for (const char* c : {"accel", "gyro"})
-        for (float x : f.find(c)->values) v.push_back(x);
+        for (float x : f.find(c)->floats()) v.push_back(x);
     return v;
   };
   const auto a = go(5, false), b = go(5, true), c = go(6, false);

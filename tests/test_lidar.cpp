@@ -1,5 +1,6 @@
 // The lidar against analytic answers: planes, a box room, noise statistics,
 // the report's two-wall experiment (Figure 4.5), return modes, rolling scan.
+#include <algorithm>
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -134,7 +135,7 @@ TEST_CASE("lidar: measured noise matches its sigmas, zero noise is exact, every 
   const BodyId b2 = w2.add_kinematic(Pose{}, ConstantVelocity{});
   auto again = std::make_shared<Lidar>("l", Mount{b2, Pose{}}, SensorTiming{.rate = 10}, p);
   const Frame g = scan(scene, w2, again, 1).at(0);
-  CHECK(g.find("range")->values == f.find("range")->values);  // same seed: identical
+  CHECK(std::ranges::equal(g.find("range")->floats(), f.find("range")->floats()));  // same seed: identical
 }
 
 namespace {
@@ -247,9 +248,13 @@ TEST_CASE("lidar: lidar_points rejects frames that are not lidar frames") {
   Frame wrong;
   wrong.channels.push_back(Channel{"points", 4, 1, 3, std::vector<float>(12, 1.0f)});
   CHECK_THROWS_AS(lidar_points(wrong), Error);
-  Frame short_values;
-  short_values.channels.push_back(Channel{"points", 4, 1, SCL_LIDAR_POINT_FLOATS, std::vector<float>(8, 1.0f)});
+  Frame short_values;  // a Channel refuses the wrong count itself; a user may still reshape one
+  short_values.channels.push_back(Channel{"points", 1, 1, SCL_LIDAR_POINT_FLOATS, std::vector<float>(8, 1.0f)});
+  short_values.channels.back().width = 4;
   CHECK_THROWS_AS(lidar_points(short_values), Error);
+  Frame typed;  // the right shape, but not floats
+  typed.channels.push_back(Channel("points", ElementType::UInt32, 4, 1, SCL_LIDAR_POINT_FLOATS));
+  CHECK_THROWS_AS(lidar_points(typed), Error);
 }
 
 TEST_CASE("lidar: a rolling scan moving at v sees the wall shift by v w i / W across columns") {

@@ -25,8 +25,8 @@ constexpr double kN = 20139e-9, kE = -4905e-9, kD = 46532e-9;
 Eigen::Vector3d vec3(const Frame& f, const char* name) {
   const Channel* c = f.find(name);
   REQUIRE(c);
-  REQUIRE(c->values.size() == 3);
-  return {c->values[0], c->values[1], c->values[2]};
+  REQUIRE(c->floats().size() == 3);
+  return {c->floats()[0], c->floats()[1], c->floats()[2]};
 }
 
 std::vector<Frame> record(const Pose& body_pose, const ConstantVelocity& v, const Pose& mount, double seconds,

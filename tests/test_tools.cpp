@@ -485,7 +485,7 @@ TEST_CASE("tools: quickstart delivers exactly the frames the timing rules allow,
       REQUIRE(range.components == 1);
       // Hits lie within the camera's 200 m; everything else is +inf.
       size_t bad = 0, hits = 0;
-      for (float v : range.values) {
+      for (float v : range.floats()) {
         if (std::isfinite(v)) {
           ++hits;
           bad += !(v > 0.0f && v <= 200.0f);

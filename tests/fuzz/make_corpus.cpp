@@ -109,8 +109,8 @@ void write_corpus(const fs::path& dir) {
   write_pcd(dir / "pcd/binary.pcd", points, true);
 
   fs::create_directories(dir / "exr");
-  write_exr(dir / "exr/range.exr", Channel{"range", 2, 2, 1, {1, 2, 3, INFINITY}});
-  write_exr(dir / "exr/rgb.exr", Channel{"color", 1, 2, 3, {0, 0.5f, 1, 1, 0.5f, 0}});
+  write_exr(dir / "exr/range.exr", Channel("range", 2, 2, 1, std::vector<float>{1, 2, 3, INFINITY}, "m"));
+  write_exr(dir / "exr/rgb.exr", Channel("color", 1, 2, 3, std::vector<float>{0, 0.5f, 1, 1, 0.5f, 0}, "1"));
 }
 
 }  // namespace
