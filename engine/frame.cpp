@@ -81,7 +81,9 @@ void* Channel::data() {
 }
 
 double Channel::value(size_t i) const {
-  return std::visit([i](const auto& v) { return static_cast<double>(v.at(i)); }, storage_);
+  if (i >= size())
+    throw Error("value " + std::to_string(i) + " of " + std::to_string(size()) + " asked for", "channel '" + name + "'");
+  return std::visit([i](const auto& v) { return static_cast<double>(v[i]); }, storage_);
 }
 
 void Channel::check_shape() const {

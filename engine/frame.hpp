@@ -147,7 +147,7 @@ public:
     return values<T>()[(size_t(y) * width + x) * components + c];
   }
   // Value i (row-major, component-minor) of any type, as double: for code
-  // that reads every type alike (writers, tests).
+  // that reads every type alike (writers, tests). i >= size() throws sensorcl::Error.
   double value(size_t i) const;
 
   // Throws sensorcl::Error unless size() == width * height * components.

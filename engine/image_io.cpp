@@ -10,6 +10,7 @@
 #include <exception>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -620,16 +621,13 @@ Channel read_png(const std::filesystem::path& path) {
   PngFailure failure;
   if (!decode_png_c(bytes.data(), bytes.size(), &px, &failure))
     throw Error(std::string("cannot read PNG: ") + failure.message, where);
+  const std::unique_ptr<uint8_t, decltype(&std::free)> samples(px.samples, &std::free);
   const size_t n = size_t(px.width) * px.height * px.components;
-  Channel out;
   if (px.bit_depth == 16) {
-    const auto* s = reinterpret_cast<const uint16_t*>(px.samples);
-    out = Channel("", px.width, px.height, px.components, std::vector<uint16_t>(s, s + n), "1");
-  } else {
-    out = Channel("", px.width, px.height, px.components, std::vector<uint8_t>(px.samples, px.samples + n), "1");
+    const auto* s = reinterpret_cast<const uint16_t*>(samples.get());
+    return Channel("", px.width, px.height, px.components, std::vector<uint16_t>(s, s + n), "1");
   }
-  std::free(px.samples);
-  return out;
+  return Channel("", px.width, px.height, px.components, std::vector<uint8_t>(samples.get(), samples.get() + n), "1");
 }
 
 Rgb8Image read_rgb8(const std::filesystem::path& path) {

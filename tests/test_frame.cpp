@@ -36,6 +36,7 @@ TEST_CASE("frame: a channel holds one element type; reading it as another throws
   CHECK(ids.at<uint32_t>(2, 1) == kNoId);
   CHECK(ids.at<uint32_t>(1, 1) == 4);
   CHECK(ids.value(5) == double(kNoId));
+  CHECK_THROWS_AS((void)ids.value(6), Error);
   try {
     (void)ids.floats();
     FAIL("no Error for a float view of uint32 ids");

@@ -730,3 +730,30 @@ TEST_CASE("image io: typed PNG errors - other element types, other files, corrup
   std::ofstream(dir / "cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
   check_error_names(dir / "cut.png", [&] { read_png(dir / "cut.png"); });
 }
+
+TEST_CASE("image io: read_png expands what other writers store: 2-bit gray to 0..255, a palette with tRNS to RGBA") {
+  TempDir dir;
+  // Written by Python from the PNG specification (chunks, CRC, zlib), not by libpng.
+  std::ofstream(dir / "write_png.py") << R"(import struct, zlib
+def chunk(kind, data):
+    return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
+def png(path, w, h, depth, ctype, rows, extra=b''):
+    ihdr = chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, depth, ctype, 0, 0, 0))
+    idat = chunk(b'IDAT', zlib.compress(b''.join(b'\x00' + r for r in rows)))
+    open(path, 'wb').write(b'\x89PNG\r\n\x1a\n' + ihdr + extra + idat + chunk(b'IEND', b''))
+png('gray2.png', 4, 1, 2, 0, [bytes([0b00011011])])
+png('palette.png', 3, 1, 8, 3, [bytes([0, 1, 2])],
+    chunk(b'PLTE', bytes([10, 20, 30, 40, 50, 60, 70, 80, 90])) + chunk(b'tRNS', bytes([255, 128])))
+)";
+  const test::ProcessResult r = test::run_process(dir, "/usr/bin/python3 write_png.py");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const Channel gray = read_png(dir / "gray2.png");
+  CHECK(gray.type() == ElementType::UInt8);
+  CHECK(gray.components == 1);
+  CHECK(std::ranges::equal(gray.values<uint8_t>(), std::vector<uint8_t>{0, 85, 170, 255}));
+  const Channel palette = read_png(dir / "palette.png");
+  CHECK(palette.type() == ElementType::UInt8);
+  CHECK(palette.components == 4);
+  CHECK(std::ranges::equal(palette.values<uint8_t>(),
+                           std::vector<uint8_t>{10, 20, 30, 255, 40, 50, 60, 128, 70, 80, 90, 255}));
+}
