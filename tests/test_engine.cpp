@@ -8,6 +8,8 @@
 #include "engine/error.hpp"
 #include "engine/sensor_manager.hpp"
 #include "scene/procedural.hpp"
+#include "sensors/camera.hpp"
+#include "sensors/camera_filters.hpp"
 #include "sensors/depth_camera.hpp"
 #include "sensors/imu.hpp"
 #include "sensors/lidar.hpp"
@@ -606,8 +608,22 @@ TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits lar
 }
 
 namespace {
+// The bytes of a frame's poses and of every channel, whatever its type.
+void append_bytes(std::vector<uint8_t>& out, const Frame& f) {
+  for (const Pose* p : {&f.pose_start, &f.pose_end}) {
+    const auto* b = reinterpret_cast<const uint8_t*>(p->position.data());
+    out.insert(out.end(), b, b + 3 * sizeof(double));
+    b = reinterpret_cast<const uint8_t*>(p->orientation.coeffs().data());
+    out.insert(out.end(), b, b + 4 * sizeof(double));
+  }
+  for (const auto& ch : f.channels) {
+    const auto* b = static_cast<const uint8_t*>(ch.data());
+    out.insert(out.end(), b, b + ch.byte_size());
+  }
+}
+
 // Every byte of every frame of a rig with moving parts, on `devices` devices.
-std::vector<float> rig_output(size_t devices, uint64_t seed) {
+std::vector<uint8_t> rig_output(size_t devices, uint64_t seed) {
   Scene scene;
   build_reference_scene(scene, 3);
   World world;
@@ -642,15 +658,23 @@ std::vector<float> rig_output(size_t devices, uint64_t seed) {
   roof.position = {0, 0, 1.8};
   auto lidar = std::make_shared<Lidar>("roof", Mount{car, roof}, SensorTiming{.rate = 10, .window = 0.05}, lp);
   manager.add_sensor(lidar);
+  // A shaded camera: uint32 ids and the uint8 image of ToRgba8 besides floats.
+  CameraParams cp;
+  cp.width = 40, cp.height = 24;
+  auto shaded = std::make_shared<Camera>("shaded", Mount{car, roof}, SensorTiming{.rate = 10, .window = 0.02}, cp);
+  shaded->add_filter(std::make_shared<PixelDependentNoise>(0.03, 0.006));
+  shaded->add_filter(std::make_shared<SrgbEncode>());
+  shaded->add_filter(std::make_shared<ToRgba8>());
+  manager.add_sensor(shaded);
   run(world, manager, 0.6, 0.01);
   manager.flush();
-  std::vector<float> all;
+  std::vector<uint8_t> all;
   std::vector<AccessPoint*> outputs;
   for (auto& c : cams) outputs.push_back(&c->output());
   outputs.push_back(&lidar->output());
+  outputs.push_back(&shaded->output());
   for (AccessPoint* out : outputs)
-    while (auto f = out->pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.floats().begin(), ch.floats().end());
+    while (auto f = out->pop()) append_bytes(all, *f);
   return all;
 }
 }  // namespace
@@ -663,7 +687,7 @@ TEST_SUITE("multi-device") {
       CAPTURE(d);
       const auto many = rig_output(d, 7);
       REQUIRE(many.size() == one.size());
-      CHECK(std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0);
+      CHECK(std::memcmp(one.data(), many.data(), one.size()) == 0);
     }
   }
 
