@@ -44,7 +44,8 @@ public:
   virtual void validate() const;
 
   const std::string& name() const { return name_; }
-  // The frame id its frames carry (Frame::frame_id, for TF): the name unless set.
+  // The frame id its frames carry (Frame::frame_id, for TF): the name unless
+  // set. Set it before the manager's first update() (frames read it).
   const std::string& frame_id() const { return frame_id_.empty() ? name_ : frame_id_; }
   void set_frame_id(std::string frame_id) { frame_id_ = std::move(frame_id); }
   const Mount& mount() const { return mount_; }

@@ -82,7 +82,9 @@ TEST_CASE("gps: geodetic values and the fix time are float64 channels, the ENU p
   const auto frames = record(at({1000.0, -2000.0, 30.0}), ConstantVelocity{}, p, {.rate = 10}, 0.2);
   REQUIRE(!frames.empty());
   const Frame& f = frames.front();
-  for (const auto& [name, unit] : {std::pair{"latitude", "deg"}, {"longitude", "deg"}, {"altitude", "m"}, {"time", "s"}}) {
+  for (const auto& named : {std::pair{"latitude", "deg"}, {"longitude", "deg"}, {"altitude", "m"}, {"time", "s"}}) {
+    const char* name = named.first;  // not a structured binding: clang before 16 cannot CAPTURE one
+    const char* unit = named.second;
     CAPTURE(name);
     const Channel& c = f.channel(name);
     CHECK(c.type() == ElementType::Float64);

@@ -708,12 +708,11 @@ TEST_CASE("image io: typed PNG - uint8 and uint16 channels of 1 to 4 components 
     CHECK(std::ranges::equal(b16.values<uint16_t>(), words));
 
     const int colour_type[] = {0, 4, 2, 6};
-    const auto [h8, s8] = python_png(dir, p8);
-    CHECK(h8 == cat({"5 3 8 ", std::to_string(colour_type[comps - 1])}));
-    CHECK(std::ranges::equal(s8, bytes));
-    const auto [h16, s16] = python_png(dir, p16);
-    CHECK(h16 == cat({"5 3 16 ", std::to_string(colour_type[comps - 1])}));
-    CHECK(std::ranges::equal(s16, words));
+    const auto py8 = python_png(dir, p8), py16 = python_png(dir, p16);
+    CHECK(py8.first == cat({"5 3 8 ", std::to_string(colour_type[comps - 1])}));
+    CHECK(std::ranges::equal(py8.second, bytes));
+    CHECK(py16.first == cat({"5 3 16 ", std::to_string(colour_type[comps - 1])}));
+    CHECK(std::ranges::equal(py16.second, words));
   }
 }
 
