@@ -51,11 +51,11 @@
 #include "bench/drive.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 namespace sensorcl::bench {
 namespace {

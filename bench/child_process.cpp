@@ -19,7 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 extern char** environ;
 

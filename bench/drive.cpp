@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "scene/procedural.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace sensorcl::bench {
 namespace {

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "bench/report.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace sensorcl::bench {
 

@@ -41,10 +41,10 @@
 #include "bench/child_process.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/depth_camera.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
 
 namespace sensorcl::bench {
 namespace {

@@ -8,8 +8,8 @@
 
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 namespace sensorcl::bench {
 

@@ -32,8 +32,8 @@
 #include "bench/process_stats.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace sensorcl::bench {
 namespace {

@@ -26,14 +26,14 @@
 #include "bench/lidar_config.hpp"
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/device_scene.hpp"
-#include "engine/device_set.hpp"
-#include "engine/kernel_sources.hpp"
-#include "engine/noise_stream.hpp"
-#include "engine/raycaster.hpp"
-#include "kernels/lidar_types.h"
-#include "scene/procedural.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
+#include "sensorcl/engine/noise_stream.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/kernels/lidar_types.h"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 namespace sensorcl::bench {
 namespace {

@@ -30,11 +30,11 @@
 
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/device_set.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/scene.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
 
 namespace sensorcl::bench {
 namespace {

@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "samples/cli.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/cli.hpp"
 
 using namespace sensorcl;
 

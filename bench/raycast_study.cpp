@@ -18,8 +18,8 @@
 
 #include "bench/report.hpp"
 #include "bench/study.hpp"
-#include "engine/raycaster.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 #ifdef SENSORCL_HAVE_EMBREE
 #include <embree3/rtcore.h>

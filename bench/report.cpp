@@ -9,8 +9,8 @@
 #include <iostream>
 #include <map>
 
-#include "engine/error.hpp"
-#include "samples/plot.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/plot.hpp"
 
 namespace sensorcl::bench {
 

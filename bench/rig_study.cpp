@@ -29,12 +29,12 @@
 #include "bench/report.hpp"
 #include "bench/rigs.hpp"
 #include "bench/study.hpp"
-#include "engine/error.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 namespace sensorcl::bench {
 namespace {

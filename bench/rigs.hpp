@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/sensor.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/camera.hpp"
 
 namespace sensorcl::bench {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/device_set.hpp"
+#include "sensorcl/engine/device_set.hpp"
 
 namespace sensorcl::bench {
 

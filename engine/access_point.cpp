@@ -1,4 +1,4 @@
-#include "engine/access_point.hpp"
+#include "sensorcl/engine/access_point.hpp"
 
 namespace sensorcl {
 

@@ -10,7 +10,7 @@
 #include <optional>
 #include <string>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 

@@ -1,5 +1,5 @@
 // Host <-> device channel conversion (engine/channel_transfer.hpp).
-#include "engine/channel_transfer.hpp"
+#include "sensorcl/engine/channel_transfer.hpp"
 
 namespace sensorcl {
 namespace {

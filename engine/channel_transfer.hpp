@@ -6,7 +6,7 @@
 // Float32 channels are read straight into the Channel, without a copy.
 #include <vector>
 
-#include "engine/filter.hpp"
+#include "sensorcl/engine/filter.hpp"
 
 namespace sensorcl {
 

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl {
 

@@ -1,10 +1,10 @@
-#include "engine/device_set.hpp"
+#include "sensorcl/engine/device_set.hpp"
 
 #include <cstdlib>
 #include <functional>
 
-#include "engine/error.hpp"
-#include "engine/kernel_sources.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
 
 namespace sensorcl {
 namespace {

@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/opencl.hpp"
+#include "sensorcl/engine/opencl.hpp"
 
 namespace sensorcl {
 

@@ -1,6 +1,6 @@
-#include "engine/device_worker.hpp"
+#include "sensorcl/engine/device_worker.hpp"
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

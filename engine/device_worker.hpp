@@ -14,9 +14,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/channel_transfer.hpp"
-#include "engine/device_scene.hpp"
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/channel_transfer.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

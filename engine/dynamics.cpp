@@ -1,4 +1,4 @@
-#include "engine/dynamics.hpp"
+#include "sensorcl/engine/dynamics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

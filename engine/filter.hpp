@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/access_point.hpp"
-#include "engine/device_set.hpp"
-#include "engine/frame.hpp"
+#include "sensorcl/engine/access_point.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 

@@ -1,5 +1,5 @@
 // Typed channels and frame look-ups (engine/frame.hpp).
-#include "engine/frame.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -53,8 +53,8 @@
 #include <variant>
 #include <vector>
 
-#include "engine/dynamics.hpp"
-#include "engine/error.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -1,9 +1,9 @@
-#include "engine/kernel_sources.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
 
 #include <set>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/opencl.hpp"
+#include "sensorcl/engine/opencl.hpp"
 
 #include <iterator>
 

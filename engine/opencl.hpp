@@ -13,7 +13,7 @@
 
 #include <string>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -1,9 +1,9 @@
-#include "engine/raycaster.hpp"
+#include "sensorcl/engine/raycaster.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/device_scene.hpp"
-#include "kernels/scene_types.h"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/kernels/scene_types.h"
 
 namespace sensorcl {
 

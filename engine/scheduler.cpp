@@ -1,11 +1,11 @@
-#include "engine/scheduler.hpp"
+#include "sensorcl/engine/scheduler.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 

@@ -1,8 +1,8 @@
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 #include <cmath>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/dynamics.hpp"
-#include "engine/filter.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/filter.hpp"
 
 namespace sensorcl {
 

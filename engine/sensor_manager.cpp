@@ -1,11 +1,11 @@
-#include "engine/sensor_manager.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include "engine/error.hpp"
-#include "engine/noise_stream.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/noise_stream.hpp"
 
 namespace sensorcl {
 namespace {

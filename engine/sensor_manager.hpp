@@ -21,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/device_worker.hpp"
-#include "engine/dynamics.hpp"
-#include "engine/scheduler.hpp"
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/device_worker.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/scheduler.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

@@ -12,13 +12,13 @@
 #include <memory>
 #include <string>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/sensor_manager.hpp"
-#include "samples/cli.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

@@ -27,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "samples/cli.hpp"
-#include "samples/plot.hpp"
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/engine/base/plot.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

@@ -14,12 +14,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "kernels/philox.h"
-#include "samples/cli.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/depth_camera.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/kernels/philox.h"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
 
 using namespace sensorcl;
 

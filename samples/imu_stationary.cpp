@@ -28,12 +28,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "samples/cli.hpp"
-#include "samples/plot.hpp"
-#include "scene/scene.hpp"
-#include "sensors/imu.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/engine/base/plot.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/imu.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

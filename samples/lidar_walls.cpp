@@ -35,14 +35,14 @@
 #include <string>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "samples/cli.hpp"
-#include "samples/plot.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/engine/base/plot.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

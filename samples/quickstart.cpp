@@ -85,21 +85,21 @@
 #include <system_error>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/dynamics.hpp"
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/sensor_manager.hpp"
-#include "samples/cli.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
-#include "sensors/lidar.hpp"
-#include "engine/pointcloud_io.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/lidar.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

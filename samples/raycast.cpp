@@ -16,14 +16,14 @@
 #include <system_error>
 #include <vector>
 
-#include "engine/device_scene.hpp"
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/raycaster.hpp"
-#include "engine/text_encoding.hpp"
-#include "samples/cli.hpp"
-#include "scene/mesh_io.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/engine/base/text_encoding.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

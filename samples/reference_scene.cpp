@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "samples/cli.hpp"
-#include "scene/mesh_io.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/base/cli.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 using namespace sensorcl;
 

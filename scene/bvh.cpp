@@ -1,4 +1,4 @@
-#include "scene/bvh.hpp"
+#include "sensorcl/scene/bvh.hpp"
 
 #include <algorithm>
 #include <array>

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "kernels/scene_types.h"
+#include "sensorcl/kernels/scene_types.h"
 
 namespace sensorcl {
 

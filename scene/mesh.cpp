@@ -1,8 +1,8 @@
-#include "scene/mesh.hpp"
+#include "sensorcl/scene/mesh.hpp"
 
 #include <cmath>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -1,4 +1,4 @@
-#include "scene/mesh_io.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
 
 // How a load works, and why it is not just IOManager().read():
 //  1. The file is read into memory and checked per format ("scan"): structure, declared
@@ -34,9 +34,9 @@
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/text_encoding.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/base/text_encoding.hpp"
 
 namespace sensorcl {
 namespace {

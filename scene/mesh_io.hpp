@@ -10,7 +10,7 @@
 // a quietly different mesh.
 #include <filesystem>
 
-#include "scene/mesh.hpp"
+#include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl {
 

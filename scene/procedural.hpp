@@ -21,8 +21,8 @@
 
 #include <Eigen/Core>
 
-#include "scene/mesh.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/scene/mesh.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl {
 

@@ -1,10 +1,10 @@
-#include "scene/scene.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 #include <unordered_map>
 
-#include "engine/error.hpp"
-#include "engine/pose_window.hpp"
-#include "scene/bvh.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/pose_window.hpp"
+#include "sensorcl/scene/bvh.hpp"
 
 namespace sensorcl {
 namespace {

@@ -11,8 +11,8 @@
 
 #include <Eigen/Geometry>
 
-#include "kernels/scene_types.h"
-#include "scene/mesh.hpp"
+#include "sensorcl/kernels/scene_types.h"
+#include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl {
 

@@ -1,14 +1,14 @@
-#include "sensors/camera.hpp"
+#include "sensorcl/sensors/camera.hpp"
 
 #include <cmath>
 #include <memory>
 
-#include "engine/device_scene.hpp"
-#include "engine/error.hpp"
-#include "engine/pose_window.hpp"
-#include "engine/raycaster.hpp"
-#include "kernels/camera_types.h"
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/pose_window.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/kernels/camera_types.h"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 namespace sensorcl {
 namespace {

@@ -1,4 +1,4 @@
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 
 #include <jpeglib.h>
 
-#include "engine/channel_transfer.hpp"
-#include "engine/error.hpp"
+#include "sensorcl/engine/channel_transfer.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -56,7 +56,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/filter.hpp"
+#include "sensorcl/engine/filter.hpp"
 
 namespace sensorcl {
 

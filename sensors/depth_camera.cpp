@@ -1,13 +1,13 @@
-#include "sensors/depth_camera.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
 
 #include <cmath>
 
-#include "engine/device_scene.hpp"
-#include "engine/error.hpp"
-#include "engine/pose_window.hpp"
-#include "engine/raycaster.hpp"
-#include "kernels/sensor_types.h"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/pose_window.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/kernels/sensor_types.h"
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 namespace {

@@ -20,8 +20,8 @@
  */
 #include <Eigen/Core>
 
-#include "engine/sensor.hpp"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/lens.hpp"
 
 namespace sensorcl {
 

@@ -1,8 +1,8 @@
-#include "sensors/gps.hpp"
+#include "sensorcl/sensors/gps.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

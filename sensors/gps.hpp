@@ -27,8 +27,8 @@
 // gps_value(frame, "latitude") reads one of the float64 channels.
 #include <memory>
 
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace GeographicLib {
 class LocalCartesian;

@@ -1,4 +1,4 @@
-#include "sensors/imu.hpp"
+#include "sensorcl/sensors/imu.hpp"
 
 namespace sensorcl {
 

@@ -27,8 +27,8 @@
 // advanced every dynamics step and averaged over the window like the truth.
 // See noise_models.hpp for the mapping of the parameters to the report's
 // r_a, b_0, t_a. Philox elements: accelerometer 0, gyroscope 1.
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace sensorcl {
 

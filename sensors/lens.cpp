@@ -1,11 +1,11 @@
-#include "sensors/lens.hpp"
+#include "sensorcl/sensors/lens.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

@@ -39,7 +39,7 @@
 
 #include <Eigen/Core>
 
-#include "kernels/lens.h"
+#include "sensorcl/kernels/lens.h"
 
 namespace sensorcl {
 

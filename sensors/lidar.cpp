@@ -1,12 +1,12 @@
-#include "sensors/lidar.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 #include <cmath>
 
-#include "engine/device_scene.hpp"
-#include "engine/error.hpp"
-#include "engine/pose_window.hpp"
-#include "engine/raycaster.hpp"
-#include "kernels/lidar_types.h"
+#include "sensorcl/engine/device_scene.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/pose_window.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/kernels/lidar_types.h"
 
 namespace sensorcl {
 namespace {

@@ -41,7 +41,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/sensor.hpp"
+#include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
 

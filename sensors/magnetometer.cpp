@@ -1,10 +1,10 @@
-#include "sensors/magnetometer.hpp"
+#include "sensorcl/sensors/magnetometer.hpp"
 
 #include <memory>
 
 #include <GeographicLib/MagneticModel.hpp>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

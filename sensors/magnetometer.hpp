@@ -29,8 +29,8 @@
 // saturation); "field_true" the window-averaged truth. Philox element 0.
 #include <string>
 
-#include "engine/sensor.hpp"
-#include "sensors/noise_models.hpp"
+#include "sensorcl/engine/sensor.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 namespace sensorcl {
 

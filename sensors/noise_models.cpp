@@ -1,9 +1,9 @@
-#include "sensors/noise_models.hpp"
+#include "sensorcl/sensors/noise_models.hpp"
 
 #include <algorithm>
 
-#include "engine/error.hpp"
-#include "kernels/philox.h"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/kernels/philox.h"
 
 namespace sensorcl {
 namespace {

@@ -44,7 +44,7 @@
 
 #include <Eigen/Core>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 

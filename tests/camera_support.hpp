@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/sensor_manager.hpp"
-#include "scene/scene.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/support.hpp"
 
 namespace sensorcl::test {

@@ -5,8 +5,8 @@
 #include <limits>
 #include <vector>
 
-#include "kernels/scene_types.h"
-#include "scene/scene.hpp"
+#include "sensorcl/kernels/scene_types.h"
+#include "sensorcl/scene/scene.hpp"
 
 namespace sensorcl::test {
 

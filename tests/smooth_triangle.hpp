@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "scene/mesh.hpp"
+#include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl::test {
 

@@ -8,7 +8,7 @@
 
 #include <unistd.h>
 
-#include "engine/device_set.hpp"
+#include "sensorcl/engine/device_set.hpp"
 
 namespace sensorcl::test {
 

@@ -10,10 +10,10 @@
 #include <limits>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/camera_support.hpp"
 #include "tests/smooth_triangle.hpp"
 

@@ -9,11 +9,11 @@
 #include <memory>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "kernels/philox.h"
-#include "scene/procedural.hpp"
-#include "sensors/camera_filters.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/kernels/philox.h"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

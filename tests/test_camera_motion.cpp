@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/camera_support.hpp"
 
 using namespace sensorcl;

@@ -4,8 +4,8 @@
 
 #include <map>
 
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/camera_support.hpp"
 
 using namespace sensorcl;

@@ -6,11 +6,11 @@
 #include <fstream>
 #include <string>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "scene/mesh_io.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/camera_support.hpp"
 
 using namespace sensorcl;

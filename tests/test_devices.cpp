@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

@@ -7,8 +7,8 @@
 #include <limits>
 #include <numbers>
 
-#include "engine/dynamics.hpp"
-#include "engine/error.hpp"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 using namespace sensorcl;
 using Eigen::AngleAxisd;

@@ -5,14 +5,14 @@
 #include <cmath>
 #include <cstring>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/camera_filters.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/imu.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
 

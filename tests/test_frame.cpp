@@ -10,17 +10,17 @@
 #include <memory>
 #include <vector>
 
-#include "engine/channel_transfer.hpp"
-#include "engine/error.hpp"
-#include "engine/frame.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
-#include "sensors/camera_filters.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
-#include "sensors/magnetometer.hpp"
+#include "sensorcl/engine/channel_transfer.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/frame.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/magnetometer.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
 

@@ -12,13 +12,13 @@
 #include <memory>
 #include <vector>
 
-#include "engine/sensor_manager.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
-#include "sensors/camera.hpp"
-#include "sensors/depth_camera.hpp"
-#include "sensors/lens.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/lens.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
 

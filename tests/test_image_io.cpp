@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
 #include "tests/jpeg_encode.hpp"
 #include "tests/process.hpp"
 

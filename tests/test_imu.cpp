@@ -15,11 +15,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/scene.hpp"
-#include "sensors/gps.hpp"
-#include "sensors/imu.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
 

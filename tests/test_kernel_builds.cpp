@@ -7,9 +7,9 @@
 #include <regex>
 #include <string>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/kernel_sources.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

@@ -4,15 +4,15 @@
 
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "engine/kernel_sources.hpp"
-#include "kernels/pose_types.h"
-#include "kernels/scene_types.h"
-#include "kernels/sensor_types.h"
-#include "kernels/lidar_types.h"
-#include "kernels/lens.h"
-#include "kernels/camera_types.h"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/kernel_sources.hpp"
+#include "sensorcl/kernels/pose_types.h"
+#include "sensorcl/kernels/scene_types.h"
+#include "sensorcl/kernels/sensor_types.h"
+#include "sensorcl/kernels/lidar_types.h"
+#include "sensorcl/kernels/lens.h"
+#include "sensorcl/kernels/camera_types.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

@@ -9,10 +9,10 @@
 
 #include <Eigen/Geometry>
 
-#include "engine/device_set.hpp"
-#include "engine/error.hpp"
-#include "kernels/lens.h"
-#include "sensors/lens.hpp"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/kernels/lens.h"
+#include "sensorcl/sensors/lens.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

@@ -5,11 +5,11 @@
 
 #include <cmath>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "kernels/lidar_types.h"
-#include "scene/procedural.hpp"
-#include "sensors/lidar.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/kernels/lidar_types.h"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 #include "tests/smooth_triangle.hpp"
 #include "tests/support.hpp"
 

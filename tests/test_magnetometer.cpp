@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numeric>
 
-#include "engine/error.hpp"
-#include "engine/sensor_manager.hpp"
-#include "scene/scene.hpp"
-#include "sensors/magnetometer.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/magnetometer.hpp"
 #include "tests/support.hpp"
 #include "tests/timing_check.hpp"
 

@@ -20,8 +20,8 @@
 #include <tuple>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "scene/mesh_io.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
 
 using namespace sensorcl;
 namespace fs = std::filesystem;

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/pointcloud_io.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

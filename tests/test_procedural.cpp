@@ -10,9 +10,9 @@
 #include <cstring>
 #include <string>
 
-#include "engine/error.hpp"
-#include "scene/procedural.hpp"
-#include "scene/scene.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/scene/scene.hpp"
 
 using namespace sensorcl;
 

@@ -8,9 +8,9 @@
 #include <map>
 #include <random>
 
-#include "engine/error.hpp"
-#include "engine/raycaster.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/raycaster.hpp"
+#include "sensorcl/scene/procedural.hpp"
 #include "tests/reference_raycast.hpp"
 #include "tests/support.hpp"
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/device_set.hpp"
-#include "engine/noise_stream.hpp"
-#include "kernels/philox.h"
+#include "sensorcl/engine/device_set.hpp"
+#include "sensorcl/engine/noise_stream.hpp"
+#include "sensorcl/kernels/philox.h"
 #include "tests/support.hpp"
 
 using namespace sensorcl;

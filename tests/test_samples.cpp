@@ -9,8 +9,8 @@
 #include <sstream>
 #include <vector>
 
-#include "scene/mesh_io.hpp"
-#include "scene/procedural.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
 
 namespace {
 std::vector<std::vector<double>> read_csv(const std::filesystem::path& file) {

@@ -3,7 +3,7 @@
 // exit codes and messages checked.
 #include <doctest/doctest.h>
 
-#include "engine/pointcloud_io.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
 #include "tests/process.hpp"
 
 #include <sys/wait.h>
@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/frame.hpp"
-#include "engine/image_io.hpp"
+#include "sensorcl/engine/frame.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
 
 #include <png.h>
 

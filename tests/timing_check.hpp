@@ -11,7 +11,7 @@
 #include <numeric>
 #include <vector>
 
-#include "engine/sensor_manager.hpp"
+#include "sensorcl/engine/sensor_manager.hpp"
 #include "tests/support.hpp"
 
 namespace sensorcl::test {

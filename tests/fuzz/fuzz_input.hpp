@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl::fuzz {
 

@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "scene/mesh_io.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

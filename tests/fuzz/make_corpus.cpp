@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/pointcloud_io.hpp"
-#include "scene/mesh_io.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
+#include "sensorcl/scene/mesh_io.hpp"
 #include "tests/jpeg_encode.hpp"
 
 namespace fs = std::filesystem;

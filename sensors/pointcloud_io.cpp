@@ -1,4 +1,4 @@
-#include "engine/pointcloud_io.hpp"
+#include "sensorcl/sensors/pointcloud_io.hpp"
 
 #include <bit>
 #include <charconv>
@@ -14,8 +14,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "engine/error.hpp"
-#include "engine/text_encoding.hpp"
+#include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/text_encoding.hpp"
 
 namespace sensorcl {
 namespace {

@@ -1,9 +1,9 @@
-#include "engine/text_encoding.hpp"
+#include "sensorcl/engine/base/text_encoding.hpp"
 
 #include <algorithm>
 #include <cstddef>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 

@@ -1,4 +1,4 @@
-#include "engine/image_io.hpp"
+#include "sensorcl/engine/base/image_io.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -26,7 +26,7 @@
 // jpeglib.h needs FILE and size_t declared first.
 #include <jpeglib.h>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl {
 namespace {

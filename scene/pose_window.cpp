@@ -1,4 +1,4 @@
-#include "engine/pose_window.hpp"
+#include "sensorcl/scene/pose_window.hpp"
 
 namespace sensorcl {
 namespace {

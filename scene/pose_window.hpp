@@ -1,8 +1,8 @@
 #pragma once
 // Host side of the poses kernels read (kernels/pose_types.h): the one place a
 // double-precision Pose becomes the floats of a device record.
-#include "engine/dynamics.hpp"
-#include "kernels/pose_types.h"
+#include "sensorcl/engine/dynamics.hpp"
+#include "sensorcl/kernels/pose_types.h"
 
 namespace sensorcl {
 

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl::plot {
 

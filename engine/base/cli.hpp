@@ -21,7 +21,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "engine/error.hpp"
+#include "sensorcl/engine/base/error.hpp"
 
 namespace sensorcl::cli {
 

@@ -34,7 +34,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "engine/frame.hpp"
+#include "sensorcl/engine/frame.hpp"
 
 namespace sensorcl {
 

@@ -43,7 +43,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "sensors/lidar.hpp"
+#include "sensorcl/sensors/lidar.hpp"
 
 namespace sensorcl {
 
