@@ -10,7 +10,7 @@ include(CMakePackageConfigHelpers)
 # installed (tests/test_install_layout.cpp checks that no installed header
 # includes one of these).
 set(SENSORCL_INTERNAL_HEADERS
-  engine/device_worker.hpp engine/kernel_sources.hpp scene/pose_window.hpp
+  engine/device_worker.hpp engine/channel_transfer.hpp engine/kernel_sources.hpp scene/pose_window.hpp
   engine/base/text_encoding.hpp engine/base/cli.hpp engine/base/plot.hpp scene/bvh.hpp)
 foreach(dir engine engine/base scene sensors kernels)
   file(GLOB headers RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS

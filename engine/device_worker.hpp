@@ -16,6 +16,7 @@
 
 #include "sensorcl/engine/device_scene.hpp"
 #include "sensorcl/engine/device_frame.hpp"
+#include "sensorcl/engine/channel_transfer.hpp"
 #include "sensorcl/engine/sensor.hpp"
 
 namespace sensorcl {
@@ -60,7 +61,8 @@ private:
     RenderTask task;
     RenderContext ctx;
     FrameOutput out;
-    cl::Event downloaded;  // marker after the frame's reads
+    std::vector<ChannelDownload> downloads;  // become out.frame.channels once read
+    cl::Event downloaded;                    // marker after the frame's reads
   };
   void run();
   std::unique_ptr<InFlight> begin(RenderTask& task);  // moves from task on success

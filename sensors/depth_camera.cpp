@@ -65,7 +65,7 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
   p.lens = device_->lens;  // the same ray function as the colour camera's (kernels/lens.h)
   p.max_range = static_cast<float>(params_.max_range);
 
-  DeviceChannel range{"range", params_.width, params_.height, 1, {}};
+  DeviceChannel range{"range", params_.width, params_.height, 1, {}, ElementType::Float32, "m"};
   range.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, range.size() * sizeof(float));
   kernel.setArg(0, sizeof(p), &p);
   kernel.setArg(1, range.buffer);

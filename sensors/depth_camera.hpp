@@ -10,8 +10,8 @@
  * | max_range | m          | 200     | farther surfaces read +infinity           |
  * | lens      | LensConfig | none    | set: this lens (model, hfov or calibration) instead of the pinhole |
  *
- * Output channel "range": width x height floats, row-major, row 0 at the
- * top (v down), the distance in metres from the sensor origin to the first
+ * Output channel "range": width x height float32 (unit "m"), row-major, row 0
+ * at the top (v down), the distance in metres from the sensor origin to the first
  * surface along each pixel's ray. The sensor frame is x forward, y left, z
  * up; pixel (u, v) sees the lens's ray of its centre (u + 0.5, v + 0.5)
  * (kernels/lens.h). Without `lens` that is the pinhole direction

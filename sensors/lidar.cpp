@@ -27,6 +27,9 @@ struct Lidar::DeviceState {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// Channel::unit of "points", one per component (x, y, z, intensity, ring,
+// time offset, return index, valid).
+constexpr const char* kLidarPointUnits = "m,m,m,1,1,s,1,1";
 
 uint32_t mode_code(ReturnMode m) {
   switch (m) {
@@ -46,22 +49,21 @@ double column_azimuth(const LidarParams& p, uint32_t c) {
   return sign * (-0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns);
 }
 
-// A channel of `count` floats per element beside "points", or null when the
-// frame has none; the wrong size throws.
+// A uint32 channel of `count` ids beside "points", or null when the frame
+// has none; another type or size throws.
 const Channel* id_channel(const Frame& frame, const char* name, size_t count, const std::string& where) {
   const Channel* c = frame.find(name);
-  if (c && c->values.size() != count)
-    throw Error(std::string("the '") + name + "' channel has " + std::to_string(c->values.size()) + " values for " +
+  if (!c) return nullptr;
+  if (c->type() != ElementType::UInt32)
+    throw Error(std::string("the '") + name + "' channel is " + element_type_name(c->type()) + ", not uint32", where);
+  if (c->size() != count)
+    throw Error(std::string("the '") + name + "' channel has " + std::to_string(c->size()) + " values for " +
                     std::to_string(count) + " points",
                 where);
   return c;
 }
 
-// -1 (no return), NaN or anything a uint32 cannot hold: no id.
-uint32_t id_at(const Channel* c, size_t i) {
-  const float v = c ? c->values[i] : -1.0f;
-  return v >= 0.0f && v < 4294967296.0f ? static_cast<uint32_t>(v) : kNoLidarId;
-}
+uint32_t id_at(const Channel* c, size_t i) { return c ? c->values<uint32_t>()[i] : kNoLidarId; }
 
 }  // namespace
 
@@ -101,12 +103,13 @@ std::vector<LidarPoint> lidar_points(const Frame& frame) {
   const Channel* pts = frame.find("points");
   const std::string where = "lidar_points (frame " + std::to_string(frame.sequence) + ")";
   if (!pts) throw Error("the frame has no 'points' channel: not a lidar frame", where);
-  if (pts->components != SCL_LIDAR_POINT_FLOATS || pts->values.size() != size_t(pts->width) * pts->height * pts->components)
+  if (pts->components != SCL_LIDAR_POINT_FLOATS || !pts->holds<float>() ||
+      pts->size() != size_t(pts->width) * pts->height * pts->components)
     throw Error("the 'points' channel is not " + std::to_string(SCL_LIDAR_POINT_FLOATS) + " floats per point", where);
   const Channel* instance = id_channel(frame, "instance", pts->width, where);
   const Channel* class_id = id_channel(frame, "class", pts->width, where);
   for (uint32_t i = 0; i < pts->width; ++i) {
-    const float* v = &pts->values[size_t(i) * SCL_LIDAR_POINT_FLOATS];
+    const float* v = &pts->floats()[size_t(i) * SCL_LIDAR_POINT_FLOATS];
     if (v[7] != 1.0f) continue;
     out.push_back({v[0], v[1], v[2], v[3], uint32_t(v[4]), v[5], uint32_t(v[6]), id_at(instance, i), id_at(class_id, i)});
   }
@@ -265,10 +268,13 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   dev.launch("lidar samples", k1, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
 
   const uint32_t R = returns_per_beam();
-  DeviceChannel range{"range", p.columns, p.channels, R, {}}, intensity{"intensity", p.columns, p.channels, R, {}};
-  // Ids are float channels like the others (exact below 2^24).
-  DeviceChannel instance{"instance", p.columns, p.channels, R, {}}, class_id{"class", p.columns, p.channels, R, {}};
-  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {}};
+  DeviceChannel range{"range", p.columns, p.channels, R, {}, ElementType::Float32, "m"};
+  DeviceChannel intensity{"intensity", p.columns, p.channels, R, {}, ElementType::Float32, "1"};
+  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {},
+                       ElementType::Float32, kLidarPointUnits};
+  // Ids: -1 on the device ("no return") arrives as kNoId (engine/frame.hpp).
+  DeviceChannel instance{"instance", p.columns, p.channels, R, {}, ElementType::UInt32, "1"};
+  DeviceChannel class_id{"class", p.columns, p.channels, R, {}, ElementType::UInt32, "1"};
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   cl::Kernel& k2 = st.reduce_kernel;

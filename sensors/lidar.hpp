@@ -47,16 +47,18 @@
  *
  * Outputs, each (columns x channels x returns), element (column i, channel j,
  * return k) at index (j columns + i) returns + k:
- *   "range"      m; NaN: no return
- *   "intensity"  relative; 0: no return
- *   "instance"   Scene instance index of the surface the return came from,
- *                as float (as the camera's "instance"); -1: no return
- *   "class"      that instance's Scene::instance(i).class_id as float; -1: no return
+ *   "range"      float32, m; NaN: no return
+ *   "intensity"  float32, relative ("1"); 0: no return
+ *   "instance"   uint32: Scene instance index of the surface the return came
+ *                from (as the camera's "instance"); kNoId: no return
+ *   "class"      uint32: that instance's Scene::instance(i).class_id; kNoId: no return
  *   "points"     a list of columns * channels * returns elements of 8 floats,
  *                same order: x, y, z in the sensor frame at the column's
- *                time, intensity, ring, time offset, return index, valid.
+ *                time, intensity, ring, time offset, return index, valid
+ *                (float32, unit "m,m,m,1,1,s,1,1").
  * An echo's ids are those of its strongest sample ray (the nearer of equals).
- * lidar_points() extracts the valid points.
+ * lidar_points() extracts the valid points; Frame::pose_at (engine/frame.hpp)
+ * puts them in the world.
  */
 #include <cstdint>
 #include <memory>
@@ -111,7 +113,7 @@ SENSORCL_API LidarParams vlp16();
 constexpr double kVelodyneRate = 10.0;
 
 // The id of a point whose source surface is unknown (a file without ids).
-constexpr uint32_t kNoLidarId = 0xFFFFFFFFu;
+constexpr uint32_t kNoLidarId = kNoId;  // engine/frame.hpp
 
 struct SENSORCL_API LidarPoint {
   float x, y, z, intensity;

@@ -225,7 +225,7 @@ SENSORCL_API std::vector<double> allan_deviation(const std::vector<double>& y, c
 // (`per_octave` per factor of two), for plots.
 SENSORCL_API std::vector<size_t> allan_cluster_sizes(size_t n, int per_octave = 4);
 
-// A float channel of one 3-vector.
-SENSORCL_API Channel vector_channel(const char* name, const Eigen::Vector3d& v);
+// A float32 channel of one 3-vector in `unit`.
+SENSORCL_API Channel vector_channel(const char* name, const Eigen::Vector3d& v, const char* unit);
 
 }  // namespace sensorcl

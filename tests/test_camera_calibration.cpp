@@ -6,6 +6,8 @@
 // the optical-frame conventions of docs/conventions.md (Camera).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -479,7 +481,8 @@ TEST_CASE("camera calibration: WriteImages puts camera_info.yaml beside a camera
   depth->add_filter(std::make_shared<WriteImages>(dir / "depth", depth->camera_info(), "depth",
                                                   WriteImages::Format::Exr));
   const Channel range = render_channel(scene, depth, "range");
-  CHECK(read_exr(dir / "depth" / "000000.exr").values == range.values);
+  const Channel written = read_exr(dir / "depth" / "000000.exr");
+  CHECK(std::ranges::equal(written.floats(), range.floats()));
   std::ifstream depth_yaml(dir / "depth" / "camera_info.yaml");
   const Yaml yd = parse_yaml(std::string(std::istreambuf_iterator<char>(depth_yaml), std::istreambuf_iterator<char>()));
   CHECK(yd.scalars.at("image_width") == "40");

@@ -269,7 +269,7 @@ TEST_CASE("conventions: Point order: ring-major, then column, then return, in ev
         CAPTURE(i);
         CAPTURE(k);
         const size_t o = (size_t(j) * 9 + i) * 2 + k;
-        const float* v = &pts.values[o * SCL_LIDAR_POINT_FLOATS];
+        const float* v = &pts.floats()[o * SCL_LIDAR_POINT_FLOATS];
         CHECK(v[4] == float(j));                                  // ring
         CHECK(v[5] == doctest::Approx(0.09 * i / 9).epsilon(1e-6));  // the column's time
         CHECK(v[6] == float(k));                                  // return
@@ -392,15 +392,15 @@ TEST_CASE("conventions: Semantic ids: a return carries the Scene instance index 
   CHECK(per_instance[car] > 0);
   CHECK(per_instance[wall] > 0);
   CHECK(per_instance.size() == 2);
-  // The id channels: -1 exactly where there is no return.
+  // The id channels: uint32, kNoLidarId exactly where there is no return.
   const Channel& range = *f.find("range");
   const Channel& instance = *f.find("instance");
   const Channel& class_id = *f.find("class");
-  REQUIRE(instance.values.size() == range.values.size());
-  REQUIRE(class_id.values.size() == range.values.size());
-  for (size_t o = 0; o < range.values.size(); ++o) {
-    CHECK((instance.values[o] == -1.0f) == std::isnan(range.values[o]));
-    CHECK((class_id.values[o] == -1.0f) == std::isnan(range.values[o]));
+  REQUIRE(instance.size() == range.size());
+  REQUIRE(class_id.size() == range.size());
+  for (size_t o = 0; o < range.size(); ++o) {
+    CHECK((instance.values<uint32_t>()[o] == kNoLidarId) == std::isnan(range.floats()[o]));
+    CHECK((class_id.values<uint32_t>()[o] == kNoLidarId) == std::isnan(range.floats()[o]));
   }
 }
 
@@ -424,11 +424,13 @@ TEST_CASE("conventions: Semantic ids: of dual returns each comes from its own su
   CHECK(points[1].x == doctest::Approx(60).epsilon(1e-5));
 
   Frame bare;  // "points" only, as a user's own lidar frame may be
-  bare.channels.push_back(Channel{"points", 1, 1, SCL_LIDAR_POINT_FLOATS, {1, 2, 3, 0.5f, 0, 0, 0, 1}});
+  bare.channels.push_back(Channel("points", 1, 1, SCL_LIDAR_POINT_FLOATS, std::vector<float>{1, 2, 3, 0.5f, 0, 0, 0, 1}));
   const auto bare_points = lidar_points(bare);
   REQUIRE(bare_points.size() == 1);
   CHECK(bare_points[0].instance == kNoLidarId);
   CHECK(bare_points[0].class_id == kNoLidarId);
-  bare.channels.push_back(Channel{"instance", 2, 1, 1, {0, 0}});  // a size not the points'
+  bare.channels.push_back(Channel("instance", 2, 1, 1, std::vector<uint32_t>{0, 0}));  // a size not the points'
+  CHECK_THROWS_AS(lidar_points(bare), Error);
+  bare.channels.back() = Channel("instance", 1, 1, 1, std::vector<float>{0});  // not uint32
   CHECK_THROWS_AS(lidar_points(bare), Error);
 }

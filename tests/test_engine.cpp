@@ -10,6 +10,8 @@
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/sensor_manager.hpp"
 #include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/camera_filters.hpp"
 #include "sensorcl/sensors/depth_camera.hpp"
 #include "sensorcl/sensors/imu.hpp"
 #include "sensorcl/sensors/lidar.hpp"
@@ -79,7 +81,7 @@ public:
   std::string name() const override { return "scale"; }
   void apply(Frame& frame, const FilterContext&) override {
     for (auto& c : frame.channels)
-      for (float& v : c.values) v *= s_;
+      for (float& v : c.floats()) v *= s_;
   }
 
 private:
@@ -231,8 +233,8 @@ TEST_CASE("engine: filters run in order, taps see the earlier stage, history can
   const Frame r = *raw->newest();
   const Frame out = *cam->output().newest();
   CHECK(r.sequence == out.sequence);
-  CHECK(r.channels[0].values[0] == -1.0f);
-  CHECK(out.channels[0].values[0] == -2.0f);
+  CHECK(r.channels[0].floats()[0] == -1.0f);
+  CHECK(out.channels[0].floats()[0] == -2.0f);
   CHECK(centre_range(out) == doctest::Approx(2.0f * centre_range(r)));
   CHECK(cam->output().pending() == 6);  // unbounded: nothing lost
 }
@@ -290,7 +292,7 @@ TEST_CASE("engine: a failing frame throws sensorcl::Error, earlier frames are de
   }
   CHECK(threw);
   CHECK(bad->output().delivered() == 2);
-  CHECK(bad->output().pop()->channels[0].values[0] == 0.0f);
+  CHECK(bad->output().pop()->channels[0].floats()[0] == 0.0f);
 }
 
 TEST_CASE("engine: destroying the manager with frames in flight does not hang") {
@@ -424,7 +426,7 @@ std::vector<double> imu_readings(const std::string& name, const std::string& sen
     for (const char* q : {"accel", "gyro"}) {
       const Channel *read = f->find(q), *truth = f->find(std::string(q) + "_true");
       REQUIRE((read && truth));
-      for (size_t i = 0; i < read->values.size(); ++i) noise.push_back(double(read->values[i]) - truth->values[i]);
+      for (size_t i = 0; i < read->floats().size(); ++i) noise.push_back(double(read->floats()[i]) - truth->floats()[i]);
     }
   return noise;
 }
@@ -477,7 +479,7 @@ TEST_CASE("engine: adding a camera before the lidar leaves the lidar's bytes unc
     manager.flush();
     std::vector<float> all;
     while (auto f = lidar->output().pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+      for (const auto& ch : f->channels) all.insert(all.end(), ch.floats().begin(), ch.floats().end());
     return all;
   };
   const auto alone = lidar_bytes(false);
@@ -608,8 +610,22 @@ TEST_CASE("engine: the scheduler groups by rate, balances by cost and splits lar
 }
 
 namespace {
+// The bytes of a frame's poses and of every channel, whatever its type.
+void append_bytes(std::vector<uint8_t>& out, const Frame& f) {
+  for (const Pose* p : {&f.pose_start, &f.pose_end}) {
+    const auto* b = reinterpret_cast<const uint8_t*>(p->position.data());
+    out.insert(out.end(), b, b + 3 * sizeof(double));
+    b = reinterpret_cast<const uint8_t*>(p->orientation.coeffs().data());
+    out.insert(out.end(), b, b + 4 * sizeof(double));
+  }
+  for (const auto& ch : f.channels) {
+    const auto* b = static_cast<const uint8_t*>(ch.data());
+    out.insert(out.end(), b, b + ch.byte_size());
+  }
+}
+
 // Every byte of every frame of a rig with moving parts, on `devices` devices.
-std::vector<float> rig_output(size_t devices, uint64_t seed) {
+std::vector<uint8_t> rig_output(size_t devices, uint64_t seed) {
   Scene scene;
   build_reference_scene(scene, 3);
   World world;
@@ -644,15 +660,23 @@ std::vector<float> rig_output(size_t devices, uint64_t seed) {
   roof.position = {0, 0, 1.8};
   auto lidar = std::make_shared<Lidar>("roof", Mount{car, roof}, SensorTiming{.rate = 10, .window = 0.05}, lp);
   manager.add_sensor(lidar);
+  // A shaded camera: uint32 ids and the uint8 image of ToRgba8 besides floats.
+  CameraParams cp;
+  cp.width = 40, cp.height = 24;
+  auto shaded = std::make_shared<Camera>("shaded", Mount{car, roof}, SensorTiming{.rate = 10, .window = 0.02}, cp);
+  shaded->add_filter(std::make_shared<PixelDependentNoise>(0.03, 0.006));
+  shaded->add_filter(std::make_shared<SrgbEncode>());
+  shaded->add_filter(std::make_shared<ToRgba8>());
+  manager.add_sensor(shaded);
   run(world, manager, 0.6, 0.01);
   manager.flush();
-  std::vector<float> all;
+  std::vector<uint8_t> all;
   std::vector<AccessPoint*> outputs;
   for (auto& c : cams) outputs.push_back(&c->output());
   outputs.push_back(&lidar->output());
+  outputs.push_back(&shaded->output());
   for (AccessPoint* out : outputs)
-    while (auto f = out->pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.values.begin(), ch.values.end());
+    while (auto f = out->pop()) append_bytes(all, *f);
   return all;
 }
 }  // namespace
@@ -665,7 +689,7 @@ TEST_SUITE("multi-device") {
       CAPTURE(d);
       const auto many = rig_output(d, 7);
       REQUIRE(many.size() == one.size());
-      CHECK(std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0);
+      CHECK(std::memcmp(one.data(), many.data(), one.size()) == 0);
     }
   }
 
