@@ -523,7 +523,7 @@ TEST_CASE("camera calibration: optical frame x right, y down, z forward; row 0 a
   double su = 0, sv = 0, n = 0;
   for (uint32_t v = 0; v < inst.height; ++v)
     for (uint32_t u = 0; u < inst.width; ++u)
-      if (inst.at(u, v) >= 0) su += u, sv += v, n += 1;
+      if (inst.at<uint32_t>(u, v) != kNoId) su += u, sv += v, n += 1;
   REQUIRE(n > 0);
   CHECK(su / n > 40);
   CHECK(sv / n < 16);

@@ -477,16 +477,18 @@ TEST_CASE("engine: adding a camera before the lidar leaves the lidar's bytes unc
     manager.add_sensor(lidar);
     run(world, manager, 0.3, 0.01);
     manager.flush();
-    std::vector<float> all;
+    std::vector<unsigned char> all;
     while (auto f = lidar->output().pop())
-      for (const auto& ch : f->channels) all.insert(all.end(), ch.floats().begin(), ch.floats().end());
+      for (const auto& ch : f->channels) {
+        const auto* bytes = static_cast<const unsigned char*>(ch.data());
+        all.insert(all.end(), bytes, bytes + ch.byte_size());
+      }
     return all;
   };
   const auto alone = lidar_bytes(false);
   REQUIRE(alone.size() > 1000);
   const auto beside = lidar_bytes(true);
-  REQUIRE(beside.size() == alone.size());
-  CHECK(std::memcmp(alone.data(), beside.data(), alone.size() * sizeof(float)) == 0);
+  CHECK(beside == alone);
 }
 
 // The message of the sensorcl::Error that f throws ("" if none).

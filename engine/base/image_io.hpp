@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "sensorcl/engine/base/export.hpp"
-#include "sensorcl/engine/frame.hpp"
+#include "sensorcl/engine/base/channel.hpp"
 
 namespace sensorcl {
 
