@@ -74,6 +74,7 @@ std::string frame_name(uint64_t k, const char* extension) {
 int main(int argc, char** argv) {
   const Options options = parse(argc, argv);
   try {
+    // README begin (the README's library example is this block: tests/test_readme.cpp)
     Scene scene;
     build_reference_scene(scene, options.seed);  // 200 m of terrain and trees
 
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
     std::printf("%llu lidar scans, %llu camera images in %s\n",
                 static_cast<unsigned long long>(lidar->output().delivered()),
                 static_cast<unsigned long long>(camera->output().delivered()), out.string().c_str());
+    // README end
     return 0;
   } catch (const Error& e) {
     std::cerr << "app: " << e.what() << '\n';
