@@ -17,6 +17,12 @@ option(SENSORCL_WERROR "Treat warnings as errors" OFF)
 # this picks which one the target `sensorcl` (SensorCL::sensorcl) is.
 option(BUILD_SHARED_LIBS "SensorCL::sensorcl is the shared library" OFF)
 
+# SensorCL's own targets: standard C++20 (the library also states
+# cxx_std_20 as a usage requirement for its users).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
 if(SENSORCL_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -312,7 +312,9 @@ TEST_CASE("log: a sink gets every message of several threads, whole and in each 
     }
   }
   REQUIRE(by_thread.size() == size_t(kThreads));
-  for (const auto& [t, indices] : by_thread) {
+  for (const auto& entry : by_thread) {
+    const int t = entry.first;  // not a structured binding: clang before 16 cannot capture those in CAPTURE
+    const auto& indices = entry.second;
     CAPTURE(t);
     REQUIRE(indices.size() == size_t(kPerThread));
     for (int i = 0; i < kPerThread; ++i) CHECK(indices[size_t(i)] == i);
