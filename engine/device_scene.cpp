@@ -85,21 +85,8 @@ void DeviceScene::set_args(cl::Kernel& kernel, cl_uint first) const {
   const Slot& s = slots_[current_];
   if (geometry_version_ == ~uint64_t(0) || s.key == ~uint64_t(0))
     throw Error("scene used on a device before sync()", device_->label());
-  kernel.setArg(first + 0, s.nodes);
-  kernel.setArg(first + 1, s.node_count);
-  kernel.setArg(first + 2, s.instances);
-  kernel.setArg(first + 3, nodes_);
-  kernel.setArg(first + 4, tris_);
-  kernel.setArg(first + 5, tri_ids_);
-  kernel.setArg(first + 6, tri_materials_);
-  kernel.setArg(first + 7, materials_);
-  kernel.setArg(first + 8, s.motions);
-  kernel.setArg(first + 9, s.shading);
-  kernel.setArg(first + 10, tri_colors_);
-  kernel.setArg(first + 11, tri_uvs_);
-  kernel.setArg(first + 12, tri_normals_);
-  kernel.setArg(first + 13, textures_);
-  kernel.setArg(first + 14, texels_);
+  set_kernel_args(kernel, first, s.nodes, s.node_count, s.instances, nodes_, tris_, tri_ids_, tri_materials_,
+                  materials_, s.motions, s.shading, tri_colors_, tri_uvs_, tri_normals_, textures_, texels_);
 }
 
 }  // namespace sensorcl

@@ -26,6 +26,15 @@ namespace sensorcl {
 SENSORCL_API std::string opencl_error_name(cl_int code);
 // "clCreateBuffer failed: CL_INVALID_BUFFER_SIZE (-61)".
 SENSORCL_API std::string describe(const cl::Error& e);
+// Sets a kernel's arguments first, first + 1, ... to `args` in order:
+// buffers, or plain values and structs (copied by value, sizeof each), so a
+// launch lists its arguments once instead of numbering a setArg per argument.
+template <class... Args>
+void set_kernel_args(cl::Kernel& kernel, cl_uint first, const Args&... args) {
+  cl_uint index = first;
+  (kernel.setArg(index++, args), ...);
+}
+
 // A sensorcl::Error "<what>: <describe(e)>" at `where`, for rethrowing.
 SENSORCL_API Error opencl_error(const std::string& what, const cl::Error& e, const std::string& where);
 

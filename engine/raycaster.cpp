@@ -84,9 +84,7 @@ cl::Event RayCaster::launch(cl::Kernel& kernel, const char* name, const DeviceSc
                             const cl::Buffer& rays, uint32_t count, const cl::Buffer& out) {
   if (&scene.device() != device_)
     throw Error("scene copy belongs to " + scene.device().label(), device_->label());
-  kernel.setArg(0, rays);
-  kernel.setArg(1, count);
-  kernel.setArg(2, out);
+  set_kernel_args(kernel, 0, rays, count, out);
   scene.set_args(kernel, 3);
   const size_t packets = (count + packet_ - 1) / packet_;
   return device_->launch(name, kernel, packet_global_range(packets, packet_), packet_local_range(packet_));

@@ -83,9 +83,7 @@ public:
       device_ = &dev;
     }
     DeviceChannel* range = frame.find("range");
-    kernel_.setArg(0, range->buffer);
-    kernel_.setArg(1, static_cast<cl_uint>(range->size()));
-    kernel_.setArg(2, limit_);
+    set_kernel_args(kernel_, 0, range->buffer, static_cast<cl_uint>(range->size()), limit_);
     dev.launch("range clamp", kernel_, cl::NDRange((range->size() + 63) / 64 * 64), cl::NDRange(64));
   }
 

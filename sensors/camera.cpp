@@ -123,12 +123,7 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   DeviceChannel normal = make("normal", w, h, 3, ElementType::Float32, "1");
   DeviceChannel instance = make("instance", w, h, 1, ElementType::UInt32, "1");
   DeviceChannel class_id = make("class", w, h, 1, ElementType::UInt32, "1");
-  kernel.setArg(0, sizeof(k), &k);
-  kernel.setArg(1, color.buffer);
-  kernel.setArg(2, depth.buffer);
-  kernel.setArg(3, normal.buffer);
-  kernel.setArg(4, instance.buffer);
-  kernel.setArg(5, class_id.buffer);
+  set_kernel_args(kernel, 0, k, color.buffer, depth.buffer, normal.buffer, instance.buffer, class_id.buffer);
   ctx.scene->set_args(kernel, 6);
   const PacketTile tile = packet_tile(dev.packet_width());
   const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);

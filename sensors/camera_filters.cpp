@@ -104,14 +104,8 @@ void BoxDownsample::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   {
     std::lock_guard lock(mutex_);
     cl::Kernel& k = device_->kernel(dev, "image_box_downsample");
-    k.setArg(0, c.buffer);
-    k.setArg(1, out);
-    k.setArg(2, cl_uint(c.width));
-    k.setArg(3, cl_uint(w));
-    k.setArg(4, cl_uint(h));
-    k.setArg(5, cl_uint(c.components));
-    k.setArg(6, cl_uint(factor_));
-    k.setArg(7, 1.0f / float(factor_ * factor_));
+    set_kernel_args(k, 0, c.buffer, out, cl_uint(c.width), cl_uint(w), cl_uint(h), cl_uint(c.components),
+                    cl_uint(factor_), 1.0f / float(factor_ * factor_));
     dev.launch("box downsample", k, global_for(size_t(w) * h), cl::NDRange(kGroup));
   }
   c.buffer = out;  // the old buffer is released once the launch is done with it
@@ -138,15 +132,8 @@ void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   {
     std::lock_guard lock(mutex_);
     cl::Kernel& k = device_->kernel(dev, "image_resize_bilinear");
-    k.setArg(0, c.buffer);
-    k.setArg(1, out);
-    k.setArg(2, cl_uint(c.width));
-    k.setArg(3, cl_uint(c.height));
-    k.setArg(4, cl_uint(width_));
-    k.setArg(5, cl_uint(height_));
-    k.setArg(6, cl_uint(c.components));
-    k.setArg(7, float(double(c.width) / width_));
-    k.setArg(8, float(double(c.height) / height_));
+    set_kernel_args(k, 0, c.buffer, out, cl_uint(c.width), cl_uint(c.height), cl_uint(width_), cl_uint(height_),
+                    cl_uint(c.components), float(double(c.width) / width_), float(double(c.height) / height_));
     dev.launch("resize", k, global_for(size_t(width_) * height_), cl::NDRange(kGroup));
   }
   c.buffer = out;
@@ -160,13 +147,8 @@ namespace {
 void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, float s1sq, float s2sq, const FilterContext& ctx,
                    uint32_t draw_base, const char* label) {
   const size_t count = c.size();
-  k.setArg(0, c.buffer);
-  k.setArg(1, cl_uint(count));
-  k.setArg(2, s1sq);
-  k.setArg(3, s2sq);
-  k.setArg(4, cl_ulong(ctx.stream));
-  k.setArg(5, cl_ulong(ctx.frame));
-  k.setArg(6, cl_uint(draw_base));
+  set_kernel_args(k, 0, c.buffer, cl_uint(count), s1sq, s2sq, cl_ulong(ctx.stream), cl_ulong(ctx.frame),
+                  cl_uint(draw_base));
   // 16 Philox elements per 64 values (kernels/image.cl), packet_width of them per work-item.
   const size_t elements = (count + 63) / 64 * 16, width = dev.packet_width();
   dev.launch(label, k, global_for(elements / width), cl::NDRange(kGroup));
@@ -221,9 +203,7 @@ void Gamma::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
   cl::Kernel& k = device_->kernel(dev, "image_gamma");
-  k.setArg(0, c.buffer);
-  k.setArg(1, cl_uint(c.size()));
-  k.setArg(2, 1.0f / gamma_);
+  set_kernel_args(k, 0, c.buffer, cl_uint(c.size()), 1.0f / gamma_);
   dev.launch("gamma", k, global_for(c.size()), cl::NDRange(kGroup));
 }
 
@@ -234,10 +214,8 @@ void SrgbEncode::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
   cl::Kernel& k = device_->kernel(dev, "image_srgb");
-  k.setArg(0, c.buffer);
-  k.setArg(1, cl_uint(c.size()));
-  k.setArg(2, cl_uint(c.components));
-  k.setArg(3, cl_uint(c.components == 4 ? 3 : c.components));
+  set_kernel_args(k, 0, c.buffer, cl_uint(c.size()), cl_uint(c.components),
+                  cl_uint(c.components == 4 ? 3 : c.components));
   dev.launch("srgb encode", k, global_for(c.size()), cl::NDRange(kGroup));
 }
 
@@ -254,13 +232,7 @@ void Grayscale::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   {
     std::lock_guard lock(mutex_);
     cl::Kernel& k = device_->kernel(dev, "image_grayscale");
-    k.setArg(0, c.buffer);
-    k.setArg(1, out);
-    k.setArg(2, cl_uint(pixels));
-    k.setArg(3, cl_uint(c.components));
-    k.setArg(4, 0.2126f);
-    k.setArg(5, 0.7152f);
-    k.setArg(6, 0.0722f);
+    set_kernel_args(k, 0, c.buffer, out, cl_uint(pixels), cl_uint(c.components), 0.2126f, 0.7152f, 0.0722f);
     dev.launch("grayscale", k, global_for(pixels), cl::NDRange(kGroup));
   }
   c.buffer = out;

@@ -67,8 +67,7 @@ void DepthCamera::generate(DeviceFrame& out, const RenderContext& ctx) {
 
   DeviceChannel range{"range", params_.width, params_.height, 1, {}, ElementType::Float32, "m"};
   range.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, range.size() * sizeof(float));
-  kernel.setArg(0, sizeof(p), &p);
-  kernel.setArg(1, range.buffer);
+  set_kernel_args(kernel, 0, p, range.buffer);
   ctx.scene->set_args(kernel, 2);
   const PacketTile tile = packet_tile(dev.packet_width());
   const size_t tiles = size_t((params_.width + tile.w - 1) / tile.w) * ((params_.height + tile.h - 1) / tile.h);

@@ -256,13 +256,8 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.clockwise = p.scan_direction == ScanDirection::Clockwise ? 1u : 0u;
 
   cl::Kernel& k1 = st.samples_kernel;
-  k1.setArg(0, sizeof(d), &d);
-  k1.setArg(1, st.column_angles);
-  k1.setArg(2, st.channel_angles);
-  k1.setArg(3, st.table);
-  k1.setArg(4, st.sample_range);
-  k1.setArg(5, st.sample_power);
-  k1.setArg(6, st.sample_ids);
+  set_kernel_args(k1, 0, d, st.column_angles, st.channel_angles, st.table, st.sample_range, st.sample_power,
+                  st.sample_ids);
   ctx.scene->set_args(k1, 7);
   const int pw = dev.packet_width();
   dev.launch("lidar samples", k1, packet_global_range((samples + pw - 1) / pw, pw), packet_local_range(pw));
@@ -278,18 +273,8 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   cl::Kernel& k2 = st.reduce_kernel;
-  k2.setArg(0, sizeof(d), &d);
-  k2.setArg(1, st.elevations);
-  k2.setArg(2, st.column_angles);
-  k2.setArg(3, st.channel_angles);
-  k2.setArg(4, st.sample_range);
-  k2.setArg(5, st.sample_power);
-  k2.setArg(6, st.sample_ids);
-  k2.setArg(7, range.buffer);
-  k2.setArg(8, intensity.buffer);
-  k2.setArg(9, instance.buffer);
-  k2.setArg(10, class_id.buffer);
-  k2.setArg(11, points.buffer);
+  set_kernel_args(k2, 0, d, st.elevations, st.column_angles, st.channel_angles, st.sample_range, st.sample_power,
+                  st.sample_ids, range.buffer, intensity.buffer, instance.buffer, class_id.buffer, points.buffer);
   dev.launch("lidar reduce", k2, packet_global_range(beams, 1), packet_local_range(1));
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points}) out.channels.push_back(std::move(*c));
 }
