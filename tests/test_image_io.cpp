@@ -440,6 +440,27 @@ TEST_CASE("image io: an EXR header attribute declaring more bytes than the file 
   exr.check_refused(dir, "attribute 'sensorclChannel' declares 200000000 bytes");
 }
 
+TEST_CASE("image io: a multi-part EXR's later header declaring more bytes than the file has is refused (fuzzer)") {
+  TempDir dir;
+  SmallExr exr(dir);
+  // End of the first header: walk its attributes up to the empty name.
+  size_t pos = 8;
+  while (exr.bytes[pos] != '\0') {
+    pos = exr.bytes.find('\0', pos) + 1;  // name
+    pos = exr.bytes.find('\0', pos) + 1;  // type
+    int32_t size = 0;
+    std::memcpy(&size, &exr.bytes[pos], 4);
+    pos += 4 + size_t(size);
+  }
+  // The multi-part flag, and a second header with a 2 GB string right after the first.
+  exr.bytes[5] = char(exr.bytes[5] | 0x10);
+  std::string second("name\0string\0", 12);
+  second += std::string(4, '\0');
+  exr.bytes.insert(pos + 1, second + "abc");
+  exr.set_int(pos + 1 + 12, 0x7e7e0005);  // OpenEXR 3.1 would allocate 2.1 GB for it
+  exr.check_refused(dir, "attribute 'name' declares 2122186757 bytes");
+}
+
 TEST_CASE("image io: an EXR channel list that does not end at its declared size is refused (fuzzer)") {
   TempDir dir;
   SmallExr exr(dir);

@@ -193,12 +193,19 @@ void check_exr_value_size(const std::string& name, const std::string& type, std:
 }
 
 // OpenEXR allocates each header attribute's declared size before reading it,
-// so a corrupt size in a small file asks for gigabytes. The header is
-// "v/1\x01" magic, a 4-byte version, then attributes "name\0type\0" + int32
-// size + value, ended by an empty name; each size of the first header is
-// checked against the bytes that remain. Anything else is left to OpenEXR.
+// so a corrupt size in a small file asks for gigabytes. The file starts with
+// the "v/1\x01" magic and a 4-byte version; then come headers of attributes
+// "name\0type\0" + int32 size + value, each header ended by an empty name.
+// A multi-part file (version flag 0x1000) has several headers, their list
+// ended by one more empty name, and OpenEXR reads them all: every size of
+// every header is checked against the bytes that remain. Anything else is
+// left to OpenEXR.
 void check_exr_attribute_sizes(std::string_view bytes, const std::string& where) {
   if (bytes.substr(0, 4) != std::string_view("\x76\x2f\x31\x01", 4)) return;
+  if (bytes.size() < 8) throw Error("OpenEXR header is truncated", where);
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 4, 4);
+  const bool multipart = (version & 0x1000u) != 0;
   size_t pos = 8;
   auto cstring = [&]() -> std::string {
     const size_t end = bytes.find('\0', pos);
@@ -207,29 +214,39 @@ void check_exr_attribute_sizes(std::string_view bytes, const std::string& where)
     pos = end + 1;
     return s;
   };
-  size_t channels = 0;
-  int compression = -1;
-  std::string_view data_window;
-  while (pos < bytes.size()) {
-    const std::string name = cstring();
-    if (name.empty()) return check_exr_row_size(data_window, channels, compression, where);  // end of the header
-    const std::string type = cstring();
-    if (bytes.size() - pos < 4) throw Error("OpenEXR header is truncated", where);
-    int32_t size = 0;
-    std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as the host
-    pos += 4;
-    if (size < 0 || size_t(size) > bytes.size() - pos)
-      throw Error("OpenEXR header attribute '" + name + "' declares " + std::to_string(size) + " bytes, but only " +
-                      std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
-                  where);
-    const std::string_view value = bytes.substr(pos, size_t(size));
-    if (type == "chlist") channels = check_exr_channel_list(value, where);
-    check_exr_value_size(name, type, value, where);
-    if (name == "dataWindow" && type == "box2i") data_window = value;
-    if (name == "compression" && type == "compression") compression = static_cast<uint8_t>(value[0]);
-    pos += size_t(size);
+  // One header's attributes, up to and including its empty name.
+  auto check_header = [&]() {
+    size_t channels = 0;
+    int compression = -1;
+    std::string_view data_window;
+    while (pos < bytes.size()) {
+      const std::string name = cstring();
+      if (name.empty()) return check_exr_row_size(data_window, channels, compression, where);
+      const std::string type = cstring();
+      if (bytes.size() - pos < 4) throw Error("OpenEXR header is truncated", where);
+      int32_t size = 0;
+      std::memcpy(&size, bytes.data() + pos, 4);  // little-endian, as the host
+      pos += 4;
+      if (size < 0 || size_t(size) > bytes.size() - pos)
+        throw Error("OpenEXR header attribute '" + name + "' declares " + std::to_string(size) + " bytes, but only " +
+                        std::to_string(bytes.size() - pos) + " remain in the file: truncated or corrupt",
+                    where);
+      const std::string_view value = bytes.substr(pos, size_t(size));
+      if (type == "chlist") channels = check_exr_channel_list(value, where);
+      check_exr_value_size(name, type, value, where);
+      if (name == "dataWindow" && type == "box2i") data_window = value;
+      if (name == "compression" && type == "compression") compression = static_cast<uint8_t>(value[0]);
+      pos += size_t(size);
+    }
+    throw Error("OpenEXR header is truncated", where);
+  };
+  check_header();
+  if (!multipart) return;
+  while (true) {  // the other parts' headers, until the empty one that ends the list
+    if (pos >= bytes.size()) throw Error("OpenEXR multi-part header list is truncated", where);
+    if (bytes[pos] == '\0') return;
+    check_header();
   }
-  throw Error("OpenEXR header is truncated", where);
 }
 
 // Reads the pixels in strips of about 16 MB, the values growing strip by
