@@ -16,9 +16,11 @@ DeviceWorker::~DeviceWorker() {
   }
   wake_.notify_all();
   thread_.join();
-  for (auto& t : queue_)
-    t.result.set_exception(std::make_exception_ptr(
-        Error("sensor manager stopped before the frame was rendered", t.sensor->name())));
+  for (auto& t : queue_) {
+    FrameOutput stopped;
+    stopped.failure = FrameFailure{"sensor manager stopped before the frame was rendered", t.sensor->name()};
+    t.result.set_value(std::move(stopped));
+  }
 }
 
 std::future<FrameOutput> DeviceWorker::submit(RenderTask task) {
@@ -42,14 +44,21 @@ uint64_t DeviceWorker::frames_rendered() const {
 }
 
 void DeviceWorker::fail(RenderTask& task, std::exception_ptr error) {
+  const std::string frame = "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame);
+  FrameOutput failed;
   try {
     std::rethrow_exception(error);
   } catch (const cl::Error& e) {
-    task.result.set_exception(std::make_exception_ptr(
-        opencl_error("OpenCL error", e, "sensor '" + task.sensor->name() + "' frame " + std::to_string(task.frame))));
+    const Error described = opencl_error("OpenCL error", e, frame);
+    failed.failure = FrameFailure{described.reason(), described.where()};
+  } catch (const Error& e) {
+    failed.failure = FrameFailure{e.reason(), e.where()};
+  } catch (const std::exception& e) {
+    failed.failure = FrameFailure{e.what(), frame};
   } catch (...) {
-    task.result.set_exception(std::current_exception());
+    failed.failure = FrameFailure{"unknown exception", frame};
   }
+  task.result.set_value(std::move(failed));
 }
 
 void DeviceWorker::run() {

@@ -10,6 +10,8 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -28,10 +30,22 @@ struct SceneSnapshot {
   TopLevelPack top;
 };
 
-// What a finished frame delivers: the final frame and the taps' copies.
+// Why a frame failed, as plain strings: the worker turns its exception into
+// this, and the manager throws a fresh Error from it on the caller's thread,
+// so no exception object is shared between threads (their reference counts
+// live in the uninstrumented C++ runtime, where ThreadSanitizer cannot see
+// them).
+struct FrameFailure {
+  std::string reason;
+  std::string where;
+};
+
+// What a finished frame delivers: the final frame and the taps' copies, or
+// the failure.
 struct FrameOutput {
   Frame frame;
   std::vector<std::pair<std::shared_ptr<AccessPoint>, Frame>> taps;
+  std::optional<FrameFailure> failure;
 };
 
 struct RenderTask {

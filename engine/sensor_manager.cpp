@@ -282,11 +282,12 @@ void SensorManager::deliver(Pending& p) {
   FrameOutput out;
   try {
     out = p.result.get();
-  } catch (const Error&) {
+  } catch (const Error&) {  // a lockstep sensor's, thrown on this thread
     throw;
   } catch (const std::exception& e) {
     throw Error(e.what(), "sensor '" + sensors_[p.sensor]->name() + "' frame " + std::to_string(p.frame));
   }
+  if (out.failure) throw Error(out.failure->reason, out.failure->where);
   for (auto& [point, frame] : out.taps) point->deliver(std::move(frame));
   sensors_[p.sensor]->output().deliver(std::move(out.frame));
 }

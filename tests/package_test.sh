@@ -39,12 +39,16 @@ for kind in static shared; do
   cmake -S "$source/samples/downstream" -B "$app_build" -DCMAKE_PREFIX_PATH="$prefix" -DSENSORCL_SHARED=$shared \
         -DCMAKE_BUILD_TYPE=Release >"$work/configure-$kind.log" 2>&1 || { cat "$work/configure-$kind.log"; fail "configure ($kind)"; }
   cmake --build "$app_build" -j2 >"$work/build-$kind.log" 2>&1 || { cat "$work/build-$kind.log"; fail "build ($kind)"; }
+  # Outputs are captured before grep -q reads them: with pipefail, a writer
+  # cut off by grep's early exit (SIGPIPE) would fail the pipeline at random.
+  deps=$(ldd "$app_build/app")
   if [ $kind = shared ]; then
-    ldd "$app_build/app" | grep -q "libsensorcl.so" || fail "the shared app does not load libsensorcl.so: $(ldd "$app_build/app")"
+    grep -q "libsensorcl.so" <<<"$deps" || fail "the shared app does not load libsensorcl.so: $deps"
   else
-    ! ldd "$app_build/app" | grep -q "libsensorcl" || fail "the static app loads libsensorcl"
+    ! grep -q "libsensorcl" <<<"$deps" || fail "the static app loads libsensorcl"
   fi
-  "$app_build/app" --help | grep -q "usage: app" || fail "app --help ($kind)"
+  help=$("$app_build/app" --help)
+  grep -q "usage: app" <<<"$help" || fail "app --help ($kind)"
   set +e; "$app_build/app" --seconds nope >/dev/null 2>&1; rc=$?; set -e
   [ $rc = 2 ] || fail "app exits $rc, not 2, on a usage error ($kind)"
   "$app_build/app" --out "$work/out-$kind" --seconds 0.25 --seed 3 || fail "app run ($kind)"
