@@ -392,6 +392,31 @@ TEST_CASE("image io: a JPEG header declaring more rows than its data holds fails
   check_error_names(dir / "tall.jpg", [&] { read_rgb8(dir / "tall.jpg"); });
 }
 
+TEST_CASE("image io: a JPEG over the reader's pixel limit is refused before decoding (fuzzer: 3.4 GB in a small file)") {
+  TempDir dir;
+  std::string bytes = gradient_jpeg(16, 16);
+  const size_t sof = bytes.find("\xFF\xC0");
+  REQUIRE(sof != std::string::npos);
+  for (size_t at : {sof + 5, sof + 7}) {  // height, then width: 20000 x 20000 = 400 Mpx
+    bytes[at] = static_cast<char>(20000 >> 8);
+    bytes[at + 1] = static_cast<char>(20000 & 0xFF);
+  }
+  std::ofstream(dir / "huge.jpg", std::ios::binary) << bytes;
+  check_error_names(dir / "huge.jpg", [&] { read_rgb8(dir / "huge.jpg"); }, "20000 x 20000 px is more than the reader's limit");
+  // 8000 x 8000 (64 Mpx) is within the limit: it fails on its missing data, not on its size.
+  for (size_t at : {sof + 5, sof + 7}) {
+    bytes[at] = static_cast<char>(8000 >> 8);
+    bytes[at + 1] = static_cast<char>(8000 & 0xFF);
+  }
+  std::ofstream(dir / "large.jpg", std::ios::binary) << bytes;
+  try {
+    read_rgb8(dir / "large.jpg");
+    FAIL("a JPEG without its data was read");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("limit") == std::string::npos);
+  }
+}
+
 TEST_CASE("image io: a PNG header declaring more pixels than the file can hold is refused before decoding (fuzzer)") {
   TempDir dir;
   write_png(dir / "small.png", {1, 2, 3, 4}, 2, 2, 1);

@@ -142,6 +142,20 @@ size_t check_exr_channel_list(std::string_view list, const std::string& where) {
 // this also bounds that allocation (2^22 values x 4 bytes x 256 = 4 GB would
 // be too much: see kMaxChunkBytes).
 constexpr size_t kMaxRowValues = size_t(1) << 22;
+
+// The most pixels a PNG or JPEG reader decodes (134 Mpx, 16384 x 8192): the
+// decoded image is held twice for a moment (decoder buffer, then the
+// result), and a compressed file bounds nothing useful - a JPEG with
+// arithmetic coding or a deflate stream expands by orders of magnitude.
+constexpr size_t kMaxImagePixels = size_t(1) << 27;
+// libjpeg's own working memory (a progressive file's coefficients: up to
+// 6 bytes per pixel); beyond it libjpeg fails with "backing store not supported".
+constexpr long kMaxJpegWorkingBytes = 512L << 20;
+
+std::string too_many_pixels(uint64_t width, uint64_t height) {
+  return std::to_string(width) + " x " + std::to_string(height) + " px is more than the reader's limit of " +
+         std::to_string(kMaxImagePixels) + " px";
+}
 constexpr uint64_t kMaxChunkBytes = uint64_t(1) << 28;  // 256 MB
 
 // Scan lines per chunk of each OpenEXR compression (none, RLE, ZIPS, ZIP,
@@ -377,9 +391,9 @@ Rgb8Image decode_png(const std::vector<uint8_t>& bytes, const std::string& where
   out.width = image.width;
   out.height = image.height;
   const size_t n = size_t(image.width) * image.height;
-  if (n == 0 || n > (size_t(1) << 31)) {
+  if (n == 0 || n > kMaxImagePixels) {
     png_image_free(&image);
-    throw Error("PNG of " + std::to_string(image.width) + " x " + std::to_string(image.height) + " px is too large or empty", where);
+    throw Error(n == 0 ? std::string("PNG is empty (0 px)") : "PNG of " + too_many_pixels(image.width, image.height), where);
   }
   // Deflate expands at most 1032:1 and a pixel takes at least 1 bit, so a
   // file cannot hold more pixels than this: refuse before allocating them.
@@ -440,7 +454,14 @@ bool decode_jpeg_c(const uint8_t* data, size_t size, uint8_t** pixels, uint32_t*
   }
   jpeg_create_decompress(&info);
   jpeg_mem_src(&info, data, static_cast<unsigned long>(size));
+  info.mem->max_memory_to_use = kMaxJpegWorkingBytes;
   jpeg_read_header(&info, TRUE);
+  if (size_t(info.image_width) * info.image_height > kMaxImagePixels) {
+    std::snprintf(err->message, sizeof err->message, "JPEG of %u x %u px is more than the reader's limit of %zu px",
+                  unsigned(info.image_width), unsigned(info.image_height), kMaxImagePixels);
+    jpeg_destroy_decompress(&info);
+    return false;
+  }
   info.out_color_space = JCS_RGB;
   jpeg_start_decompress(&info);
   if (info.output_components != 3 || info.output_width == 0 || info.output_height == 0) {
@@ -594,8 +615,8 @@ bool decode_png_c(const uint8_t* data, size_t size, PngPixels* out, PngFailure* 
   const size_t row = png_get_rowbytes(png, info), pixels = size_t(out->width) * out->height;
   // Deflate expands at most 1032:1 and a pixel takes at least 1 bit: refuse
   // sizes the file cannot hold before allocating them.
-  if (pixels == 0 || pixels > (size_t(1) << 31) || pixels > size * 1032 * 8)
-    png_error(png, "image size too large for the file or empty");
+  if (pixels == 0 || pixels > kMaxImagePixels || pixels > size * 1032 * 8)
+    png_error(png, "image size empty, too large for the file, or over the reader's limit of 2^27 px");
   out->samples = static_cast<uint8_t*>(std::malloc(row * out->height));
   if (!out->samples) png_error(png, "out of memory");
   for (int pass = 0; pass < passes; ++pass)  // an interlaced file fills each row over its passes
