@@ -56,6 +56,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 include(${PROJECT_SOURCE_DIR}/cmake/library.cmake)
 
@@ -79,6 +80,13 @@ if(SENSORCL_BUILD_SAMPLES)
   endforeach()
 endif()
 
+# The command line (sensors/scenario/cli/main.cpp): sensorcl run | validate | presets.
+find_package(CLI11 CONFIG REQUIRED)
+# (target sensorcl-cli: `sensorcl` names the library; the program is bin/sensorcl).
+sensorcl_executable(sensorcl-cli ${PROJECT_SOURCE_DIR}/sensors/scenario/cli/main.cpp)
+target_link_libraries(sensorcl-cli PRIVATE CLI11::CLI11)
+set_target_properties(sensorcl-cli PROPERTIES OUTPUT_NAME sensorcl)
+
 if(SENSORCL_BUILD_BENCH)
   find_package(embree 3 QUIET)
   file(GLOB SENSORCL_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
@@ -94,7 +102,7 @@ if(SENSORCL_BUILD_TESTS)
   enable_testing()
   file(GLOB SENSORCL_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   sensorcl_executable(sensorcl-tests ${SENSORCL_TEST_SOURCES})
-  target_link_libraries(sensorcl-tests PRIVATE doctest::doctest PNG::PNG JPEG::JPEG)
+  target_link_libraries(sensorcl-tests PRIVATE doctest::doctest PNG::PNG JPEG::JPEG nlohmann_json::nlohmann_json)
   target_compile_definitions(sensorcl-tests PRIVATE
     SENSORCL_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SENSORCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   include(${PROJECT_SOURCE_DIR}/cmake/tests.cmake)

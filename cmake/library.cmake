@@ -30,12 +30,16 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${SENSORCL_VERSION_INC
 # --- Objects ------------------------------------------------------------------
 file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
-     ${PROJECT_SOURCE_DIR}/scene/*.cpp ${PROJECT_SOURCE_DIR}/sensors/*.cpp)
+     ${PROJECT_SOURCE_DIR}/scene/*.cpp ${PROJECT_SOURCE_DIR}/sensors/*.cpp
+     ${PROJECT_SOURCE_DIR}/sensors/scenario/*.cpp)
 add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
 set_target_properties(sensorcl_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(sensorcl_objects PRIVATE ${SENSORCL_WARNINGS})
 target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS})
+# nlohmann-json is header-only and used by the scenario readers alone: the
+# objects see it, the exported libraries do not depend on it.
+target_link_libraries(sensorcl_objects PRIVATE nlohmann_json::nlohmann_json)
 
 # Usage requirements shared by the objects and both libraries. OpenCL and
 # Eigen are public (they appear in <sensorcl/opencl.hpp> and in poses); the

@@ -1,0 +1,332 @@
+// The "scene" and "bodies" parts of a scenario file, and poses
+// (sensors/scenario/scenario.hpp has the format; schema/sensorcl-1.schema.json
+// every key).
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/scenario/scenario_readers.hpp"
+
+namespace sensorcl::scenario {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Quaterniond from_rpy(const Eigen::Vector3d& rpy_rad) {
+  return Eigen::AngleAxisd(rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(rpy_rad.y(), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy_rad.x(), Eigen::Vector3d::UnitX());
+}
+
+Eigen::Affine3f to_affine(const Pose& p, double scale = 1.0) {
+  Eigen::Affine3d a = Eigen::Translation3d(p.position) * p.orientation * Eigen::Scaling(scale);
+  return a.cast<float>();
+}
+
+std::filesystem::path existing_file(JsonObject& o, std::string_view key, const std::filesystem::path& folder) {
+  std::string name;
+  o.read(key, name);
+  if (name.empty()) o.fail(key, "a file name is required");
+  const std::filesystem::path path = folder / name;
+  if (!std::filesystem::is_regular_file(path)) o.fail(key, "file not found: " + path.string());
+  return path;
+}
+
+}  // namespace
+
+Pose read_pose(JsonObject o, const GroundHeight& ground) {
+  const Pose pose = read_pose_fields(o, ground, true);
+  o.finish();
+  return pose;
+}
+
+Pose read_pose_fields(JsonObject& o, const GroundHeight& ground, bool allow_ground) {
+  Pose pose;
+  const bool xyz = o.has("xyz_m");
+  const bool xy = allow_ground && o.has("xy_m"), above = allow_ground && o.has("z_above_ground_m");
+  if (xyz && (xy || above)) o.fail("xyz_m", "give either xyz_m or xy_m with z_above_ground_m, not both");
+  o.read("xyz_m", pose.position);
+  if (xy || above) {
+    std::vector<double> v;
+    o.read("xy_m", v);
+    if (v.size() != 2) o.fail("xy_m", "expected 2 numbers (x, y) with z_above_ground_m");
+    double h = 0;
+    o.read("z_above_ground_m", h);
+    if (!above) o.fail("xy_m", "xy_m needs z_above_ground_m");
+    if (!ground) o.fail("z_above_ground_m", "needs a reference scene (scene.reference) to stand on");
+    pose.position = {v[0], v[1], ground(v[0], v[1]) + h};
+  }
+  if (o.has("rpy_deg") && o.has("quaternion_wxyz")) o.fail("rpy_deg", "give either rpy_deg or quaternion_wxyz, not both");
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  o.read("rpy_deg", rpy);
+  pose.orientation = from_rpy(rpy * kDeg);
+  std::vector<double> q;
+  o.read("quaternion_wxyz", q);
+  if (o.has("quaternion_wxyz")) {
+    if (q.size() != 4) o.fail("quaternion_wxyz", "expected 4 numbers (w, x, y, z)");
+    Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (!(std::abs(quat.norm() - 1.0) < 1e-3))
+      o.fail("quaternion_wxyz", "must be a unit quaternion (norm " + std::to_string(quat.norm()) + ")");
+    pose.orientation = quat.normalized();
+  }
+  return pose;
+}
+
+namespace {
+
+Material read_material(JsonObject o) {
+  Material m;
+  o.read("name", m.name);
+  Eigen::Vector3d albedo = m.albedo.cast<double>();
+  o.read("albedo", albedo, Bounds::between(0, 1));
+  m.albedo = albedo.cast<float>();
+  double reflectance = m.lidar_reflectance;
+  o.read("lidar_reflectance", reflectance, Bounds::between(0, 1));
+  m.lidar_reflectance = static_cast<float>(reflectance);
+  o.finish();
+  return m;
+}
+
+// A shape's mesh ($defs/plane, box, sphere, cylinder, cone).
+Mesh read_shape(const std::string& type, JsonObject o) {
+  Mesh mesh;
+  if (type == "plane") {
+    std::vector<double> size;
+    int segments = 1;
+    o.read("size_m", size, Bounds::positive());
+    o.read("segments", segments, 1, 4096);
+    if (size.size() != 2) o.fail("size_m", "expected 2 numbers (x, y) > 0");
+    mesh = make_plane(float(size[0]), float(size[1]), segments, segments);
+  } else if (type == "box") {
+    Eigen::Vector3d size = Eigen::Vector3d::Ones();
+    o.read("size_m", size, Bounds::positive());
+    mesh = make_box((0.5 * size).cast<float>());
+  } else if (type == "sphere") {
+    double radius = 1;
+    int segments = 32, rings = 16;
+    o.read("radius_m", radius, Bounds::positive());
+    o.read("segments", segments, 3, 4096);
+    o.read("rings", rings, 2, 4096);
+    mesh = make_uv_sphere(float(radius), segments, rings);
+  } else {
+    double radius = 0.5, height = 1;
+    int segments = 32;
+    bool caps = true;
+    o.read("radius_m", radius, Bounds::positive());
+    o.read("height_m", height, Bounds::positive());
+    o.read("segments", segments, 3, 4096);
+    if (type == "cylinder") o.read("caps", caps);
+    mesh = type == "cylinder" ? make_cylinder(float(radius), float(height), segments, caps)
+                              : make_cone(float(radius), float(height), segments);
+  }
+  o.finish();
+  return mesh;
+}
+
+// A mesh file ($defs/mesh_file): the mesh, turned Z-up; `scale` returned.
+Mesh read_mesh_file(JsonObject o, const std::filesystem::path& folder, double& scale) {
+  const std::filesystem::path path = existing_file(o, "file", folder);
+  scale = 1.0;
+  o.read("scale", scale, Bounds::positive());
+  std::string up = "z";
+  o.read_enum<std::string>("up_axis", up, {{"z", "z"}, {"y", "y"}});
+  o.finish();
+  Mesh mesh = load_mesh(path);
+  if (up == "y") {  // Y-up files (glTF, most DCC exports): +90 degrees about x makes +y point along +z
+    const Eigen::Matrix3f r = Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitX()).toRotationMatrix();
+    for (auto& p : mesh.positions) p = r * p;
+    for (auto& n : mesh.normals) n = r * n;
+  }
+  return mesh;
+}
+
+const std::vector<std::string> kShapeTypes = {"plane", "box", "sphere", "cylinder", "cone"};
+
+}  // namespace
+
+GroundHeight read_scene(JsonObject o, Scenario& scenario, const std::filesystem::path& folder,
+                        std::map<std::string, std::vector<InstanceId>>& instances_of_body) {
+  GroundHeight ground;
+  if (auto ref = o.object("reference", "reference_scene")) {
+    uint64_t seed = 1;
+    ref->read("seed", seed);
+    ref->finish();
+    auto info = std::make_shared<ReferenceSceneInfo>(build_reference_scene(scenario.scene, seed));
+    ground = [info](double x, double y) { return double(info->ground_height(float(x), float(y))); };
+  }
+  std::map<std::string, Material> materials;
+  for (JsonObject m : o.objects("materials", "material")) {
+    const std::string where = m.where("name");
+    Material material = read_material(m);
+    if (material.name.empty() || materials.count(material.name))
+      throw Error("material names must be unique and not empty (\"" + material.name + "\")", where);
+    materials[material.name] = material;
+  }
+  for (JsonObject obj : o.objects("objects", "object")) {
+    std::string name = "object", material, body;
+    uint32_t class_id = 0, instance_id = 0;
+    obj.read("name", name);
+    obj.read("material", material);
+    obj.read("class_id", class_id);
+    obj.read("instance_id", instance_id);
+    obj.read("body", body);
+    Pose pose;
+    if (auto p = obj.object("pose", "pose")) pose = read_pose(*p, ground);
+    Mesh mesh;
+    double scale = 1.0;
+    int kinds = 0;
+    for (const std::string& type : kShapeTypes)
+      if (auto shape = obj.object(type, type)) {
+        mesh = read_shape(type, *shape);
+        ++kinds;
+      }
+    if (auto file = obj.object("mesh", "mesh_file")) {
+      mesh = read_mesh_file(*file, folder, scale);
+      ++kinds;
+    }
+    if (kinds != 1) obj.fail("", "an object needs exactly one of plane, box, sphere, cylinder, cone or mesh");
+    if (!material.empty()) {
+      const auto it = materials.find(material);
+      if (it == materials.end()) obj.fail("material", "no material named \"" + material + "\" in scene.materials");
+      mesh.materials = {it->second};
+      mesh.face_materials.clear();
+    }
+    obj.finish();
+    const MeshId id = scenario.scene.add_mesh(std::move(mesh), name);
+    const InstanceId instance = scenario.scene.add_instance(id, to_affine(pose, scale), instance_id, class_id);
+    if (!body.empty()) {
+      if (scale != 1.0) obj.fail("body", "a scaled mesh cannot move with a body (scale the file instead)");
+      instances_of_body[body].push_back(instance);
+      scenario.attachments.push_back({instance, 0, pose});  // body resolved once bodies are read
+    }
+  }
+  o.finish();
+  return ground;
+}
+
+namespace {
+
+// t,x,y,z,roll_deg,pitch_deg,yaw_deg rows (a header line first), times increasing.
+Trajectory read_pose_csv(const std::filesystem::path& path, const std::string& where) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot open pose CSV " + path.string(), where);
+  struct Sample {
+    double t;
+    Pose pose;
+  };
+  std::vector<Sample> samples;
+  std::string line;
+  size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1 || line.empty()) continue;  // header
+    std::stringstream s(line);
+    std::array<double, 7> v{};
+    char comma = ',';
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!(s >> v[i]) || (i + 1 < v.size() && !(s >> comma && comma == ',')) || !std::isfinite(v[i]))
+        throw Error("line " + std::to_string(number) + ": expected t,x,y,z,roll_deg,pitch_deg,yaw_deg", path.string());
+    if (!samples.empty() && !(v[0] > samples.back().t))
+      throw Error("line " + std::to_string(number) + ": times must increase", path.string());
+    Pose p;
+    p.position = {v[1], v[2], v[3]};
+    p.orientation = from_rpy(Eigen::Vector3d(v[4], v[5], v[6]) * kDeg);
+    samples.push_back({v[0], p});
+  }
+  if (samples.size() < 2) throw Error("a pose CSV needs at least two rows after its header", path.string());
+  return [samples](double t) {
+    if (t <= samples.front().t) return samples.front().pose;
+    if (t >= samples.back().t) return samples.back().pose;
+    auto it = std::upper_bound(samples.begin(), samples.end(), t, [](double x, const Sample& s) { return x < s.t; });
+    const Sample& b = *it;
+    const Sample& a = *(it - 1);
+    return interpolate(a.pose, b.pose, (t - a.t) / (b.t - a.t));
+  };
+}
+
+std::shared_ptr<PathFollower> read_path(JsonObject o, double wheelbase) {
+  auto path = std::make_shared<PathFollower>();
+  path->wheelbase = wheelbase;
+  const Json* points = o.raw("waypoints_m");
+  if (!points || !points->is_array() || points->size() < 2)
+    o.fail("waypoints_m", "expected an array of at least 2 [x, y] points");
+  for (size_t i = 0; i < points->size(); ++i) {
+    const Json& p = (*points)[i];
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+        !std::isfinite(p[0].get<double>()) || !std::isfinite(p[1].get<double>()))
+      o.fail("waypoints_m/" + std::to_string(i), "expected [x, y] in metres");
+    path->waypoints.emplace_back(p[0].get<double>(), p[1].get<double>());
+  }
+  o.read("speed_mps", path->speed, Bounds::between(-100, 100));
+  o.read("lookahead_m", path->lookahead, Bounds::positive());
+  o.read("loop", path->loop);
+  o.finish();
+  return path;
+}
+
+}  // namespace
+
+void read_bodies(std::vector<JsonObject> bodies, Scenario& scenario, const GroundHeight& ground,
+                 const std::filesystem::path& folder) {
+  for (JsonObject o : bodies) {
+    ScenarioBody body;
+    o.read("name", body.name);
+    if (body.name.empty() || body.name == "world") o.fail("name", "a body needs a name other than \"world\"");
+    for (const ScenarioBody& b : scenario.bodies)
+      if (b.name == body.name) o.fail("name", "two bodies are named \"" + body.name + "\"");
+    o.read_enum<std::string>("type", body.type, {{"fixed", "fixed"}, {"actor", "actor"}, {"vehicle", "vehicle"}});
+    if (body.type.empty()) o.fail("type", "a body needs a type: fixed, actor or vehicle");
+    Pose pose;
+    if (auto p = o.object("pose", "pose")) pose = read_pose(*p, ground);
+    if (body.type == "fixed") {
+      RigidBodyParams params;
+      params.fixed = true;
+      params.initial.pose = pose;
+      body.id = scenario.world.add_body(params);
+    } else if (body.type == "actor") {
+      ConstantVelocity v;
+      o.read("velocity_mps", v.linear);
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      o.read("angular_velocity_degps", w);
+      v.angular = w * kDeg;
+      body.id = scenario.world.add_kinematic(pose, v);
+    } else {
+      BicycleParams bicycle;
+      o.read("wheelbase_m", bicycle.wheelbase, Bounds::positive());
+      o.read_degrees("max_steer_deg", bicycle.max_steer, {0.0, 90.0, true});
+      auto inputs = o.object("inputs", "vehicle_inputs");
+      auto path = o.object("path", "vehicle_path");
+      const bool replay = o.has("replay_csv");
+      if (int(bool(inputs)) + int(bool(path)) + int(replay) > 1)
+        o.fail("", "a vehicle takes one of inputs, path or replay_csv");
+      if (replay) {
+        if (o.has("pose")) o.fail("pose", "a replayed vehicle takes its poses from replay_csv");
+        const std::filesystem::path csv = existing_file(o, "replay_csv", folder);
+        body.id = scenario.world.add_kinematic(read_pose_csv(csv, o.where("replay_csv")));
+      } else {
+        bicycle.max_steer = std::min(bicycle.max_steer, M_PI / 2 - 1e-6);
+        body.id = scenario.world.add_vehicle(pose, bicycle);
+        double speed = 0, steering = 0;
+        if (inputs) {
+          inputs->read("speed_mps", speed, Bounds::between(-100, 100));
+          inputs->read_degrees("steering_deg", steering, Bounds::between(-90, 90));
+          inputs->finish();
+        }
+        if (path) {
+          body.path = read_path(*path, bicycle.wheelbase);
+          speed = body.path->speed;
+        }
+        scenario.world.set_vehicle_input(body.id, speed, steering);
+      }
+    }
+    o.finish();
+    scenario.bodies.push_back(std::move(body));
+  }
+}
+
+}  // namespace sensorcl::scenario

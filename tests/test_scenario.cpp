@@ -1,0 +1,369 @@
+// Scenario and rig files (sensors/scenario/): the parser against the schema
+// both ways, every shipped file, presets against the C++ presets, defaults,
+// errors naming the JSON path, poses, path following, and the command line.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include <Eigen/Geometry>
+
+#include "sensorcl/sensors/camera.hpp"
+#include "sensorcl/sensors/depth_camera.hpp"
+#include "sensorcl/sensors/gps.hpp"
+#include "sensorcl/sensors/imu.hpp"
+#include "sensorcl/sensors/lidar.hpp"
+#include "sensorcl/sensors/magnetometer.hpp"
+#include "sensorcl/sensors/scenario/json_reader.hpp"
+#include "sensorcl/sensors/scenario/scenario.hpp"
+#include "tests/process.hpp"
+#include "tests/support.hpp"
+
+using namespace sensorcl;
+using sensorcl::test::TempDir;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRoot = SENSORCL_SOURCE_DIR;
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// A scenario that reaches every kind of object the schema defines.
+const char* kAllKeys = R"({
+  "sensorcl": 1, "description": "every key",
+  "scene": {
+    "reference": {"seed": 3},
+    "materials": [{"name": "red", "albedo": [0.8, 0.1, 0.1], "lidar_reflectance": 0.6}],
+    "objects": [
+      {"name": "ground", "plane": {"size_m": [50, 50], "segments": 2}, "material": "red", "class_id": 1, "instance_id": 2,
+       "pose": {"xyz_m": [0, 0, 0], "rpy_deg": [0, 0, 0]}},
+      {"name": "crate", "box": {"size_m": [1, 1, 1]}, "pose": {"xy_m": [3, 4], "z_above_ground_m": 0.5}},
+      {"name": "ball", "sphere": {"radius_m": 0.5, "segments": 12, "rings": 6}, "body": "walker",
+       "pose": {"xyz_m": [0, 0, 1], "quaternion_wxyz": [1, 0, 0, 0]}},
+      {"name": "post", "cylinder": {"radius_m": 0.1, "height_m": 2, "segments": 8, "caps": false}},
+      {"name": "cone", "cone": {"radius_m": 0.2, "height_m": 0.5, "segments": 8}},
+      {"name": "mesh", "mesh": {"file": "box.obj", "scale": 0.01, "up_axis": "y"}}
+    ]
+  },
+  "bodies": [
+    {"name": "pole", "type": "fixed", "pose": {"xyz_m": [1, 2, 0]}},
+    {"name": "walker", "type": "actor", "pose": {"xyz_m": [5, 0, 0]}, "velocity_mps": [1, 0, 0], "angular_velocity_degps": [0, 0, 10]},
+    {"name": "car", "type": "vehicle", "wheelbase_m": 2.5, "max_steer_deg": 30, "pose": {"xyz_m": [0, 0, 0.5]},
+     "inputs": {"speed_mps": 2, "steering_deg": 5}},
+    {"name": "bot", "type": "vehicle", "path": {"waypoints_m": [[0, 0], [10, 0], [10, 10]], "speed_mps": 2, "lookahead_m": 3, "loop": true}},
+    {"name": "ghost", "type": "vehicle", "replay_csv": "poses.csv"}
+  ],
+  "rig": {"description": "all sensor types", "sensors": [
+    {"name": "lidar", "type": "lidar", "frame_id": "lidar_link",
+     "mount": {"body": "car", "xyz_m": [0, 0, 2], "rpy_deg": [0, 0, 0]},
+     "timing": {"rate_hz": 10, "lag_s": 0.01, "window_s": 0.1, "offset_s": 0},
+     "params": {"columns": 90, "channels": 4, "hfov_deg": 360, "scan_direction": "anticlockwise", "vfov_min_deg": -10,
+                "vfov_max_deg": 10, "elevations_deg": [-10, -3, 3, 10], "min_range_m": 0.5, "max_range_m": 80,
+                "beam_shape": "elliptical", "sample_radius": 2, "h_divergence_mrad": 3, "v_divergence_mrad": 2,
+                "beam_sigma": 0.5, "return_mode": "dual", "range_resolution_m": 0.2, "intensity_threshold": 0.01,
+                "falloff_range_m": 50},
+     "noise": {"range_m": 0.02, "intensity": 0.01, "azimuth_deg": 0.01, "elevation_deg": 0.01},
+     "outputs": {"files": true, "mcap": true, "preview_every": 0}},
+    {"name": "cam", "type": "camera", "mount": {"body": "car", "xyz_m": [1, 0, 1.5], "quaternion_wxyz": [1, 0, 0, 0]},
+     "params": {"width_px": 64, "height_px": 32, "supersample": 2, "max_range_m": 500, "shadow_eps": 1e-4,
+                "ambient_rgb": [0.1, 0.1, 0.1], "sky_rgb": [0.5, 0.6, 0.7],
+                "lens": {"model": "brown_conrady", "hfov_deg": 70, "k1": -0.1, "k2": 0.01, "k3": 0, "k4": 0, "p1": 0, "p2": 0},
+                "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance_rgb": [2, 2, 2]},
+                           {"type": "point", "position_m": [0, 0, 10], "intensity_rgb": [50, 50, 50]}]},
+     "filters": [{"type": "box_downsample", "factor": 1, "channel": "color"},
+                 {"type": "resize", "width_px": 32, "height_px": 16, "channel": "color"},
+                 {"type": "gaussian_noise", "sigma": 0.01, "channel": "color", "stage": 1},
+                 {"type": "pixel_noise", "sigma1": 0.01, "sigma2": 0.001, "channel": "color", "stage": 2},
+                 {"type": "gamma", "gamma": 2.2, "channel": "color"},
+                 {"type": "srgb", "channel": "color"},
+                 {"type": "grayscale", "channel": "color"},
+                 {"type": "jpeg", "quality": 80, "channel": "color"},
+                 {"type": "to_rgba8", "channel": "color", "output": "rgba8"}]},
+    {"name": "depth", "type": "depth_camera", "mount": {"body": "car"},
+     "params": {"width_px": 32, "height_px": 16, "hfov_deg": 80, "max_range_m": 100,
+                "lens": {"model": "pinhole", "calibration_px": {"fx": 20, "fy": 20, "cx": 15.5, "cy": 7.5}}}},
+    {"name": "gps", "type": "gps", "mount": {"body": "car"},
+     "params": {"latitude_deg": 43, "longitude_deg": -89.4, "altitude_m": 260, "enu_from_world_rpy_deg": [0, 0, 0]},
+     "noise": {"white_stddev": [1, 1, 2], "random_walk_stddev": [0, 0, 0], "random_walk_time_s": 0,
+               "markov_stddev": [1, 1, 1], "markov_time_s": 30, "bias": [0, 0, 0]}},
+    {"name": "imu", "type": "imu", "mount": {"body": "car"},
+     "noise": {"accel_mps2": {"white_stddev": [0.01, 0.01, 0.01], "scale_error": [0, 0, 0], "range": 160},
+               "gyro_radps": {"white_stddev": [0.001, 0.001, 0.001]}}},
+    {"name": "mag", "type": "magnetometer", "mount": {"body": "car"},
+     "params": {"field_ned_T": [2e-5, 0, 4e-5], "enu_from_world_rpy_deg": [0, 0, 0], "model": "", "latitude_deg": 43,
+                "longitude_deg": -89.4, "altitude_m": 260, "year": 2027},
+     "noise": {"white_stddev": [1e-7, 1e-7, 1e-7], "scale_error": [0, 0, 0], "range": 1e-3}}
+  ]},
+  "run": {"duration_s": 1, "step_s": 0.01, "seed": 7, "devices": 0, "out": "out", "formats": ["files", "mcap"],
+          "mcap_compression": "zstd"}
+})";
+
+const char* kBoxObj = "v 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nf 1 2 3\nf 1 3 4\n";
+const char* kPosesCsv = "t,x,y,z,roll_deg,pitch_deg,yaw_deg\n0,0,0,0,0,0,0\n1,1,0,0,0,0,90\n";
+
+fs::path all_keys_scenario(const TempDir& dir) {
+  write_text(dir / "box.obj", kBoxObj);
+  write_text(dir / "poses.csv", kPosesCsv);
+  write_text(dir / "all.json", kAllKeys);
+  return dir / "all.json";
+}
+
+// A scenario around `rig_json` (the sensors' array) with one car.
+std::string small_scenario(const std::string& sensors) {
+  return R"({"sensorcl": 1, "scene": {"objects": [{"box": {"size_m": [1, 20, 5]}, "pose": {"xyz_m": [10, 0, 0]}}]},
+    "bodies": [{"name": "car", "type": "vehicle"}], "rig": {"sensors": )" + sensors + "}}";
+}
+
+// The error loading `text` as a scenario gives (empty if none).
+std::string load_error(const TempDir& dir, const std::string& text, const std::string& name = "bad.json") {
+  write_text(dir / name, text);
+  try {
+    load_scenario(dir / name);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::map<std::string, std::set<std::string>> schema_keys() {
+  const scenario::Json schema = scenario::read_json_file((kRoot / "schema/sensorcl-1.schema.json").string());
+  std::map<std::string, std::set<std::string>> keys;
+  for (const auto& def : schema.at("$defs").items()) {
+    std::set<std::string>& k = keys[def.key()];
+    for (const auto& p : def.value().at("properties").items()) k.insert(p.key());
+  }
+  return keys;
+}
+
+}  // namespace
+
+TEST_CASE("scenario: the parser reads exactly the schema's keys, kind by kind, both ways") {
+  TempDir dir;
+  const auto scenario = load_scenario(all_keys_scenario(dir));
+  REQUIRE(scenario->sensors.size() == 6);
+  // A rig file and a shipped rig reach the rig_file kind.
+  validate_file(kRoot / "rigs/reference.json");
+  const auto asked = scenario::asked_keys();
+  const auto schema = schema_keys();
+  for (const auto& [kind, keys] : asked) {
+    CAPTURE(kind);
+    REQUIRE(schema.count(kind) == 1);  // every kind the parser reads has a definition
+    for (const std::string& k : keys) {
+      CAPTURE(k);
+      CHECK(schema.at(kind).count(k) == 1);  // every key it asks for is documented
+    }
+  }
+  for (const auto& [kind, keys] : schema) {
+    CAPTURE(kind);
+    if (keys.empty()) continue;  // objects without keys (imu_params) are never asked anything
+    REQUIRE(asked.count(kind) == 1);  // every definition is read
+    for (const std::string& k : keys) {
+      CAPTURE(k);
+      CHECK(asked.at(kind).count(k) == 1);  // every documented key is read
+    }
+  }
+}
+
+TEST_CASE("scenario: values reach the C++ structs, and absent keys keep the C++ defaults") {
+  TempDir dir;
+  const auto s = load_scenario(all_keys_scenario(dir));
+  const auto& lidar = dynamic_cast<const Lidar&>(*s->sensors[0].sensor);
+  CHECK(lidar.params().columns == 90);
+  CHECK(lidar.params().return_mode == ReturnMode::Dual);
+  CHECK(lidar.params().scan_direction == ScanDirection::Anticlockwise);
+  CHECK(lidar.params().h_divergence == doctest::Approx(3e-3));
+  CHECK(lidar.params().noise.azimuth == doctest::Approx(0.01 * M_PI / 180));
+  CHECK(lidar.frame_id() == "lidar_link");
+  CHECK(lidar.timing().lag == doctest::Approx(0.01));
+  const auto& gps = dynamic_cast<const Gps&>(*s->sensors[3].sensor);
+  CHECK(gps.params().latitude == 43);
+  CHECK(gps.params().noise.markov_time == 30);
+  CHECK(s->run.seed == 7);
+  CHECK(s->run.mcap_compression == "zstd");
+  CHECK(s->bodies.size() == 5);
+  CHECK(s->attachments.size() == 1);
+  CHECK(s->attachments[0].body == s->body("walker").id);
+
+  // Defaults: a lidar, camera and IMU with no params equal their default structs.
+  const std::string defaults = small_scenario(R"([
+    {"name": "l", "type": "lidar", "mount": {"body": "car"}},
+    {"name": "c", "type": "camera", "mount": {"body": "car"}},
+    {"name": "i", "type": "imu", "mount": {"body": "car"}}])");
+  write_text(dir / "defaults.json", defaults);
+  const auto d = load_scenario(dir / "defaults.json");
+  const LidarParams lp = dynamic_cast<const Lidar&>(*d->sensors[0].sensor).params(), ld{};
+  CHECK(lp.columns == ld.columns);
+  CHECK(lp.channels == ld.channels);
+  CHECK(lp.hfov == ld.hfov);
+  CHECK(lp.max_range == ld.max_range);
+  CHECK(lp.h_divergence == doctest::Approx(ld.h_divergence));
+  CHECK(lp.return_mode == ld.return_mode);
+  const CameraParams cp = dynamic_cast<const Camera&>(*d->sensors[1].sensor).params(), cd{};
+  CHECK(cp.width == cd.width);
+  CHECK(cp.lens.hfov == doctest::Approx(cd.lens.hfov));
+  CHECK(cp.sky == cd.sky);
+  CHECK(d->sensors[0].sensor->timing().rate == SensorTiming{}.rate);
+  CHECK(d->run.duration_s == ScenarioRunSettings{}.duration_s);
+}
+
+TEST_CASE("scenario: the HDL-32E and VLP-16 presets equal hdl32e() and vlp16()") {
+  TempDir dir;
+  write_text(dir / "p.json", small_scenario(R"([
+    {"name": "a", "preset": "HDL-32E", "mount": {"body": "car"}},
+    {"name": "b", "preset": "VLP-16", "mount": {"body": "car"}}])"));
+  const auto s = load_scenario(dir / "p.json");
+  for (auto [i, expected] : {std::pair{0, hdl32e()}, {1, vlp16()}}) {
+    CAPTURE(i);
+    const LidarParams p = dynamic_cast<const Lidar&>(*s->sensors[i].sensor).params();
+    CHECK(p.columns == expected.columns);
+    CHECK(p.channels == expected.channels);
+    REQUIRE(p.elevations.size() == expected.elevations.size());
+    for (size_t j = 0; j < p.elevations.size(); ++j) CHECK(p.elevations[j] == doctest::Approx(expected.elevations[j]).epsilon(1e-12));
+    CHECK(p.vfov_min == doctest::Approx(expected.vfov_min));
+    CHECK(p.min_range == expected.min_range);
+    CHECK(p.max_range == expected.max_range);
+    CHECK(p.h_divergence == doctest::Approx(expected.h_divergence));
+    CHECK(p.v_divergence == doctest::Approx(expected.v_divergence));
+    CHECK(p.noise.range == expected.noise.range);
+    CHECK(p.scan_direction == expected.scan_direction);
+    CHECK(s->sensors[i].sensor->timing().rate == kVelodyneRate);
+    CHECK(s->sensors[i].sensor->timing().window == doctest::Approx(1.0 / kVelodyneRate));
+  }
+  // The entry's keys win over the preset's, key by key.
+  write_text(dir / "q.json", small_scenario(R"([{"name": "a", "preset": "VLP-16", "mount": {"body": "car"},
+    "params": {"columns": 900}, "timing": {"rate_hz": 20, "window_s": 0.05}}])"));
+  const auto q = load_scenario(dir / "q.json");
+  const LidarParams p = dynamic_cast<const Lidar&>(*q->sensors[0].sensor).params();
+  CHECK(p.columns == 900);
+  CHECK(p.channels == 16);
+  CHECK(q->sensors[0].sensor->timing().rate == 20);
+}
+
+TEST_CASE("scenario: every file under scenarios/ and rigs/ validates, and every preset builds") {
+  size_t files = 0;
+  for (const char* dir : {"scenarios", "rigs"})
+    for (const auto& e : fs::recursive_directory_iterator(kRoot / dir))
+      if (e.path().extension() == ".json") {
+        CAPTURE(e.path());
+        CHECK_NOTHROW(validate_file(e.path()));
+        ++files;
+      }
+  CHECK(files >= 9);  // quickstart, the reference rig and Table 1.1's seven
+  TempDir dir;
+  for (const std::string& name : preset_names()) {
+    CAPTURE(name);
+    const scenario::Json preset = scenario::parse_json(preset_json(name), name);
+    CHECK(preset.contains("type"));
+    write_text(dir / "p.json", small_scenario(R"([{"name": "s", "preset": ")" + name + R"(", "mount": {"body": "car"}}])"));
+    CHECK_NOTHROW(load_scenario(dir / "p.json"));
+  }
+}
+
+TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason") {
+  TempDir dir;
+  const std::string sensor = R"({"name": "l", "type": "lidar", "mount": {"body": "car"}})";
+  struct Case {
+    const char* what;
+    std::string text, where, reason;
+  };
+  const Case cases[] = {
+      {"malformed JSON names the line", "{\"sensorcl\": 1,\n  \"rig\": {\"sensors\": [}\n}", "bad.json:2:", "malformed JSON"},
+      {"unknown key", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"params\": {\"colums\": 3}}]"),
+       "bad.json: /rig/sensors/0/params/colums", "unknown key \"colums\""},
+      {"wrong type", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"params\": {\"columns\": \"many\"}}]"),
+       "bad.json: /rig/sensors/0/params/columns", "expected a non-negative integer, found string"},
+      {"negative rate", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"timing\": {\"rate_hz\": -10}}]"),
+       "bad.json: /rig/sensors/0/timing/rate_hz", "must be > 0 (got -10)"},
+      {"missing mesh", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "nope.obj"}}]}, "rig": {"sensors": []}})",
+       "bad.json: /scene/objects/0/mesh/file", "file not found"},
+      {"unknown body", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"truck\"}}]"),
+       "bad.json: /rig/sensors/0/mount/body", "no body named \"truck\""},
+      {"unknown preset", small_scenario("[{\"name\": \"l\", \"preset\": \"HDL-99\", \"mount\": {\"body\": \"car\"}}]"),
+       "bad.json: /rig/sensors/0/preset", "unknown preset \"HDL-99\""},
+      {"no version", R"({"rig": {"sensors": []}})", "bad.json: /sensorcl", "\"sensorcl\": 1"},
+      {"window longer than the period",
+       small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"timing\": {\"rate_hz\": 10, \"window_s\": 0.5}}]"),
+       "bad.json: /rig/sensors/0", "window"},
+      {"missing rig file", R"({"sensorcl": 1, "rig": "rigs/none.json"})", "bad.json: /rig", "rig file not found"},
+      {"unknown filter", small_scenario("[{\"name\": \"c\", \"type\": \"camera\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"blur\"}]}]"),
+       "bad.json: /rig/sensors/0/filters/0/type", "unknown filter type \"blur\""},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.what);
+    const std::string error = load_error(dir, c.text);
+    CAPTURE(error);
+    CHECK(error.find((dir / c.where).string()) != std::string::npos);
+    CHECK(error.find(c.reason) != std::string::npos);
+  }
+  (void)sensor;
+}
+
+TEST_CASE("scenario: rpy_deg turns about fixed x, y, z as ROS does, and a Y-up mesh stands up") {
+  TempDir dir;
+  write_text(dir / "tall.obj", "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");  // 2 m along +y: up in a Y-up file
+  write_text(dir / "p.json", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "tall.obj", "up_axis": "y"}}]},
+    "bodies": [{"name": "car", "type": "fixed", "pose": {"xyz_m": [1, 2, 3], "rpy_deg": [0, 0, 90]}},
+               {"name": "tilted", "type": "fixed", "pose": {"xyz_m": [0, 0, 0], "rpy_deg": [90, 0, 90]}}],
+    "rig": {"sensors": []}})");
+  const auto s = load_scenario(dir / "p.json");
+  const Pose car = s->world.state(s->body("car").id).pose;
+  CHECK((car.orientation * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm() < 1e-12);
+  CHECK((car.position - Eigen::Vector3d(1, 2, 3)).norm() < 1e-12);
+  // R = Rz(90) Rx(90): y -> z (roll) then z stays z: body y ends up along world z.
+  const Pose tilted = s->world.state(s->body("tilted").id).pose;
+  CHECK((tilted.orientation * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm() < 1e-12);
+  const Mesh& mesh = s->scene.mesh(0);
+  CHECK((mesh.positions[2] - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
+}
+
+TEST_CASE("scenario: a path-following vehicle passes every waypoint of its path") {
+  TempDir dir;
+  write_text(dir / "p.json", R"({"sensorcl": 1,
+    "bodies": [{"name": "bot", "type": "vehicle", "pose": {"xyz_m": [0, 0, 0]},
+                "path": {"waypoints_m": [[20, 0], [40, 20], [40, 50]], "speed_mps": 5, "lookahead_m": 4}}],
+    "rig": {"sensors": []}})");
+  auto s = load_scenario(dir / "p.json");
+  std::vector<double> closest(3, 1e9);
+  const std::vector<Eigen::Vector2d> w = {{20, 0}, {40, 20}, {40, 50}};
+  for (int i = 0; i < 3000; ++i) {
+    s->step(0.01);
+    const Eigen::Vector2d p = s->world.state(s->body("bot").id).pose.position.head<2>();
+    for (size_t k = 0; k < w.size(); ++k) closest[k] = std::min(closest[k], (p - w[k]).norm());
+  }
+  for (double d : closest) CHECK(d < 4.5);  // within the lookahead of each
+  // It stops at the end of an open path.
+  CHECK(s->world.state(s->body("bot").id).linear_velocity.norm() < 1e-9);
+}
+
+TEST_CASE("scenario: sensorcl validate, presets and run exit 2 with one line naming the problem") {
+  TempDir dir;
+  const std::string cli = test::quote(test::tool("sensorcl"));
+  auto r = test::run_process(dir, cli + " --help");
+  CHECK(r.code == 0);
+  CHECK(r.out.find("validate") != std::string::npos);
+  r = test::run_process(dir, cli + " presets");
+  CHECK(r.code == 0);
+  CHECK(r.out.find("OS1-128") != std::string::npos);
+  r = test::run_process(dir, cli + " presets VLP-16");
+  CHECK(r.code == 0);
+  CHECK(scenario::parse_json(r.out, "presets").at("params").at("channels") == 16);
+  r = test::run_process(dir, cli + " validate " + test::quote(kRoot / "scenarios/quickstart.json"));
+  CHECK(r.code == 0);
+  write_text(dir / "neg.json", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"timing\": {\"rate_hz\": -1}}]"));
+  for (const std::string& args : {std::string("validate neg.json"), std::string("run neg.json --out o"),
+                                  std::string("run missing.json"), std::string("run"), std::string("bogus"),
+                                  std::string("run neg.json --seed -1"), std::string("presets NOPE")}) {
+    CAPTURE(args);
+    r = test::run_process(dir, cli + " " + args);
+    CHECK(r.code == 2);
+    CHECK(test::lines_of(r.err).size() == 1);
+    CHECK(r.err.rfind("sensorcl: ", 0) == 0);
+  }
+  r = test::run_process(dir, cli + " validate neg.json");
+  CHECK(r.err.find("/rig/sensors/0/timing/rate_hz") != std::string::npos);
+}
