@@ -27,6 +27,13 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SENSORCL_GENERATED}/include/sensorcl SY
 set(SENSORCL_VERSION_INCLUDE ${SENSORCL_GENERATED}/version)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${SENSORCL_VERSION_INCLUDE}/sensorcl/version.hpp @ONLY)
 
+# --- zstd: MCAP chunk compression (engine/base/mcap_writer.cpp) ------------------
+# Found as a library file, as GeographicLib is: a private dependency whose
+# absolute path the static package's link interface carries, so
+# SensorCLConfig.cmake has nothing to find for it (sensorcl.pc lists libzstd).
+find_path(SENSORCL_ZSTD_INCLUDE_DIR zstd.h REQUIRED)
+find_library(SENSORCL_ZSTD_LIBRARY zstd REQUIRED)
+
 # --- Objects ------------------------------------------------------------------
 file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
@@ -35,7 +42,7 @@ add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
 set_target_properties(sensorcl_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(sensorcl_objects PRIVATE ${SENSORCL_WARNINGS})
-target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS} ${SENSORCL_ZSTD_INCLUDE_DIR})
 
 # Usage requirements shared by the objects and both libraries. OpenCL and
 # Eigen are public (they appear in <sensorcl/opencl.hpp> and in poses); the
@@ -49,7 +56,7 @@ function(sensorcl_usage target)
     $<BUILD_INTERFACE:${SENSORCL_VERSION_INCLUDE}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
-    PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${GeographicLib_LIBRARIES})
+    PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${GeographicLib_LIBRARIES} ${SENSORCL_ZSTD_LIBRARY})
 endfunction()
 include(GNUInstallDirs)
 sensorcl_usage(sensorcl_objects)

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config
   ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers pocl-opencl-icd clinfo
   libeigen3-dev libopenmesh-dev libopenexr-dev libgeographiclib-dev doctest-dev
-  libembree-dev libpng-dev libjpeg62-turbo-dev gnuplot-nox
+  libembree-dev libpng-dev libjpeg62-turbo-dev libzstd-dev gnuplot-nox
   "$@"
 )
 missing=()
