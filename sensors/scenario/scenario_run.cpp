@@ -53,7 +53,7 @@ private:
   std::ofstream out_;
 };
 
-void create_directory(const fs::path& dir) {
+void make_directory(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create directory: " + ec.message(), dir.string());
@@ -61,7 +61,7 @@ void create_directory(const fs::path& dir) {
 
 // Creates DIR/<sensor>/ and removes the frame files of an earlier run.
 void prepare_sensor_dir(const fs::path& dir) {
-  create_directory(dir);
+  make_directory(dir);
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string ext = entry.path().extension().string(), stem = entry.path().stem().string();
@@ -232,7 +232,7 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
     throw Error(std::to_string(run.devices) + " devices requested but only " + std::to_string(devices.size()) +
                     " OpenCL device(s) found (several PoCL CPU devices: POCL_DEVICES=\"pthread pthread\")",
                 "devices");
-  create_directory(run.out);
+  make_directory(run.out);
 
   // Recorders outlive the manager, whose callbacks use them.
   std::unique_ptr<FileOutputs> files;
