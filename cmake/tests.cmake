@@ -23,3 +23,12 @@ set_tests_properties(test_bench PROPERTIES LABELS "bench-smoke")
 add_test(NAME package COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_test.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-test)
 set_tests_properties(package PROPERTIES LABELS "package" TIMEOUT 900)
+# Each of report Table 1.1's rigs runs for one simulated second (label rigs;
+# about a minute each on two cores).
+file(GLOB SENSORCL_TABLE_RIGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/rigs/table-1.1/*.json)
+foreach(rig ${SENSORCL_TABLE_RIGS})
+  get_filename_component(company ${rig} NAME_WE)
+  add_test(NAME rig_${company} COMMAND bash ${PROJECT_SOURCE_DIR}/tests/rig_run_test.sh
+           ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${rig} ${PROJECT_BINARY_DIR}/rig-test-${company})
+  set_tests_properties(rig_${company} PROPERTIES LABELS "rigs" TIMEOUT 900)
+endforeach()

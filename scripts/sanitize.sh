@@ -30,5 +30,5 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/scri
 cd "$build"
 # The package test builds samples/downstream, an uninstrumented program, against
 # this instrumented library: it belongs to the Release suite (scripts/test.sh).
-ctest -j"$jobs" --output-on-failure --timeout 1800 -LE package "$@"
+ctest -j"$jobs" --output-on-failure --timeout 1800 -LE "package|rigs|python" "$@"
 echo "sanitize: the test suite passed under ASan and UBSan"

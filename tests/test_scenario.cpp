@@ -17,6 +17,7 @@
 #include "sensorcl/sensors/magnetometer.hpp"
 #include "sensorcl/sensors/scenario/json_reader.hpp"
 #include "sensorcl/sensors/scenario/scenario.hpp"
+#include "sensorcl/sensors/scenario/scenario_run.hpp"
 #include "tests/process.hpp"
 #include "tests/support.hpp"
 
@@ -366,4 +367,46 @@ TEST_CASE("scenario: sensorcl validate, presets and run exit 2 with one line nam
   }
   r = test::run_process(dir, cli + " validate neg.json");
   CHECK(r.err.find("/rig/sensors/0/timing/rate_hz") != std::string::npos);
+}
+
+namespace {
+
+// Every regular file under `dir`, relative path -> bytes.
+std::map<std::string, std::string> files_under(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "plan.txt")  // plan.txt names the devices
+      files[fs::relative(e.path(), dir).string()] = test::slurp(e.path());
+  return files;
+}
+
+}  // namespace
+
+TEST_SUITE("multi-device") {
+  TEST_CASE("scenario: the same scenario and seed give byte-identical MCAP and files on 1 and 3 devices") {
+    TempDir dir;
+    const fs::path file = all_keys_scenario(dir);
+    std::map<std::string, std::string> outputs[2];
+    std::map<std::string, uint64_t> messages[2];
+    for (int run = 0; run < 2; ++run) {
+      auto s = load_scenario(file);
+      ScenarioRunOptions options;
+      options.devices = run == 0 ? 1u : 3u;
+      options.seconds = 0.5;
+      options.out = dir / ("out" + std::to_string(run));
+      const ScenarioRunSummary summary = run_scenario(*s, options);
+      CHECK(summary.devices.size() == *options.devices);
+      outputs[run] = files_under(*options.out);
+      messages[run] = summary.mcap_messages;
+    }
+    REQUIRE(outputs[0].count("run.mcap") == 1);
+    CHECK(outputs[0].size() == outputs[1].size());
+    for (const auto& [name, bytes] : outputs[0]) {
+      CAPTURE(name);
+      REQUIRE(outputs[1].count(name) == 1);
+      CHECK(bytes == outputs[1].at(name));
+    }
+    CHECK(messages[0] == messages[1]);
+    CHECK(messages[0].at("/lidar") == 4);  // frames k with k / 10 + 0.1 (window) + 0.01 (lag) <= 0.5
+  }
 }
