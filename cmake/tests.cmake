@@ -23,3 +23,12 @@ set_tests_properties(test_bench PROPERTIES LABELS "bench-smoke")
 add_test(NAME package COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_test.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-test)
 set_tests_properties(package PROPERTIES LABELS "package" TIMEOUT 900)
+# MCAP recordings read by the official Python reader (mcap, mcap-ros2-support
+# in a venv under the build tree): tests/mcap_python_test.sh records a run
+# with mcap_record_sample (tests/tools/: not part of sensorcl-tests) and
+# decodes every message with tests/mcap_read_test.py. Exit 77 (skipped) when
+# python3 -m venv or the packages are unavailable.
+sensorcl_executable(mcap_record_sample ${PROJECT_SOURCE_DIR}/tests/tools/mcap_record_sample.cpp)
+add_test(NAME mcap_python COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap_python_test.sh
+         ${PROJECT_BINARY_DIR}/bin ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcap_python PROPERTIES LABELS "python" SKIP_RETURN_CODE 77 TIMEOUT 600)
