@@ -237,7 +237,9 @@ void McapWriter::flush_chunk() {
   put_record(kChunk, c.b);
   index.length = offset_ - index.offset;
   const uint64_t indexes_start = offset_;
-  for (const auto& [channel, entries] : chunk_index_) {
+  for (const auto& channel_entries : chunk_index_) {  // no structured binding: lambdas of clang < 16
+    const uint16_t channel = channel_entries.first;
+    const auto& entries = channel_entries.second;
     Bytes m;
     m.u16(channel);
     m.prefixed([&](Bytes& a) {
