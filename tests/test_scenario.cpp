@@ -101,7 +101,7 @@ const char* kAllKeys = R"({
      "noise": {"white_stddev": [1e-7, 1e-7, 1e-7], "scale_error": [0, 0, 0], "range": 1e-3}}
   ]},
   "run": {"duration_s": 1, "step_s": 0.01, "seed": 7, "devices": 0, "out": "out", "formats": ["files", "mcap"],
-          "mcap_compression": "zstd"}
+          "mcap_compression": "zstd", "mcap_images": "png"}
 })";
 
 const char* kBoxObj = "v 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nf 1 2 3\nf 1 3 4\n";
@@ -409,4 +409,19 @@ TEST_SUITE("multi-device") {
     CHECK(messages[0] == messages[1]);
     CHECK(messages[0].at("/lidar") == 4);  // frames k with k / 10 + 0.1 (window) + 0.01 (lag) <= 0.5
   }
+}
+
+TEST_CASE("scenario: the README's example scenario loads as printed") {
+  const std::string readme = test::slurp(kRoot / "README.md");
+  const size_t start = readme.find("```json\n");
+  REQUIRE(start != std::string::npos);
+  const size_t end = readme.find("```", start + 8);
+  TempDir dir;
+  fs::create_directories(dir / "scenarios");
+  fs::create_directories(dir / "rigs");
+  fs::copy_file(kRoot / "rigs/reference.json", dir / "rigs/reference.json");
+  write_text(dir / "scenarios/readme.json", readme.substr(start + 8, end - start - 8));
+  const auto s = load_scenario(dir / "scenarios/readme.json");
+  CHECK(s->sensors.size() == 4);
+  CHECK(s->body("car").path != nullptr);
 }

@@ -39,6 +39,7 @@ void read_run(JsonObject o, ScenarioRunSettings& run) {
     }
   }
   o.read_enum<std::string>("mcap_compression", run.mcap_compression, {{"none", "none"}, {"zstd", "zstd"}});
+  o.read_enum<std::string>("mcap_images", run.mcap_images, {{"raw", "raw"}, {"png", "png"}, {"jpeg", "jpeg"}});
   o.finish();
 }
 

@@ -16,7 +16,7 @@
 //            name, type, preset, mount (body, xyz_m, rpy_deg or
 //            quaternion_wxyz), timing (rate_hz, lag_s, window_s, offset_s),
 //            params, noise, filters and outputs; defaults are the C++ structs'.
-//   run      duration_s, step_s, seed, devices, out, formats, mcap_compression.
+//   run      duration_s, step_s, seed, devices, out, formats, mcap_compression, mcap_images.
 //
 // Poses: xyz_m in metres; rpy_deg = roll, pitch, yaw in degrees about the
 // fixed x, y, z axes (R = Rz(yaw) Ry(pitch) Rx(roll), as ROS); or
@@ -52,6 +52,7 @@ struct SENSORCL_API ScenarioRunSettings {
   bool write_files = true;             // per-sensor files and manifest.csv
   bool write_mcap = true;              // DIR/run.mcap
   std::string mcap_compression = "none";  // "none" or "zstd"
+  std::string mcap_images = "raw";        // 8-bit images as "raw" Image, or "png" / "jpeg" CompressedImage
 };
 
 // What each vehicle does between steps.

@@ -241,6 +241,8 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   if (run.write_mcap) {
     McapRecorderOptions mcap_options;
     mcap_options.compression = run.mcap_compression == "zstd" ? "zstd" : "";
+    if (run.mcap_images == "png") mcap_options.image_format = ros2::ImageFormat::Png;
+    if (run.mcap_images == "jpeg") mcap_options.image_format = ros2::ImageFormat::Jpeg;
     mcap = std::make_unique<McapRecorder>(run.out / "run.mcap", mcap_options);
   }
   ManagerOptions manager_options{.seed = run.seed};
@@ -291,6 +293,13 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   if (mcap) {
     mcap->close();
     summary.mcap_messages = mcap->message_counts();
+    // The recorder's own counts, for readers to check the file against.
+    TextFile topics(run.out / "mcap_topics.csv");
+    std::string rows = "topic,messages\n";
+    for (const auto& [topic, n] : summary.mcap_messages)
+      rows += format("%s,%llu\n", topic.c_str(), static_cast<unsigned long long>(n));
+    topics.write(rows);
+    topics.close();
   }
   TextFile plan(run.out / "plan.txt");
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -14,6 +14,7 @@
 //                    magnetometer  DIR/<sensor>.csv t,field_x_T,field_y_T,field_z_T
 //                    cameras also DIR/<sensor>/camera_info.yaml
 //   --format mcap    DIR/run.mcap (sensors/mcap_recorder.hpp: ROS 2 messages, /tf, /tf_static)
+//                    and DIR/mcap_topics.csv (topic,messages: what the recorder wrote)
 //   always           DIR/plan.txt (sensors, the device plan, frames per device)
 //
 // Frame files of an earlier run in DIR/<sensor>/ are removed first, so the
