@@ -60,12 +60,16 @@ find_package(nlohmann_json 3 REQUIRED)
 
 include(${PROJECT_SOURCE_DIR}/cmake/library.cmake)
 
+# The executables parse their command lines with CLI11 (header-only, through
+# engine/base/cli.hpp); the library does not use it.
+find_package(CLI11 2.1 CONFIG REQUIRED)
+
 function(sensorcl_executable name)
   add_executable(${name} ${ARGN})
   target_compile_options(${name} PRIVATE ${SENSORCL_WARNINGS})
   # Tools, tests and benchmarks see the engine's internals: the static
   # library (every symbol) and the source root for their own headers.
-  target_link_libraries(${name} PRIVATE sensorcl_static)
+  target_link_libraries(${name} PRIVATE sensorcl_static CLI11::CLI11)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endfunction()
@@ -81,10 +85,8 @@ if(SENSORCL_BUILD_SAMPLES)
 endif()
 
 # The command line (sensors/scenario/cli/main.cpp): sensorcl run | validate | presets.
-find_package(CLI11 CONFIG REQUIRED)
 # (target sensorcl-cli: `sensorcl` names the library; the program is bin/sensorcl).
 sensorcl_executable(sensorcl-cli ${PROJECT_SOURCE_DIR}/sensors/scenario/cli/main.cpp)
-target_link_libraries(sensorcl-cli PRIVATE CLI11::CLI11)
 set_target_properties(sensorcl-cli PROPERTIES OUTPUT_NAME sensorcl)
 
 if(SENSORCL_BUILD_BENCH)

@@ -384,6 +384,48 @@ TEST_CASE("tools: every tool has --help (exit 0) and rejects unknown options (ex
   CHECK(run(dir, quote(tool("quickstart")) + " --seed x").code == 2);
 }
 
+// Every executable parses its command line through engine/base/cli.hpp over
+// CLI11, so each behaves alike; this checks all of them, not a sample.
+TEST_CASE("tools: every executable's command line: --help, and bad numbers and options exit 2 with one line") {
+  TempDir dir;
+  // The arguments that reach each program's options (sensorcl's are under `run`).
+  const std::vector<std::pair<std::string, std::string>> programs = {
+      {"raycast", ""},        {"quickstart", ""},     {"camera_lens", ""},     {"camera_noise", ""},
+      {"custom_sensor", ""},  {"imu_stationary", ""}, {"lidar_walls", ""},     {"reference_scene", ""},
+      {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"sensorcl", "run scenario.json "}};
+  for (const auto& [name, prefix] : programs) {
+    CAPTURE(name);
+    REQUIRE(fs::exists(tool(name)));
+    const std::string program = quote(tool(name)) + " " + prefix;
+    const Run help = run(dir, program + "--help");
+    CHECK(help.code == 0);
+    CHECK(help.out.rfind("usage: " + name, 0) == 0);
+    CHECK(help.err.empty());
+    const bool has_seed = help.out.find("--seed N") != std::string::npos;
+    // Everything writes files, so everything but raycast (stdout) takes --out.
+    if (name != "raycast") CHECK(help.out.find("--out DIR") != std::string::npos);
+
+    std::vector<std::string> bad = {"--no-such-option", "--out"};  // unknown; a value missing
+    if (has_seed)
+      for (const char* seed : {"-1", "1e300", "nan", "3x", "0x10", "' 5'", "18446744073709551616", "''"})
+        bad.push_back("--seed " + std::string(seed));
+    for (const std::string& args : bad) {
+      CAPTURE(args);
+      const Run r = run(dir, program + args);
+      CHECK(r.code == 2);
+      CHECK(one_line(r.err));
+      CHECK(r.err.rfind(name + ": ", 0) == 0);
+      const std::string option = args.substr(0, args.find(' '));
+      CHECK_MESSAGE(r.err.find(option) != std::string::npos, r.err);
+    }
+  }
+  // The seed takes every 64-bit value: a bad one is refused before any work,
+  // the largest is accepted (the run fails later only for its missing file).
+  const Run max_seed = run(dir, quote(tool("sensorcl")) + " run no-such.json --seed 18446744073709551615");
+  CHECK(max_seed.code == 2);
+  CHECK(max_seed.err.find("no-such.json") != std::string::npos);
+}
+
 TEST_CASE("tools: raycast errors name the missing file or the malformed line, exit 1") {
   TempDir dir;
   spit(dir / "cube.obj", kCubeObj);

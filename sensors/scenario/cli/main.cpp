@@ -15,15 +15,13 @@
 // naming the file and JSON path); 1 a failure while running (one line).
 #include <cstdio>
 #include <iostream>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
-
+#include "sensorcl/engine/base/cli.hpp"
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/sensors/scenario/scenario.hpp"
 #include "sensorcl/sensors/scenario/scenario_run.hpp"
@@ -33,44 +31,32 @@ using namespace sensorcl;
 namespace {
 
 [[noreturn]] void usage_error(const std::string& reason) {
+  std::fflush(stdout);
   std::fprintf(stderr, "sensorcl: %s\n", reason.c_str());
   std::exit(2);
 }
 
-// The first line of a CLI11 message, without its trailing full stop.
-std::string first_line(const std::string& text) {
-  std::string line = text.substr(0, text.find('\n'));
-  return line;
-}
-
+// What `run` was given; CLI::Option::count() says which options override
+// the file's "run" object.
 struct RunArgs {
-  std::string scenario;
-  std::optional<std::string> out, formats, rig;
-  std::optional<double> seconds;
-  std::optional<std::string> seed;  // read as text: "-1" and "1e300" are errors, not 2^64 - 1
-  std::optional<unsigned> devices;
+  std::string scenario, out, formats, rig;
+  double seconds = 0;
+  uint64_t seed = 0;
+  unsigned devices = 0;
   bool progress = false, no_progress = false;
+  CLI::App* command = nullptr;
+  bool given(const char* name) const { return command->count(name) > 0; }
 };
-
-uint64_t parse_seed(const std::string& text) {
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
-    usage_error("--seed: expected an integer in [0, 2^64 - 1], got \"" + text + "\"");
-  try {
-    return std::stoull(text);
-  } catch (const std::exception&) {
-    usage_error("--seed: " + text + " is out of range [0, 2^64 - 1]");
-  }
-}
 
 int run_command(const RunArgs& a) {
   ScenarioRunOptions options;
-  if (a.out) options.out = *a.out;
-  if (a.seconds) options.seconds = *a.seconds;
-  if (a.seed) options.seed = parse_seed(*a.seed);
-  if (a.devices) options.devices = *a.devices;
-  if (a.formats) {
+  if (a.given("--out")) options.out = a.out;
+  if (a.given("--seconds")) options.seconds = a.seconds;
+  if (a.given("--seed")) options.seed = a.seed;
+  if (a.given("--devices")) options.devices = a.devices;
+  if (a.given("--format")) {
     options.files = options.mcap = false;
-    std::stringstream list(*a.formats);
+    std::stringstream list(a.formats);
     std::string f;
     while (std::getline(list, f, ',')) {
       if (f == "files") options.files = true;
@@ -81,7 +67,7 @@ int run_command(const RunArgs& a) {
   options.progress = a.progress || (!a.no_progress && ::isatty(STDERR_FILENO));
   std::unique_ptr<Scenario> scenario;
   try {
-    scenario = load_scenario(a.scenario, a.rig.value_or(""));
+    scenario = load_scenario(a.scenario, a.rig);
   } catch (const Error& e) {
     usage_error(e.what());
   }
@@ -126,21 +112,21 @@ int presets_command(const std::string& name) {
 int main(int argc, char** argv) {
   CLI::App app{"sensorcl: run, check and inspect SensorCL scenario files (schema/sensorcl-1.schema.json)",
                "sensorcl"};
+  cli::apply_style(app);
   app.require_subcommand(1);
-  app.set_help_all_flag("--help-all", "help for every subcommand");
 
   RunArgs run;
   CLI::App* run_cmd = app.add_subcommand("run", "run a scenario; outputs under --out (default: the file's run.out)");
-  run_cmd->add_option("scenario", run.scenario, "the scenario file (JSON)")->required();
+  cli::apply_style(*run_cmd);
+  run.command = run_cmd;
+  run_cmd->add_option("SCENARIO", run.scenario, "the scenario file (JSON)")->required();
   run_cmd->add_option("--out", run.out, "output folder")->type_name("DIR");
-  run_cmd->add_option("--seconds", run.seconds, "simulated seconds (default: the file's run.duration_s)")
-      ->type_name("S")
-      ->check(CLI::Range(1e-9, 1e7));
-  run_cmd->add_option("--seed", run.seed, "seed of every sensor's noise, 0 .. 2^64-1 (default: the file's)")
-      ->type_name("N");
-  run_cmd->add_option("--devices", run.devices, "use the first N OpenCL devices (default: the file's; 0 all)")
-      ->type_name("N")
-      ->check(CLI::Range(0u, 1024u));
+  cli::add_number(*run_cmd, "--seconds", "S", "simulated seconds (default: the file's run.duration_s)", &run.seconds,
+                  cli::Range{1e-9, 1e7});
+  cli::add_number(*run_cmd, "--seed", "N", "seed of every sensor's noise (default: the file's)", &run.seed,
+                  cli::kAnySeed);
+  cli::add_number(*run_cmd, "--devices", "N", "use the first N OpenCL devices (default: the file's; 0 all)",
+                  &run.devices, cli::Range{0u, 1024u});
   run_cmd->add_option("--format", run.formats, "what to write: mcap, files or mcap,files (default: the file's)")
       ->type_name("LIST");
   run_cmd->add_option("--rig", run.rig, "a rig file that replaces the scenario's rig")->type_name("FILE");
@@ -149,25 +135,16 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> validate_files;
   CLI::App* validate_cmd = app.add_subcommand("validate", "check scenario and rig files without running them");
-  validate_cmd->add_option("files", validate_files, "scenario or rig files")->required();
+  cli::apply_style(*validate_cmd);
+  validate_cmd->add_option("FILE", validate_files, "scenario or rig files")->required();
 
   std::string preset;
   CLI::App* presets_cmd = app.add_subcommand("presets", "list the sensor presets, or print one as JSON");
-  presets_cmd->add_option("name", preset, "a preset name");
+  cli::apply_style(*presets_cmd);
+  presets_cmd->add_option("NAME", preset, "a preset name");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    usage_error(first_line(e.what()) + " (see --help)");
-  }
-  if (run_cmd->parsed()) {
-    if (run.seconds && !(*run.seconds > 0)) usage_error("--seconds must be > 0");
-    return run_command(run);
-  }
+  cli::parse_or_exit(app, argc, argv);
+  if (run_cmd->parsed()) return run_command(run);
   if (validate_cmd->parsed()) return validate_command(validate_files);
   return presets_command(preset);
 }
