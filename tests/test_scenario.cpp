@@ -274,6 +274,8 @@ TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason"
   };
   const Case cases[] = {
       {"malformed JSON names the line", "{\"sensorcl\": 1,\n  \"rig\": {\"sensors\": [}\n}", "bad.json:2:", "malformed JSON"},
+      // nlohmann throws out_of_range, not parse_error, for this (the fuzzer's find).
+      {"a number beyond double names the line", "{\"sensorcl\": 1,\n\n  \"x\": 4e99999}", "bad.json:3:8", "number overflow"},
       {"unknown key", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"params\": {\"colums\": 3}}]"),
        "bad.json: /rig/sensors/0/params/colums", "unknown key \"colums\""},
       {"wrong type", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"params\": {\"columns\": \"many\"}}]"),

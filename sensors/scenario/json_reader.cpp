@@ -218,6 +218,23 @@ Json parse_json(const std::string& text, const std::string& file) {
     const auto colon = reason.find(": ");
     if (colon != std::string::npos) reason = reason.substr(colon + 2);
     throw Error("malformed JSON: " + reason, file + ":" + std::to_string(line) + ":" + std::to_string(column));
+  } catch (const Json::out_of_range& e) {
+    // A number beyond double ("1e999"): nlohmann gives no position, but
+    // names the token ("number overflow parsing '1e999'"); its first
+    // occurrence is where the parser stopped.
+    std::string reason = e.what();
+    const auto open = reason.find('\''), close = reason.rfind('\'');
+    const auto colon = reason.find("] ");
+    if (colon != std::string::npos) reason = reason.substr(colon + 2);
+    std::string where = file;
+    if (open != std::string::npos && close > open) {
+      const auto at = text.find(std::string(e.what()).substr(open + 1, close - open - 1));
+      if (at != std::string::npos) {
+        const auto [line, column] = line_and_column(text, at);
+        where += ":" + std::to_string(line) + ":" + std::to_string(column);
+      }
+    }
+    throw Error("malformed JSON: " + reason, where);
   }
 }
 
