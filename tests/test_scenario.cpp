@@ -268,6 +268,7 @@ TEST_CASE("scenario: every file under scenarios/ and rigs/ validates, and every 
 TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason") {
   TempDir dir;
   const std::string sensor = R"({"name": "l", "type": "lidar", "mount": {"body": "car"}})";
+  write_text(dir / "broken.obj", "f 1 2 3\n");  // a face without vertices
   struct Case {
     const char* what;
     std::string text, where, reason;
@@ -282,6 +283,12 @@ TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason"
        "bad.json: /rig/sensors/0/params/columns", "expected a non-negative integer, found string"},
       {"negative rate", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"timing\": {\"rate_hz\": -10}}]"),
        "bad.json: /rig/sensors/0/timing/rate_hz", "must be > 0 (got -10)"},
+      {"a size beyond float", R"({"sensorcl": 1, "scene": {"objects": [{"box": {"size_m": [1, 2, 4e50]}}]}, "rig": {"sensors": []}})",
+       "bad.json: /scene/objects/0/box/size_m/2", "within +-3.4e+38 (a float's range)"},
+      {"a bad number in an array", R"({"sensorcl": 1, "scene": {"objects": [{"box": {"size_m": [1, "2", 3]}}]}, "rig": {"sensors": []}})",
+       "bad.json: /scene/objects/0/box/size_m/1", "expected a number, found string"},
+      {"a malformed mesh file names its object", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "broken.obj"}}]}, "rig": {"sensors": []}})",
+       "bad.json: /scene/objects/0", "broken.obj: face 0"},
       {"missing mesh", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "nope.obj"}}]}, "rig": {"sensors": []}})",
        "bad.json: /scene/objects/0/mesh/file", "file not found"},
       {"unknown body", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"truck\"}}]"),

@@ -24,9 +24,11 @@ std::string number_text(double v) {
   return s.str();
 }
 
-std::string bounds_text(const Bounds& b) {
-  if (b.max >= 1e300) return (b.open_min ? "> " : ">= ") + number_text(b.min);
-  if (b.min <= -1e300) return "<= " + number_text(b.max);
+// What `v` should have been.
+std::string bounds_text(const Bounds& b, double v) {
+  if (std::abs(v) > kFloatRange && std::isfinite(v)) return "within +-" + number_text(kFloatRange) + " (a float's range)";
+  if (b.max >= kFloatRange) return (b.open_min ? "> " : ">= ") + number_text(b.min);
+  if (b.min <= -kFloatRange) return "<= " + number_text(b.max);
   return std::string("in ") + (b.open_min ? "(" : "[") + number_text(b.min) + ", " + number_text(b.max) + "]";
 }
 
@@ -97,7 +99,7 @@ void JsonObject::read(std::string_view key, double& out, Bounds bounds) {
   const Json& v = value(key);
   if (!v.is_number()) fail(key, "expected a number, found " + json_type_name(v));
   const double d = v.get<double>();
-  if (!within(d, bounds)) fail(key, "must be " + bounds_text(bounds) + " (got " + number_text(d) + ")");
+  if (!within(d, bounds)) fail(key, "must be " + bounds_text(bounds, d) + " (got " + number_text(d) + ")");
   out = d;
 }
 
@@ -153,10 +155,10 @@ void JsonObject::read(std::string_view key, std::vector<double>& out, Bounds bou
   if (!v.is_array()) fail(key, "expected an array of numbers, found " + json_type_name(v));
   std::vector<double> values;
   for (size_t i = 0; i < v.size(); ++i) {
-    const std::string item = std::string(key) + "/" + std::to_string(i);
-    if (!v[i].is_number()) fail(item, "expected a number, found " + json_type_name(v[i]));
+    const std::string item = where(key) + "/" + std::to_string(i);  // an index, not a key to escape
+    if (!v[i].is_number()) throw Error("expected a number, found " + json_type_name(v[i]), item);
     const double d = v[i].get<double>();
-    if (!within(d, bounds)) fail(item, "must be " + bounds_text(bounds) + " (got " + number_text(d) + ")");
+    if (!within(d, bounds)) throw Error("must be " + bounds_text(bounds, d) + " (got " + number_text(d) + ")", item);
     values.push_back(d);
   }
   out = std::move(values);

@@ -31,11 +31,14 @@ namespace sensorcl::scenario {
 using Json = nlohmann::json;
 
 // A closed interval check on a number; `open_min` excludes min.
+// Unbounded sides stop at kFloatRange: most parameters end up as floats,
+// and a larger value would become infinite there (a 4e50 m box).
+inline constexpr double kFloatRange = 3.4e38;
 struct Bounds {
-  double min = -1e300, max = 1e300;
+  double min = -kFloatRange, max = kFloatRange;
   bool open_min = false;
-  static Bounds positive() { return {0.0, 1e300, true}; }
-  static Bounds non_negative() { return {0.0, 1e300, false}; }
+  static Bounds positive() { return {0.0, kFloatRange, true}; }
+  static Bounds non_negative() { return {0.0, kFloatRange, false}; }
   static Bounds between(double lo, double hi) { return {lo, hi, false}; }
 };
 

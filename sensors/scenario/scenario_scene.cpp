@@ -180,13 +180,22 @@ GroundHeight read_scene(JsonObject o, Scenario& scenario, const std::filesystem:
     Mesh mesh;
     double scale = 1.0;
     int kinds = 0;
+    // The mesh builders' and readers' errors name no JSON path: add the object's.
+    const auto at_object = [&obj](auto build) {
+      try {
+        return build();
+      } catch (const Error& e) {
+        if (e.where().rfind(obj.file() + ":", 0) == 0) throw;
+        throw Error(e.what(), obj.where());
+      }
+    };
     for (const std::string& type : kShapeTypes)
       if (auto shape = obj.object(type, type)) {
-        mesh = read_shape(type, *shape);
+        mesh = at_object([&] { return read_shape(type, *shape); });
         ++kinds;
       }
     if (auto file = obj.object("mesh", "mesh_file")) {
-      mesh = read_mesh_file(*file, folder, scale);
+      mesh = at_object([&] { return read_mesh_file(*file, folder, scale); });
       ++kinds;
     }
     if (kinds != 1) obj.fail("", "an object needs exactly one of plane, box, sphere, cylinder, cone or mesh");
