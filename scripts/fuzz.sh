@@ -8,7 +8,7 @@
 # build-fuzz/artifacts/. The working corpus (build-fuzz/corpus/<harness>/)
 # grows across runs. libFuzzer's seed is SENSORCL_FUZZ_SEED (default 1).
 #
-# Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]   harnesses: obj ply stl off texture pcd plypoints exr
+# Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]   harnesses: obj ply stl off texture pcd plypoints exr scenario
 # JOBS=N sets build parallelism (default 2).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,7 +18,7 @@ seed=${SENSORCL_FUZZ_SEED:-1}  # fixed, so a run that fails can be repeated
 shift || true
 harnesses=("$@")
 bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off texture pcd plypoints exr)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off texture pcd plypoints exr scenario)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSENSORCL_FUZZ=ON \
@@ -29,6 +29,16 @@ cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
 
 rm -rf "$build/seeds"
 "$build/bin/fuzz_corpus" "$build/seeds"
+# Scenario seeds: the repository's scenario and rig files, as users write
+# them, with a box for the reference scene (which fuzz_scenario skips) and
+# the ground heights made plain z.
+mkdir -p "$build/seeds/scenario"
+i=0
+for f in "$root"/scenarios/*.json "$root"/rigs/*.json "$root"/rigs/*/*.json; do
+  sed -E -e 's/\{"reference": \{[^}]*\}\}/{"objects": [{"box": {"size_m": [1, 20, 5]}, "pose": {"xyz_m": [10, 0, 0]}}]}/' \
+    -e 's/"xy_m": \[([^]]*)\], "z_above_ground_m": ([-0-9.]+)/"xyz_m": [\1, \2]/' \
+    "$f" >"$build/seeds/scenario/$((i++))-$(basename "$f")"
+done
 mkdir -p "$build/artifacts"
 symbolizer=$(ls /usr/lib/llvm-*/bin/llvm-symbolizer 2>/dev/null | sort -V | tail -n 1 || true)
 [ -n "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
