@@ -151,7 +151,10 @@ TEST_CASE("scenario: the parser reads exactly the schema's keys, kind by kind, b
   validate_file(kRoot / "rigs/reference.json");
   const auto asked = scenario::asked_keys();
   const auto schema = schema_keys();
-  for (const auto& [kind, keys] : asked) {
+  // (no structured bindings in CAPTURE: clang before 16 cannot capture them)
+  for (const auto& entry : asked) {
+    const std::string& kind = entry.first;
+    const auto& keys = entry.second;
     CAPTURE(kind);
     REQUIRE(schema.count(kind) == 1);  // every kind the parser reads has a definition
     for (const std::string& k : keys) {
@@ -159,7 +162,9 @@ TEST_CASE("scenario: the parser reads exactly the schema's keys, kind by kind, b
       CHECK(schema.at(kind).count(k) == 1);  // every key it asks for is documented
     }
   }
-  for (const auto& [kind, keys] : schema) {
+  for (const auto& entry : schema) {
+    const std::string& kind = entry.first;
+    const auto& keys = entry.second;
     CAPTURE(kind);
     if (keys.empty()) continue;  // objects without keys (imu_params) are never asked anything
     REQUIRE(asked.count(kind) == 1);  // every definition is read
@@ -218,7 +223,9 @@ TEST_CASE("scenario: the HDL-32E and VLP-16 presets equal hdl32e() and vlp16()")
     {"name": "a", "preset": "HDL-32E", "mount": {"body": "car"}},
     {"name": "b", "preset": "VLP-16", "mount": {"body": "car"}}])"));
   const auto s = load_scenario(dir / "p.json");
-  for (auto [i, expected] : {std::pair{0, hdl32e()}, {1, vlp16()}}) {
+  for (const auto& entry : {std::pair{0, hdl32e()}, {1, vlp16()}}) {
+    const int i = entry.first;
+    const LidarParams& expected = entry.second;
     CAPTURE(i);
     const LidarParams p = dynamic_cast<const Lidar&>(*s->sensors[i].sensor).params();
     CHECK(p.columns == expected.columns);
@@ -410,7 +417,9 @@ TEST_SUITE("multi-device") {
     }
     REQUIRE(outputs[0].count("run.mcap") == 1);
     CHECK(outputs[0].size() == outputs[1].size());
-    for (const auto& [name, bytes] : outputs[0]) {
+    for (const auto& entry : outputs[0]) {
+      const std::string& name = entry.first;
+      const auto& bytes = entry.second;
       CAPTURE(name);
       REQUIRE(outputs[1].count(name) == 1);
       CHECK(bytes == outputs[1].at(name));

@@ -393,7 +393,9 @@ TEST_CASE("tools: every executable's command line: --help, and bad numbers and o
       {"raycast", ""},        {"quickstart", ""},     {"camera_lens", ""},     {"camera_noise", ""},
       {"custom_sensor", ""},  {"imu_stationary", ""}, {"lidar_walls", ""},     {"reference_scene", ""},
       {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"sensorcl", "run scenario.json "}};
-  for (const auto& [name, prefix] : programs) {
+  for (const auto& entry : programs) {
+    const std::string& name = entry.first;  // not a structured binding: CAPTURE (clang < 16)
+    const std::string& prefix = entry.second;
     CAPTURE(name);
     REQUIRE(fs::exists(tool(name)));
     const std::string program = quote(tool(name)) + " " + prefix;
