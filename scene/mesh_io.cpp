@@ -30,6 +30,7 @@
 #include "sensorcl/engine/base/image_io.hpp"
 #include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/scene/mesh_io_detail.hpp"
+#include "sensorcl/scene/triangulate.hpp"
 
 namespace sensorcl::mesh_io {
 
@@ -122,16 +123,79 @@ std::string read_file(const fs::path& file) {
 
 namespace {
 
-void check_counts(const Mesh& mesh, size_t faces, const Expected& ex, const fs::path& file) {
+void check_counts(const Mesh& mesh, const Polygons& faces, const Expected& ex, const fs::path& file) {
   if (ex.vertices != kUnknown && mesh.positions.size() != ex.vertices)
     fail("OpenMesh's reader delivered " + std::to_string(mesh.positions.size()) +
              " vertices but the file has " + std::to_string(ex.vertices),
          file);
-  if (faces != ex.faces || mesh.triangles.size() != ex.triangles)
-    fail("OpenMesh's reader delivered " + std::to_string(faces) + " faces (" +
-             std::to_string(mesh.triangles.size()) + " triangles) but the file has " +
-             std::to_string(ex.faces) + " faces (" + std::to_string(ex.triangles) + " triangles)",
+  const size_t triangles = faces.corners.size() - 2 * faces.size();
+  if (faces.size() != ex.faces || triangles != ex.triangles)
+    fail("OpenMesh's reader delivered " + std::to_string(faces.size()) + " faces (" + std::to_string(triangles) +
+             " triangles) but the file has " + std::to_string(ex.faces) + " faces (" +
+             std::to_string(ex.triangles) + " triangles)",
          file);
+}
+
+// The faces' triangles: per triangle its corners as indices into faces.corners, and its face.
+struct FaceTriangles {
+  std::vector<std::array<uint32_t, 3>> corners;
+  std::vector<uint32_t> face_of;
+};
+
+// What triangulation could not do cleanly, reported once per file (nothing is dropped).
+void report_triangulation(size_t degenerate, size_t first_degenerate, size_t forced, size_t first_forced,
+                          const fs::path& file) {
+  if (degenerate > 0)
+    log_warning(file.string(), ": ", degenerate, " triangle(s) of faces with more than 3 corners have no area ",
+                "(repeated or collinear corners; first in face ", first_degenerate, ", counting from 0); kept");
+  if (forced > 0)
+    log_warning(file.string(), ": ", forced, " triangle(s) of faces that cross themselves (first: face ",
+                first_forced, ", counting from 0) may overlap or leave gaps; kept");
+}
+
+// Triangle i of face f: n - 2 per face, in face order; triangles keep the faces' winding.
+FaceTriangles triangulate_faces(const std::vector<Eigen::Vector3f>& positions, const Polygons& faces,
+                                const fs::path& file) {
+  FaceTriangles out;
+  out.corners.reserve(faces.corners.size() - 2 * faces.size());
+  out.face_of.reserve(out.corners.capacity());
+  size_t degenerate = 0, first_degenerate = 0, forced = 0, first_forced = 0;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto base = static_cast<uint32_t>(faces.start[f]);
+    const PolygonTriangles t = triangulate_polygon(positions, faces.face(f));
+    for (const auto& tri : t.triangles) {
+      out.corners.push_back({base + tri[0], base + tri[1], base + tri[2]});
+      out.face_of.push_back(static_cast<uint32_t>(f));
+    }
+    if (t.degenerate > 0 && degenerate == 0) first_degenerate = f;
+    if (t.forced > 0 && forced == 0) first_forced = f;
+    degenerate += t.degenerate;
+    forced += t.forced;
+  }
+  report_triangulation(degenerate, first_degenerate, forced, first_forced, file);
+  return out;
+}
+
+// Mesh::texcoords per triangle corner from per-vertex (u, v).
+void apply_vertex_texcoords(Mesh& mesh, const std::vector<Eigen::Vector2f>& uv) {
+  if (uv.empty()) return;
+  mesh.texcoords.resize(mesh.triangles.size());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (size_t c = 0; c < 3; ++c) mesh.texcoords[t][c] = uv[mesh.triangles[t][c]];
+}
+
+// Triangles of the faces (OBJ: the scan's faces, which keep repeated corners), and what
+// per-corner data the format has.
+void add_triangles(Mesh& mesh, Format format, const OpenMeshResult& read, const Expected& ex,
+                   const fs::path& file) {
+  const Polygons& faces = format == Format::obj ? obj_faces(ex.obj, read.faces, file) : read.faces;
+  check_counts(mesh, faces, ex, file);
+  const FaceTriangles t = triangulate_faces(mesh.positions, faces, file);
+  mesh.triangles.resize(t.corners.size());
+  for (size_t i = 0; i < t.corners.size(); ++i)
+    for (size_t c = 0; c < 3; ++c) mesh.triangles[i][c] = faces.corners[t.corners[i][c]];
+  if (format == Format::obj) apply_obj_surface(mesh, ex.obj, t.corners, t.face_of, file);
+  apply_vertex_texcoords(mesh, read.vertex_texcoords);
 }
 
 Format format_of(const fs::path& file) {
@@ -226,11 +290,10 @@ Mesh load_mesh(const std::filesystem::path& file) {
   if (!read.error.empty()) fail(read.error, file);
   Mesh mesh = std::move(read.mesh);
   if (format == Format::stl) {
-    restore_stl_facets(mesh, ex, file);
+    restore_stl_facets(mesh, read.faces, ex, file);
   } else {
-    check_counts(mesh, read.faces, ex, file);
+    add_triangles(mesh, format, read, ex, file);
   }
-  if (format == Format::obj) apply_obj_surface(mesh, ex.obj, file);
   mesh.validate(file.string());
   for (const std::string& what : read.dropped)
     log_warning(file.string(), ": vertex ", what, " given for only some of the vertices the faces use are ignored");

@@ -17,9 +17,20 @@ namespace sensorcl {
 
 // Loads OBJ, PLY (ASCII and binary), STL (ASCII and binary) and OFF (ASCII) through
 // OpenMesh's readers, chosen by the (case-insensitive) extension.
-//  - Every face of the file is kept. Polygons with n > 3 corners are fan-triangulated as
-//    (0,i,i+1); triangles are in the file's face order. STL facets keep their file order
-//    and count, degenerate facets included (OpenMesh merges equal STL vertices).
+//  - Every face of the file is kept. Polygons with n > 3 corners become n - 2 triangles
+//    covering exactly the polygon (scene/triangulate.hpp: ear clipping in the best-fit
+//    plane, so concave faces, keyhole faces whose corners repeat and slightly bent faces are
+//    right; convex ones give the fan (0,i,i+1) as before); triangles are in the file's face
+//    order and keep its winding. Zero-area triangles (repeated or collinear corners) and
+//    those of self-crossing faces are kept and counted in one warning per file. STL facets
+//    keep their file order and count, degenerate facets included (OpenMesh merges equal STL
+//    vertices).
+//  - PLY texture coordinates (u v, s t or texture_u texture_v, per vertex) become
+//    Mesh::texcoords per triangle corner, when every vertex a face uses has them.
+//  - Harmless oddities load with a warning: a PLY header line that declares nothing
+//    ("Created by Blender3D" without "comment"; one that names a type or a keyword is an
+//    error, as a misspelt declaration would misread the body), an OBJ "usemtl" without a
+//    name (the faces after it get the default material).
 //  - Per-vertex normals and colours are kept when the file has them for every vertex a
 //    triangle uses (given for only some, they are dropped with a warning, engine/base/log.hpp).
 //    Colours become float RGB: 8-bit values are divided by 255, float values are kept as
@@ -47,10 +58,11 @@ namespace sensorcl {
 //      load. A missing, unreadable or corrupt texture file throws sensorcl::Error naming it.
 //    Malformed MTL statements throw sensorcl::Error with where = the MTL file and "line N"
 //    in what().
-//  - Throws sensorcl::Error (where = the file path) for a missing file, an unsupported
-//    extension, a file the reader rejects or would misread (truncated, malformed, layouts
-//    OpenMesh 9 cannot read), non-finite vertices, out-of-range face indices, a mesh without
-//    faces and any face count that differs from what the file declares.
+//  - Throws sensorcl::Error (where = the file path; OBJ and OFF name the line) for a missing
+//    file, an unsupported extension, a file the reader rejects or would misread (truncated,
+//    malformed, layouts OpenMesh 9 cannot read), non-finite vertices, out-of-range face
+//    indices, a mesh without faces and any face count that differs from what the file
+//    declares.
 // Logs the file and its vertex and triangle counts at info level (engine/base/log.hpp).
 // Thread-safe: OpenMesh's reader singletons are shared, so reads are serialised internally.
 SENSORCL_API Mesh load_mesh(const std::filesystem::path& file);

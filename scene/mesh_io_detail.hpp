@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -91,25 +92,43 @@ private:
   size_t pos_;
 };
 
-// OBJ surface data the scan collects itself (OpenMesh's OBJ reader gives neither material
-// names per face nor per-corner texture coordinates to an importer): texture coordinates,
-// and per triangle (after fan triangulation, file order) its corners' "vt" indices and the
-// name of the material in effect.
+// Faces as a file lists them (corners may repeat: keyholes): the vertex indices of face f are
+// corners[start[f] .. start[f + 1]).
+struct Polygons {
+  std::vector<uint32_t> corners;
+  std::vector<size_t> start{0};
+  size_t size() const { return start.size() - 1; }
+  std::span<const uint32_t> face(size_t f) const {
+    return std::span<const uint32_t>(corners).subspan(start[f], start[f + 1] - start[f]);
+  }
+  template <class Range>
+  void add(const Range& face) {
+    corners.insert(corners.end(), std::begin(face), std::end(face));
+    start.push_back(corners.size());
+  }
+};
+
+// OBJ data the scan collects itself: OpenMesh's OBJ reader gives neither material names per
+// face nor per-corner texture coordinates to an importer, and drops every repeated corner of
+// a face (a keyhole's bridge), so the faces are taken from here. Per corner and per face in
+// file order.
 struct ObjSurface {
+  Polygons faces;                                         // 0-based vertex indices
+  std::vector<uint32_t> corner_texcoords;                 // per corner, 0-based "vt"; kNone: none
+  std::vector<uint32_t> face_material;                    // per face, into names; kNone: none
   std::vector<Eigen::Vector2f> texcoords;                 // "vt" lines (u, v), file order
-  std::vector<std::array<uint32_t, 3>> corner_texcoords;  // per triangle, 0-based; kNone: none
-  std::vector<uint32_t> triangle_material;                // per triangle, into names; kNone: none
   std::vector<std::string> names;                         // usemtl names, in order of first use
   std::vector<std::pair<std::string, size_t>> libraries;  // mtllib file names and their lines
   std::string deferred_error;  // a bad "vt" line: reported unless OpenMesh rejects the file first
   size_t max_texcoord = 0, max_texcoord_line = 0;  // largest 1-based vt index used, its line
+  size_t max_vertex = 0, max_vertex_line = 0;      // largest 1-based vertex index used, its line
 };
 
 // What the scan of a file found, to compare with what OpenMesh delivers.
 struct Expected {
   size_t vertices = kUnknown;  // vertex records the reader must deliver
   size_t faces = 0;            // faces (polygons, facets) in the file
-  size_t triangles = 0;        // after fan triangulation
+  size_t triangles = 0;        // after triangulation: n - 2 per face of n corners
   bool colors_usable = true;   // false where OpenMesh would pair colours with the wrong vertices
   std::vector<std::array<Eigen::Vector3f, 3>> stl_facets;  // STL: every facet's corners
   bool stl_binary = false;
@@ -129,15 +148,21 @@ std::string read_file(const fs::path& file);
 // ---------------------------------------------------------------------------------------
 
 Expected scan_obj(string_view data, const fs::path& file);
-// Texture coordinates and materials of an OBJ onto the mesh OpenMesh read.
-void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file);
+// The scan's faces, once checked against what OpenMesh's reader made of them (the same faces
+// with repeated corners removed; those left with fewer than 3 corners missing).
+const Polygons& obj_faces(const ObjSurface& obj, const Polygons& read, const fs::path& file);
+// Texture coordinates and materials of an OBJ onto the mesh: `corners` names each triangle's
+// corners as indices into obj.faces.corners, `face_of` its face.
+void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const std::vector<std::array<uint32_t, 3>>& corners,
+                       const std::vector<uint32_t>& face_of, const fs::path& file);
 
 // PLY and STL scans leave the bytes OpenMesh is to read in Expected::memory.
 Expected scan_ply(std::string& data, const fs::path& file);
 Expected scan_off(string_view data, const fs::path& file);
 Expected scan_stl(std::string& data, const fs::path& file);
-// Puts back the STL facets OpenMesh dropped, in file order.
-void restore_stl_facets(Mesh& mesh, const Expected& ex, const fs::path& file);
+// The STL triangles from the facets OpenMesh read (`read`, triangles) and the scan's, with
+// those OpenMesh dropped put back in file order.
+void restore_stl_facets(Mesh& mesh, const Polygons& read, const Expected& ex, const fs::path& file);
 
 // ---------------------------------------------------------------------------------------
 // OpenMesh (mesh_openmesh.cpp)
@@ -147,8 +172,9 @@ enum class Format { obj, ply, stl, off };
 
 // What OpenMesh's reader delivered through the raw importer.
 struct OpenMeshResult {
-  Mesh mesh;                         // positions, triangles, normals and colours
-  size_t faces = 0;                  // faces the reader added
+  Mesh mesh;                         // positions, normals and colours; no triangles yet
+  Polygons faces;                    // the faces the reader added, in its order
+  std::vector<Eigen::Vector2f> vertex_texcoords;  // PLY u v per vertex, when every vertex has one
   std::string error;                 // the first bad face the reader reported, or empty
   std::vector<std::string> dropped;  // per-vertex attributes given for only some vertices
 };

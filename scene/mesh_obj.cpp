@@ -2,10 +2,11 @@
 //
 // Accepted: "v x y z [r g b]" vertices (colours only when every vertex has them), "vn",
 // "vt u [v]", "f" faces of >= 3 corners as "v", "v/vt", "v//vn" or "v/vt/vn" with 1-based or
-// relative (negative) indices, "usemtl NAME" and "mtllib a.mtl ...". Other statements (o, g,
+// relative (negative) indices (corners may repeat: keyhole faces), "usemtl NAME" ("usemtl"
+// alone: a warning, then the default material) and "mtllib a.mtl ...". Other statements (o, g,
 // s, l, p, ...) are ignored. Of an MTL: newmtl, Kd and map_Kd (a PNG or JPEG). What OpenMesh's
-// OBJ reader would quietly get wrong (a vertex it cannot parse, a non-finite number, a face
-// repeating a vertex) is an error here, with the line.
+// OBJ reader would quietly get wrong (a vertex it cannot parse, a non-finite number, an index
+// out of range) is an error here, with the line.
 #include <algorithm>
 #include <map>
 #include <memory>
@@ -21,8 +22,9 @@ namespace {
 
 // ---------------------------------------------------------------------------------------
 // OBJ scan: OpenMesh's OBJ reader skips "v" lines it cannot parse (shifting every later
-// index), drops faces that repeat a vertex and ignores face entries it cannot parse, and
-// none of that is visible afterwards. So every "v", "vn" and "f" line is checked here.
+// index), drops repeated corners of a face (a keyhole's bridge) and ignores face entries it
+// cannot parse, and none of that is visible afterwards. So every "v", "vn" and "f" line is
+// checked here, and the faces are taken from here (obj_faces checks them against OpenMesh's).
 // ---------------------------------------------------------------------------------------
 
 void check_real(string_view token, const std::string& what, size_t line, const fs::path& file) {
@@ -67,34 +69,31 @@ long long obj_corner_texcoord(string_view corner, size_t texcoords_so_far, size_
   return index;
 }
 
+// A face's corners (1-based, relative indices resolved) and their "vt" indices. Corners may
+// repeat (a keyhole's bridge): the face is taken from here, not from OpenMesh's reader,
+// which drops repeated corners.
 void check_obj_face(const std::vector<string_view>& t, size_t vertices_so_far, size_t line,
                     const fs::path& file, Expected& ex, uint32_t material) {
-  std::vector<long long> corners, uvs;
   ObjSurface& obj = ex.obj;
+  std::vector<uint32_t> corners;
   for (size_t i = 1; i < t.size() && t[i][0] != '#'; ++i) {
     long long v = 0;
     if (!parse_int(t[i].substr(0, t[i].find('/')), v) || v == 0)
       fail(at_line(line) + "malformed face vertex " + quote(t[i]), file);
-    corners.push_back(v < 0 ? v + static_cast<long long>(vertices_so_far) + 1 : v);
-    uvs.push_back(obj_corner_texcoord(t[i], obj.texcoords.size(), line, file));
-    if (size_t(uvs.back()) > obj.max_texcoord) obj.max_texcoord = size_t(uvs.back()), obj.max_texcoord_line = line;
-  }
-  // Triangles as RawImporter fans them out: (0, i, i + 1).
-  const auto uv_of = [&](size_t c) { return uvs[c] > 0 ? static_cast<uint32_t>(uvs[c] - 1) : kNone; };
-  for (size_t i = 1; i + 1 < uvs.size(); ++i) {
-    obj.corner_texcoords.push_back({uv_of(0), uv_of(i), uv_of(i + 1)});
-    obj.triangle_material.push_back(material);
+    if (v < 0) v += static_cast<long long>(vertices_so_far) + 1;
+    if (v <= 0) fail(at_line(line) + "face vertex " + quote(t[i]) + " refers to a vertex before the first", file);
+    if (v > std::numeric_limits<int32_t>::max())  // OpenMesh reads indices as int
+      fail(at_line(line) + "face vertex " + quote(t[i]) + " is out of range", file);
+    if (size_t(v) > obj.max_vertex) obj.max_vertex = size_t(v), obj.max_vertex_line = line;
+    corners.push_back(static_cast<uint32_t>(v - 1));
+    const long long uv = obj_corner_texcoord(t[i], obj.texcoords.size(), line, file);
+    if (size_t(uv) > obj.max_texcoord) obj.max_texcoord = size_t(uv), obj.max_texcoord_line = line;
+    obj.corner_texcoords.push_back(uv > 0 ? static_cast<uint32_t>(uv - 1) : kNone);
   }
   if (corners.size() < 3)
-    fail(at_line(line) + "face has " + std::to_string(corners.size()) +
-             " vertices (needs at least 3)",
-         file);
-  std::sort(corners.begin(), corners.end());
-  if (std::adjacent_find(corners.begin(), corners.end()) != corners.end())
-    fail(at_line(line) +
-             "face repeats a vertex; OpenMesh's OBJ reader would drop it and "
-             "shift the order of all later faces",
-         file);
+    fail(at_line(line) + "face has " + std::to_string(corners.size()) + " vertices (needs at least 3)", file);
+  obj.faces.add(corners);
+  obj.face_material.push_back(material);
   ++ex.faces;
   ex.triangles += corners.size() - 2;
 }
@@ -152,12 +151,18 @@ Expected scan_obj(string_view data, const fs::path& file) {
       check_obj_face(t, vertices, lines.number(), file, ex, material);
     } else if (t[0] == "usemtl") {
       const string_view name = rest_of_line(line, t[0]);
-      if (name.empty()) fail(at_line(lines.number()) + "usemtl needs a material name", file);
-      material = obj_material(name, ex.obj);
+      if (name.empty())  // harmless: what follows gets the default material, as before any usemtl
+        log_warning(file.string(), ": ", at_line(lines.number()), "usemtl without a material name; ",
+                    "the faces after it get the default material");
+      material = name.empty() ? kNone : obj_material(name, ex.obj);
     } else if (t[0] == "mtllib") {
       for (size_t i = 1; i < t.size() && t[i][0] != '#'; ++i) ex.obj.libraries.emplace_back(t[i], lines.number());
     }
   }
+  if (ex.obj.max_vertex > vertices)
+    fail(at_line(ex.obj.max_vertex_line) + "face refers to vertex " + std::to_string(ex.obj.max_vertex) +
+             " but the file has " + std::to_string(vertices) + " vertices",
+         file);
   if (ex.obj.max_texcoord > ex.obj.texcoords.size())
     fail(at_line(ex.obj.max_texcoord_line) + "face refers to texture coordinate " +
              std::to_string(ex.obj.max_texcoord) + " but the file has " + std::to_string(ex.obj.texcoords.size()),
@@ -244,27 +249,8 @@ std::vector<MtlMaterial> read_mtl(const fs::path& file) {
   return out;
 }
 
-}  // namespace
-
-// Texture coordinates and materials of an OBJ, onto the mesh OpenMesh read (same
-// triangles, same order: the counts were checked).
-void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) {
-  if (!obj.deferred_error.empty()) fail(obj.deferred_error, file);
-  if (obj.corner_texcoords.size() != mesh.triangles.size())
-    fail("scan and reader disagree on the triangle count", file);
-  const bool any_uv = std::any_of(obj.corner_texcoords.begin(), obj.corner_texcoords.end(), [](const auto& c) {
-    return c[0] != kNone || c[1] != kNone || c[2] != kNone;
-  });
-  if (any_uv) {
-    mesh.texcoords.resize(mesh.triangles.size());
-    for (size_t f = 0; f < mesh.triangles.size(); ++f)
-      for (size_t c = 0; c < 3; ++c) {
-        const uint32_t i = obj.corner_texcoords[f][c];
-        mesh.texcoords[f][c] = i == kNone ? Eigen::Vector2f::Zero() : obj.texcoords[i];
-      }
-  }
-  if (obj.names.empty()) return;
-  // Every library that exists; the first definition of a name counts.
+// Every library that exists; the first definition of a name counts.
+std::map<std::string, MtlMaterial> read_libraries(const ObjSurface& obj, const fs::path& file) {
   std::map<std::string, MtlMaterial> defined;
   for (const auto& [name, line] : obj.libraries) {
     const fs::path lib = resolve(file.parent_path(), name);
@@ -276,10 +262,16 @@ void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) 
     }
     for (MtlMaterial& m : read_mtl(lib)) defined.try_emplace(m.material.name, std::move(m));
   }
+  return defined;
+}
+
+// Mesh::materials and the base index of the usemtl names among them.
+uint32_t set_obj_materials(Mesh& mesh, const ObjSurface& obj, const fs::path& file) {
+  const std::map<std::string, MtlMaterial> defined = read_libraries(obj, file);
   // Materials: the default one for faces before any usemtl (only if there are such), then
   // one per usemtl name in order of first use; unknown names get default properties.
-  const bool untagged = std::find(obj.triangle_material.begin(), obj.triangle_material.end(), kNone) !=
-                        obj.triangle_material.end();
+  const bool untagged = std::find(obj.face_material.begin(), obj.face_material.end(), kNone) !=
+                        obj.face_material.end();
   mesh.materials.clear();
   if (untagged) mesh.materials.push_back(Material{});
   const auto base = static_cast<uint32_t>(mesh.materials.size());
@@ -302,9 +294,48 @@ void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const fs::path& file) 
     }
     mesh.materials.push_back(std::move(m));
   }
-  mesh.face_materials.resize(mesh.triangles.size());
-  for (size_t f = 0; f < mesh.triangles.size(); ++f)
-    mesh.face_materials[f] = obj.triangle_material[f] == kNone ? 0u : base + obj.triangle_material[f];
+  return base;
+}
+
+}  // namespace
+
+const Polygons& obj_faces(const ObjSurface& obj, const Polygons& read, const fs::path& file) {
+  size_t r = 0;
+  std::vector<uint32_t> unique;
+  for (size_t f = 0; f < obj.faces.size(); ++f) {
+    unique.clear();
+    for (uint32_t v : obj.faces.face(f))  // first occurrences, as OpenMesh keeps them
+      if (std::find(unique.begin(), unique.end(), v) == unique.end()) unique.push_back(v);
+    if (unique.size() < 3) continue;  // OpenMesh drops it; the scan keeps it
+    const auto got = r < read.size() ? read.face(r) : std::span<const uint32_t>();
+    if (!std::equal(unique.begin(), unique.end(), got.begin(), got.end()))
+      fail("OpenMesh's OBJ reader disagrees with the file at face " + std::to_string(f) + " (counting from 0)", file);
+    ++r;
+  }
+  if (r != read.size()) fail("OpenMesh's OBJ reader delivered more faces than the file has", file);
+  return obj.faces;
+}
+
+void apply_obj_surface(Mesh& mesh, const ObjSurface& obj, const std::vector<std::array<uint32_t, 3>>& corners,
+                       const std::vector<uint32_t>& face_of, const fs::path& file) {
+  if (!obj.deferred_error.empty()) fail(obj.deferred_error, file);
+  const bool any_uv = std::any_of(obj.corner_texcoords.begin(), obj.corner_texcoords.end(),
+                                  [](uint32_t i) { return i != kNone; });
+  if (any_uv) {
+    mesh.texcoords.resize(corners.size());
+    for (size_t t = 0; t < corners.size(); ++t)
+      for (size_t c = 0; c < 3; ++c) {
+        const uint32_t i = obj.corner_texcoords[corners[t][c]];
+        mesh.texcoords[t][c] = i == kNone ? Eigen::Vector2f::Zero() : obj.texcoords[i];
+      }
+  }
+  if (obj.names.empty()) return;
+  const uint32_t base = set_obj_materials(mesh, obj, file);
+  mesh.face_materials.resize(corners.size());
+  for (size_t t = 0; t < corners.size(); ++t) {
+    const uint32_t m = obj.face_material[face_of[t]];
+    mesh.face_materials[t] = m == kNone ? 0u : base + m;
+  }
 }
 
 }  // namespace sensorcl::mesh_io

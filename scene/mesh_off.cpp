@@ -127,9 +127,14 @@ void check_off_face(LineReader& lines, const OffLayout& layout, size_t i, Expect
              " vertex indices",
          file);
   long long index = 0;
-  for (size_t k = 1; k <= static_cast<size_t>(corners); ++k)
+  for (size_t k = 1; k <= static_cast<size_t>(corners); ++k) {
     if (!parse_int(t[k], index))
       fail(at_line(lines.number()) + "malformed index " + quote(t[k]), file);
+    if (index < 0 || static_cast<unsigned long long>(index) >= ex.vertices)
+      fail(at_line(lines.number()) + name + " refers to vertex " + std::to_string(index) + " but the file has " +
+               std::to_string(ex.vertices) + " vertices (numbered from 0)",
+           file);
+  }
   const size_t rest = t.size() - 1 - static_cast<size_t>(corners);
   if (rest > 0 && !layout.colors)
     fail(at_line(lines.number()) + name +

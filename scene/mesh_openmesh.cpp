@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <mutex>
 #include <sstream>
+#include <type_traits>
 
 #include <OpenMesh/Core/IO/IOInstances.hh>  // makes sure every reader module is linked in
 #include <OpenMesh/Core/IO/IOManager.hh>
@@ -69,7 +70,10 @@ public:
   void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f>&) override {}
   void set_face_texindex(FaceHandle, int) override {}
   void set_halfedge(VertexHandle, OpenMesh::HalfedgeHandle) override {}
-  void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
+  // Asked for only from the PLY reader (u v, s t): OBJ texture coordinates come from the scan.
+  void set_texcoord(VertexHandle v, const OpenMesh::Vec2f& uv) override {
+    store(texcoords_, has_texcoord_, v, Eigen::Vector2f(uv[0], uv[1]));
+  }
   void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
   void set_texcoord(OpenMesh::HalfedgeHandle, const OpenMesh::Vec2f&) override {}
   void set_texcoord(OpenMesh::HalfedgeHandle, const OpenMesh::Vec3f&) override {}
@@ -93,11 +97,11 @@ public:
   void add_texture_information(int, std::string) override {}
 
   size_t n_vertices() const override { return positions_.size(); }
-  size_t n_faces() const override { return faces_; }
+  size_t n_faces() const override { return face_count_; }
   size_t n_edges() const override { return 0; }
   void reserve(unsigned int vertices, unsigned int, unsigned int faces) override {
     positions_.reserve(std::min<size_t>(vertices, max_elements_));
-    triangles_.reserve(std::min<size_t>(faces, max_elements_));
+    faces_.start.reserve(std::min<size_t>(faces, max_elements_));
   }
 
   // The first bad face the reader reported, or empty.
@@ -105,41 +109,42 @@ public:
     if (bad_faces_ <= 1) return error_;
     return error_ + " (and " + std::to_string(bad_faces_ - 1) + " more bad faces)";
   }
-  Mesh take_mesh(bool colors_usable);
-  // Per-vertex attributes the file has for some vertices only, so they were dropped.
-  const std::vector<std::string>& dropped() const { return dropped_; }
+  OpenMeshResult take(bool colors_usable);
 
 private:
   bool valid(VertexHandle v) const { return v.idx() >= 0 && index(v) < positions_.size(); }
   static size_t index(VertexHandle v) { return static_cast<size_t>(v.idx()); }
   void note_error(const std::string& what);
-  void store(std::vector<Eigen::Vector3f>& values, std::vector<uint8_t>& has, VertexHandle v,
-             const Eigen::Vector3f& value);
+  template <class Value>
+  void store(std::vector<Value>& values, std::vector<uint8_t>& has, VertexHandle v, const std::type_identity_t<Value>& value);
   void store_byte_color(VertexHandle v, unsigned char r, unsigned char g, unsigned char b) {
     store(colors_, has_color_, v, Eigen::Vector3f(r, g, b) / 255.0f);
   }
   bool covers_used_vertices(const std::vector<uint8_t>& has) const;
-  void keep_if_complete(std::vector<Eigen::Vector3f>& values, const std::vector<uint8_t>& has,
-                        const Eigen::Vector3f& fill, std::vector<Eigen::Vector3f>& out, const char* what);
+  template <class Value>
+  void keep_if_complete(std::vector<Value>& values, const std::vector<uint8_t>& has,
+                        const std::type_identity_t<Value>& fill,
+                        std::vector<Value>& out, const char* what);
 
   int index_base_;
   size_t max_elements_;
   std::vector<Eigen::Vector3f> positions_;
-  std::vector<std::array<uint32_t, 3>> triangles_;
-  size_t faces_ = 0;
-  // Filled lazily, only if the reader reports normals or colours at all.
+  Polygons faces_;
+  size_t face_count_ = 0;  // bad faces included
+  // Filled lazily, only if the reader reports normals, colours or texture coordinates at all.
   std::vector<Eigen::Vector3f> normals_, colors_;
-  std::vector<uint8_t> has_normal_, has_color_;
+  std::vector<Eigen::Vector2f> texcoords_;
+  std::vector<uint8_t> has_normal_, has_color_, has_texcoord_;
   std::string error_;
   size_t bad_faces_ = 0;
   std::vector<std::string> dropped_;
 };
 
-// Records the face as the file has it (fan-triangulated), whatever it shares with others.
+// Records the face as the reader delivers it, whatever it shares with others.
 // Every supported reader adds all vertices before the first face, so indices are checked
 // here against the final vertex count.
 FaceHandle RawImporter::add_face(const VHandles& corners) {
-  const size_t face = faces_++;
+  const size_t face = face_count_++;
   const FaceHandle handle(static_cast<int>(face));
   if (corners.size() < 3) {
     note_error("face " + std::to_string(face) + " has " + std::to_string(corners.size()) +
@@ -156,10 +161,8 @@ FaceHandle RawImporter::add_face(const VHandles& corners) {
                                std::to_string(n - 1 + index_base_)));
       return handle;
     }
-  for (size_t i = 1; i + 1 < corners.size(); ++i)
-    triangles_.push_back({static_cast<uint32_t>(corners[0].idx()),
-                          static_cast<uint32_t>(corners[i].idx()),
-                          static_cast<uint32_t>(corners[i + 1].idx())});
+  faces_.start.push_back(faces_.start.back() + corners.size());
+  for (const VertexHandle& v : corners) faces_.corners.push_back(static_cast<uint32_t>(v.idx()));
   return handle;
 }
 
@@ -167,11 +170,12 @@ void RawImporter::note_error(const std::string& what) {
   if (bad_faces_++ == 0) error_ = what;
 }
 
-void RawImporter::store(std::vector<Eigen::Vector3f>& values, std::vector<uint8_t>& has,
-                        VertexHandle v, const Eigen::Vector3f& value) {
+template <class Value>
+void RawImporter::store(std::vector<Value>& values, std::vector<uint8_t>& has, VertexHandle v,
+                        const std::type_identity_t<Value>& value) {
   if (!valid(v)) return;
   if (values.size() < positions_.size()) {
-    values.resize(positions_.size(), Eigen::Vector3f::Zero());
+    values.resize(positions_.size(), Value::Zero());
     has.resize(positions_.size(), 0);
   }
   values[index(v)] = value;
@@ -180,17 +184,17 @@ void RawImporter::store(std::vector<Eigen::Vector3f>& values, std::vector<uint8_
 
 bool RawImporter::covers_used_vertices(const std::vector<uint8_t>& has) const {
   if (has.empty()) return false;
-  for (const auto& t : triangles_)
-    for (uint32_t v : t)
-      if (v >= has.size() || !has[v]) return false;
+  for (uint32_t v : faces_.corners)
+    if (v >= has.size() || !has[v]) return false;
   return true;
 }
 
 // A per-vertex attribute is kept when every vertex a triangle uses has one; vertices no
 // triangle uses get `fill`, the default Mesh::append uses too.
-void RawImporter::keep_if_complete(std::vector<Eigen::Vector3f>& values,
-                                   const std::vector<uint8_t>& has, const Eigen::Vector3f& fill,
-                                   std::vector<Eigen::Vector3f>& out, const char* what) {
+template <class Value>
+void RawImporter::keep_if_complete(std::vector<Value>& values, const std::vector<uint8_t>& has,
+                                   const std::type_identity_t<Value>& fill,
+                                   std::vector<Value>& out, const char* what) {
   if (!covers_used_vertices(has)) {
     if (!has.empty()) dropped_.push_back(what);
     return;
@@ -201,14 +205,19 @@ void RawImporter::keep_if_complete(std::vector<Eigen::Vector3f>& values,
   out = std::move(values);
 }
 
-Mesh RawImporter::take_mesh(bool colors_usable) {
-  Mesh mesh;
+OpenMeshResult RawImporter::take(bool colors_usable) {
+  OpenMeshResult result;
+  Mesh& mesh = result.mesh;
   keep_if_complete(normals_, has_normal_, Eigen::Vector3f::Zero(), mesh.normals, "normals");
   if (colors_usable) keep_if_complete(colors_, has_color_, Eigen::Vector3f::Ones(), mesh.colors, "colours");
   else if (!has_color_.empty()) dropped_.push_back("colours");
+  keep_if_complete(texcoords_, has_texcoord_, Eigen::Vector2f::Zero(), result.vertex_texcoords,
+                   "texture coordinates");
   mesh.positions = std::move(positions_);
-  mesh.triangles = std::move(triangles_);
-  return mesh;
+  result.faces = std::move(faces_);
+  result.error = error();
+  result.dropped = dropped_;
+  return result;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -267,6 +276,7 @@ void read_into(Format format, const fs::path& file, Expected& ex, RawImporter& i
   OpenMesh::IO::Options options;
   options += OpenMesh::IO::Options::VertexNormal;
   options += OpenMesh::IO::Options::VertexColor;
+  if (format == Format::ply) options += OpenMesh::IO::Options::VertexTexCoord;
   if (ex.stl_binary) options += OpenMesh::IO::Options::Binary;
   bool ok = false;
   try {
@@ -291,12 +301,7 @@ void read_into(Format format, const fs::path& file, Expected& ex, RawImporter& i
 OpenMeshResult read_with_openmesh(Format format, const fs::path& file, Expected& ex, size_t max_elements) {
   RawImporter importer(format == Format::obj ? 1 : 0, max_elements);
   read_into(format, file, ex, importer);
-  OpenMeshResult result;
-  result.error = importer.error();
-  result.faces = importer.n_faces();
-  result.mesh = importer.take_mesh(ex.colors_usable);
-  result.dropped = importer.dropped();
-  return result;
+  return importer.take(ex.colors_usable);
 }
 
 }  // namespace sensorcl::mesh_io

@@ -1,9 +1,10 @@
 // PLY files (Stanford polygon format): reading, and writing binary PLY.
 //
 // Accepted: ascii, binary_little_endian and binary_big_endian; a vertex element with x, y, z
-// (and optionally nx ny nz, red green blue [alpha] as 8-bit or float values); a face element
-// whose first property is the vertex_indices (or vertex_index) list; other elements before or
-// after, and comment/obj_info lines. The header is parsed and the body walked here, so that
+// (and optionally nx ny nz, red green blue [alpha] as 8-bit or float values, texture
+// coordinates u v, s t or texture_u texture_v); a face element whose first property is the
+// vertex_indices (or vertex_index) list; other elements before or after, comment/obj_info
+// lines, and free-text lines that declare nothing (a warning). The header is parsed and the body walked here, so that
 // truncation, absurd list counts and layouts OpenMesh 9's reader would misread are errors;
 // OpenMesh then reads a copy with a canonical header.
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/engine/base/text_encoding.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
 #include "sensorcl/scene/mesh_io_detail.hpp"
@@ -88,6 +90,15 @@ PlyProperty parse_ply_property(const std::vector<string_view>& t, size_t line,
   return p;
 }
 
+// A header line that declares something, or means to: a keyword in other letter case, or
+// a type or "list" among its words ("propety float x"). Skipping one would misread the body.
+bool looks_like_declaration(const std::vector<string_view>& t) {
+  const std::string first = lower(t[0]);
+  for (const char* keyword : {"ply", "format", "element", "property", "end_header", "comment", "obj_info"})
+    if (first == keyword) return true;
+  return std::any_of(t.begin(), t.end(), [](string_view w) { return w == "list" || ply_type(w) != nullptr; });
+}
+
 void parse_ply_header_line(const std::vector<string_view>& t, size_t line, PlyHeader& h,
                            const fs::path& file) {
   if (t[0] == "comment" || t[0] == "obj_info") return;
@@ -105,8 +116,15 @@ void parse_ply_header_line(const std::vector<string_view>& t, size_t line, PlyHe
   } else if (t[0] == "property") {
     if (h.elements.empty()) fail(at_line(line) + "PLY property before any element", file);
     h.elements.back().properties.push_back(parse_ply_property(t, line, file));
+  } else if (looks_like_declaration(t)) {
+    fail(at_line(line) + "unexpected PLY header line starting with " + quote(t[0]) +
+             " (a misspelt declaration: reading on would misread the body)",
+         file);
   } else {
-    fail(at_line(line) + "unexpected PLY header line starting with " + quote(t[0]), file);
+    // Some exporters write free text without "comment" ("Created by Blender3D"): skipping
+    // it loses nothing of the layout.
+    log_warning(file.string(), ": ", at_line(line), "PLY header line starting with ", quote(t[0]),
+                " is no declaration; read as a comment");
   }
 }
 
@@ -157,6 +175,15 @@ void find_ply_elements(PlyHeader& h, const fs::path& file) {
   for (const char* axis : {"x", "y", "z"})
     if (!find_property(h.elements[h.vertex], axis))
       fail(std::string("PLY vertex element has no '") + axis + "' property", file);
+}
+
+// Texture coordinates by another name (texture_u texture_v: Blender, MeshLab) become u v,
+// which OpenMesh's reader knows (as it knows s t), when the vertex has no u v or s t.
+void name_texcoords(PlyElement& vertex) {
+  for (const char* name : {"u", "v", "s", "t"})
+    if (find_property(vertex, name)) return;
+  for (PlyProperty& p : vertex.properties)
+    if (p.name == "texture_u" || p.name == "texture_v") p.name = p.name.substr(8);
 }
 
 bool is_face_indices(const PlyProperty& p) {
@@ -374,6 +401,7 @@ std::string canonical_ply_header(const PlyHeader& h) {
 Expected scan_ply(std::string& data, const fs::path& file) {
   PlyHeader h = parse_ply_header(data, file);
   find_ply_elements(h, file);
+  name_texcoords(h.elements[h.vertex]);
   check_ply_properties(h, file);
   if (h.format != "ascii") check_ply_binary_types(h, file);
   Expected ex;

@@ -125,6 +125,10 @@ struct PositionHash {
   }
 };
 
+bool same_facet(std::span<const uint32_t> read, const std::array<uint32_t, 3>& t) {
+  return read.size() == 3 && read[0] == t[0] && read[1] == t[1] && read[2] == t[2];
+}
+
 std::array<uint32_t, 3> position_key(const Eigen::Vector3f& p) {
   std::array<uint32_t, 3> key{};
   for (int k = 0; k < 3; ++k)
@@ -136,7 +140,7 @@ std::array<uint32_t, 3> position_key(const Eigen::Vector3f& p) {
 // Rebuilds the STL triangle list from the file's facets, using the vertices OpenMesh merged.
 // Facets OpenMesh kept must match its triangles one for one; the ones it dropped (corners
 // that merged) are put back in their place.
-void restore_stl_facets(Mesh& mesh, const Expected& ex, const fs::path& file) {
+void restore_stl_facets(Mesh& mesh, const Polygons& read, const Expected& ex, const fs::path& file) {
   std::unordered_map<std::array<uint32_t, 3>, uint32_t, PositionHash> index;
   for (size_t i = 0; i < mesh.positions.size(); ++i)
     index.emplace(position_key(mesh.positions[i]), static_cast<uint32_t>(i));
@@ -152,11 +156,11 @@ void restore_stl_facets(Mesh& mesh, const Expected& ex, const fs::path& file) {
       t[c] = it->second;
     }
     const bool degenerate = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-    if (!degenerate && (kept >= mesh.triangles.size() || mesh.triangles[kept++] != t))
+    if (!degenerate && (kept >= read.size() || !same_facet(read.face(kept++), t)))
       fail("OpenMesh's STL reader disagrees with the file at facet " + std::to_string(f), file);
     triangles.push_back(t);
   }
-  if (kept != mesh.triangles.size())
+  if (kept != read.size())
     fail("OpenMesh's STL reader delivered more facets than the file has", file);
   mesh.triangles = std::move(triangles);
 }

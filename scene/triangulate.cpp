@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include <Eigen/Geometry>
+
 namespace sensorcl {
 namespace {
 
@@ -39,16 +41,24 @@ Eigen::Vector3d newell_normal(const std::vector<Eigen::Vector3f>& positions, std
   return n;
 }
 
-// Drops the normal's dominant axis; the two kept are ordered so that the polygon turns
-// anticlockwise (positive area) in the plane. Coordinates are the floats themselves.
+// Coordinates in the best-fit plane, in a basis (u, v) with u x v along the normal, so the
+// polygon turns anticlockwise (positive area). u is the axis after the normal's dominant one
+// made orthogonal to the normal: for a polygon in a coordinate plane, u and v are axes and
+// the coordinates are the file's floats, unrounded.
 std::vector<Point> project(const std::vector<Eigen::Vector3f>& positions, std::span<const uint32_t> corners) {
   const Eigen::Vector3d n = newell_normal(positions, corners);
-  Eigen::Index drop = 0;
-  n.cwiseAbs().maxCoeff(&drop);
-  Eigen::Index u = (drop + 1) % 3, v = (drop + 2) % 3;
-  if (n[drop] < 0) std::swap(u, v);
+  Eigen::Index k = 0;
+  n.cwiseAbs().maxCoeff(&k);
+  const double length = n.norm();
+  const Eigen::Vector3d normal = length > 0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Unit(k);
+  const Eigen::Vector3d axis = Eigen::Vector3d::Unit((k + 1) % 3);
+  const Eigen::Vector3d u = (axis - normal.dot(axis) * normal).normalized();
+  const Eigen::Vector3d v = normal.cross(u);
   std::vector<Point> points(corners.size());
-  for (size_t i = 0; i < corners.size(); ++i) points[i] = {positions[corners[i]][u], positions[corners[i]][v]};
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector3d p = positions[corners[i]].cast<double>();
+    points[i] = {p.dot(u), p.dot(v)};
+  }
   return points;
 }
 

@@ -5,9 +5,8 @@
 // out of their plane included. A fan (0, i, i + 1) covers a concave face wrongly: it spills
 // over the notch and counts part of the face twice.
 //
-// How: the polygon is projected along the dominant axis of its Newell normal (the normal of
-// its best-fit plane; the projection onto that coordinate plane keeps inside, outside and
-// orientation, and its coordinates are the file's floats, unrounded), then ears are clipped.
+// How: the polygon is projected onto its best-fit plane (the plane of its Newell normal; a
+// polygon in a coordinate plane keeps its floats unrounded), then ears are clipped.
 // An ear is a corner whose triangle turns the polygon's way and holds no other corner, on
 // its boundary included; orientation tests use Shewchuk's error bound, so a sign is either
 // certain or the test answers "collinear", which never lets a wrong ear through. A convex

@@ -251,7 +251,7 @@ std::string stl_binary(const std::vector<Facet>& facets) {
 
 // --- Formats ---------------------------------------------------------------------------
 
-TEST_CASE("mesh io: OBJ polygons are fan-triangulated in file order") {
+TEST_CASE("mesh io: OBJ convex polygons are fan-triangulated in file order") {
   TempDir dir;
   const auto path = write_file(dir / "quad.obj",
                                "# a quad, a triangle, a relative-index triangle, a pentagon\n"
@@ -264,6 +264,8 @@ TEST_CASE("mesh io: OBJ polygons are fan-triangulated in file order") {
                                "f 1 2 3 4 5\n");
   const Mesh m = load_mesh(path);
   check_positions(m, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0.5f, 1}});
+  // The pentagon is bent (its fifth corner is 1 above the square), and convex seen along its
+  // best-fit normal: its triangulation is the fan.
   check_triangles(m, {{0, 1, 2}, {0, 2, 3}, {0, 1, 4}, {4, 2, 1}, {0, 1, 2}, {0, 2, 3}, {0, 3, 4}});
   CHECK(m.normals.empty());
   CHECK(m.colors.empty());
@@ -590,8 +592,6 @@ TEST_CASE("mesh io: malformed files are rejected with the reason") {
   // OpenMesh ignores unparsable face entries and drops faces that repeat a vertex.
   check_load_error(write_file(dir / "token.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 x 4\n"),
                    "malformed face vertex");
-  check_load_error(write_file(dir / "repeat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 1\n"),
-                   "repeats a vertex");
   check_load_error(write_file(dir / "short.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
                    "three coordinates");
   check_load_error(write_file(dir / "word.obj", "v 0 0 zero\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
@@ -681,11 +681,11 @@ TEST_CASE("mesh io: non-finite vertices are rejected in every format") {
 TEST_CASE("mesh io: out-of-range face indices are rejected") {
   TempDir dir;
   check_load_error(write_file(dir / "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n"),
-                   "refers to vertex 9");
+                   "line 5: face refers to vertex 9 but the file has 3 vertices");
   check_load_error(write_file(dir / "zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
                    "malformed face vertex");
   check_load_error(write_file(dir / "relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n"),
-                   "refers to vertex 0");
+                   "line 4: face vertex '-4' refers to a vertex before the first");
   check_load_error(write_file(dir / "range_ascii.ply",
                               ply_header("ascii", 3, 1) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
                    "refers to vertex 3");
