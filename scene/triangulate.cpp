@@ -1,6 +1,7 @@
 #include "sensorcl/scene/triangulate.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -79,6 +80,8 @@ public:
       prev_[i] = (i + n - 1) % n;
     }
     left_ = n;
+    turns_.resize(n);
+    for (size_t i = 0; i < n; ++i) set_turn(i);
   }
 
   PolygonTriangles run() {
@@ -107,11 +110,19 @@ public:
 private:
   static constexpr size_t kNone = static_cast<size_t>(-1);
   // Point tests allowed per polygon before the clipper stops looking for true ears (a huge
-  // polygon with many reflex corners would otherwise take cubic time); about a second.
-  static constexpr size_t kBudget = size_t{200} * 1000 * 1000;
+  // polygon with many reflex corners would otherwise take cubic time); under a second.
+  static constexpr size_t kBudget = size_t{50} * 1000 * 1000;
 
   const Point& at(size_t i) const { return points_[i]; }
-  int turn(size_t i) const { return orient(at(prev_[i]), at(i), at(next_[i])); }
+  int turn(size_t i) const { return turns_[i]; }
+  // Cached turn of corner i; not_convex_ counts the corners left that do not turn left.
+  void set_turn(size_t i) {
+    turns_[i] = static_cast<int8_t>(orient(at(prev_[i]), at(i), at(next_[i])));
+    if (turns_[i] <= 0) ++not_convex_;
+  }
+  void forget_turn(size_t i) {
+    if (turns_[i] <= 0) --not_convex_;
+  }
 
   size_t find_ear(size_t anchor) {
     if (tests_ > kBudget) return kNone;
@@ -125,6 +136,7 @@ private:
   // of the triangle's own (the two ends of a keyhole's bridge) do not block it.
   bool is_ear(size_t i) {
     if (turn(i) <= 0) return false;
+    if (not_convex_ == 0) return true;  // every corner turns left: convex, any tip is an ear
     const Point &a = at(prev_[i]), &b = at(i), &c = at(next_[i]);
     for (size_t j = next_[next_[i]]; j != prev_[i]; j = next_[j]) {
       ++tests_;
@@ -161,10 +173,15 @@ private:
     next_[a] = c;
     prev_[c] = a;
     --left_;
+    for (size_t k : {i, a, c}) forget_turn(k);
+    set_turn(a);
+    set_turn(c);
   }
 
   std::vector<Point> points_;
   std::vector<size_t> next_, prev_;
+  std::vector<int8_t> turns_;
+  size_t not_convex_ = 0;
   size_t left_ = 0;
   size_t tests_ = 0;
 };
