@@ -288,7 +288,7 @@ TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason"
       {"a bad number in an array", R"({"sensorcl": 1, "scene": {"objects": [{"box": {"size_m": [1, "2", 3]}}]}, "rig": {"sensors": []}})",
        "bad.json: /scene/objects/0/box/size_m/1", "expected a number, found string"},
       {"a malformed mesh file names its object", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "broken.obj"}}]}, "rig": {"sensors": []}})",
-       "bad.json: /scene/objects/0", "broken.obj: face 0"},
+       "bad.json: /scene/objects/0", "broken.obj: line 1: face refers to vertex 3"},
       {"missing mesh", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "nope.obj"}}]}, "rig": {"sensors": []}})",
        "bad.json: /scene/objects/0/mesh/file", "file not found"},
       {"unknown body", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"truck\"}}]"),
