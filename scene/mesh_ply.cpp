@@ -90,11 +90,13 @@ PlyProperty parse_ply_property(const std::vector<string_view>& t, size_t line,
   return p;
 }
 
-// A header line that declares something, or means to: a keyword in other letter case, or
-// a type or "list" among its words ("propety float x"). Skipping one would misread the body.
+// A header line that declares something, or means to: a keyword in other letter case
+// ("Element"), or a type or "list" among its words ("propety float x"). Skipping one would
+// misread the body.
 bool looks_like_declaration(const std::vector<string_view>& t) {
   const std::string first = lower(t[0]);
-  for (const char* keyword : {"ply", "format", "element", "property", "end_header", "comment", "obj_info"})
+  if (first == "comment" || first == "obj_info") return false;  // "Comment ...": a comment all the same
+  for (const char* keyword : {"ply", "format", "element", "property", "end_header"})
     if (first == keyword) return true;
   return std::any_of(t.begin(), t.end(), [](string_view w) { return w == "list" || ply_type(w) != nullptr; });
 }

@@ -90,15 +90,25 @@ int hits_at(const Mesh& m, const std::vector<Tri>& tris, double x, double y) {
 // from (2, 1) so that the fan from the first corner covers the notch.
 const char* kLVertices = "2 1 0\n1 1 0\n1 2 0\n0 2 0\n0 0 0\n2 0 0\n";
 
+struct Probe {
+  double x, y;
+  int hits;  // triangles a vertical ray through (x, y) must cross: 1 inside, 0 in a notch or hole
+};
+
+// `triangles` triangles of total area `area`, and each probe's ray crossing as many.
+void check_cover(const Mesh& m, size_t triangles, double area, const std::vector<Probe>& probes) {
+  REQUIRE(m.triangles.size() == triangles);
+  CHECK(total_area(m) == doctest::Approx(area));
+  for (const Probe& p : probes) {
+    CAPTURE(p.x);
+    CAPTURE(p.y);
+    CHECK(hits_at(m, m.triangles, p.x, p.y) == p.hits);
+  }
+}
+
 // The L's loaded triangles: 4, area 3, inside hit once, the notch missed.
 void check_l(const Mesh& m) {
-  REQUIRE(m.triangles.size() == 4);
-  CHECK(total_area(m) == doctest::Approx(3.0));
-  CHECK(hits_at(m, m.triangles, 0.31, 0.67) == 1);
-  CHECK(hits_at(m, m.triangles, 1.73, 0.41) == 1);
-  CHECK(hits_at(m, m.triangles, 0.43, 1.71) == 1);
-  CHECK(hits_at(m, m.triangles, 1.2, 1.1) == 0);
-  CHECK(hits_at(m, m.triangles, 1.6, 1.7) == 0);
+  check_cover(m, 4, 3.0, {{0.31, 0.67, 1}, {1.73, 0.41, 1}, {0.43, 1.71, 1}, {1.2, 1.1, 0}, {1.6, 1.7, 0}});
   // Negative control: the fan the loader used to make hits the notch.
   const std::vector<Tri> fan = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}};
   CHECK(hits_at(m, fan, 1.2, 1.1) > 0);
@@ -139,13 +149,7 @@ TEST_CASE("mesh polygons: an OBJ keyhole face (repeated corners) loads, and its 
                                       "v 0 0 0\nv 4 0 0\nv 4 4 0\nv 0 4 0\nv 1 1 0\nv 3 1 0\nv 3 3 0\nv 1 3 0\n"
                                       "vt 0 0\nvt 1 1\n"
                                       "f 1/1 2/1 3/1 4/1 1/1 5/2 8/2 7/2 6/2 5/2\n"));
-  REQUIRE(m.triangles.size() == 8);
-  CHECK(total_area(m) == doctest::Approx(12.0));
-  CHECK(hits_at(m, m.triangles, 2.0, 2.0) == 0);
-  CHECK(hits_at(m, m.triangles, 1.37, 2.61) == 0);
-  CHECK(hits_at(m, m.triangles, 0.37, 0.61) == 1);
-  CHECK(hits_at(m, m.triangles, 3.41, 2.13) == 1);
-  CHECK(hits_at(m, m.triangles, 2.17, 3.53) == 1);
+  check_cover(m, 8, 12.0, {{2.0, 2.0, 0}, {1.37, 2.61, 0}, {0.37, 0.61, 1}, {3.41, 2.13, 1}, {2.17, 3.53, 1}});
   // Per-corner texture coordinates follow the corners: outline corners (0, 0), hole (1, 1).
   REQUIRE(m.texcoords.size() == 8);
   for (size_t t = 0; t < 8; ++t)
@@ -172,9 +176,11 @@ TEST_CASE("mesh polygons: harmless oddities load with a warning, broken ones sta
   const std::string body = "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   {
     Warnings warnings;
-    const Mesh m = load_mesh(write_file(dir / "blender.ply", "ply\nformat ascii 1.0\nCreated by Blender3D\n" + vertex_lines + body));
+    const Mesh m = load_mesh(
+        write_file(dir / "blender.ply", "ply\nformat ascii 1.0\nCreated by Blender3D\nComment by hand\n" + vertex_lines + body));
     CHECK(m.triangles.size() == 1);
     CHECK(warnings.has("blender.ply: line 3: PLY header line starting with 'Created' is no declaration"));
+    CHECK(warnings.has("blender.ply: line 4: PLY header line starting with 'Comment' is no declaration"));
   }
   {
     Warnings warnings;
@@ -189,6 +195,9 @@ TEST_CASE("mesh polygons: harmless oddities load with a warning, broken ones sta
   const auto misspelt = write_file(dir / "misspelt.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                                          "property float y\npropety float z\n" + body);
   CHECK_THROWS_WITH_AS(load_mesh(misspelt), doctest::Contains("line 6: unexpected PLY header line starting with 'propety'"),
+                       Error);
+  const auto capital = write_file(dir / "capital.ply", "ply\nformat ascii 1.0\nElement vertex 3\n" + vertex_lines + body);
+  CHECK_THROWS_WITH_AS(load_mesh(capital), doctest::Contains("line 3: unexpected PLY header line starting with 'Element'"),
                        Error);
   // Out-of-range corners, truncation and NaN vertices stay errors naming the file and line.
   const auto range = write_file(dir / "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 1 9\n");
