@@ -109,7 +109,8 @@ TEST_CASE("triangulate: an L-shaped (concave) face is covered exactly, its notch
   CHECK(t.degenerate == 0);
   CHECK(t.forced == 0);
   CHECK(total_area(p, t.triangles) == doctest::Approx(3.0).epsilon(1e-12));
-  for (const auto& [x, y] : std::vector<std::array<double, 2>>{{0.31, 0.67}, {1.73, 0.41}, {0.43, 1.71}, {0.83, 0.61}}) {
+  for (const auto& point : std::vector<std::array<double, 2>>{{0.31, 0.67}, {1.73, 0.41}, {0.43, 1.71}, {0.83, 0.61}}) {
+    const double x = point[0], y = point[1];  // not a structured binding: CAPTURE (clang < 16)
     CAPTURE(x);
     CAPTURE(y);
     CHECK(hits_at(p, t.triangles, x, y) == 1);
