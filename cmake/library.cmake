@@ -34,6 +34,11 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${SENSORCL_VERSION_INC
 find_path(SENSORCL_ZSTD_INCLUDE_DIR zstd.h REQUIRED)
 find_library(SENSORCL_ZSTD_LIBRARY zstd REQUIRED)
 
+# --- Assimp: model formats OpenMesh lacks (scene/asset_assimp.cpp) ------------------
+# Private and found as a library file, like zstd.
+find_path(SENSORCL_ASSIMP_INCLUDE_DIR assimp/Importer.hpp REQUIRED)
+find_library(SENSORCL_ASSIMP_LIBRARY assimp REQUIRED)
+
 # --- Objects ------------------------------------------------------------------
 file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
@@ -43,7 +48,8 @@ add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
 set_target_properties(sensorcl_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(sensorcl_objects PRIVATE ${SENSORCL_WARNINGS})
-target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS} ${SENSORCL_ZSTD_INCLUDE_DIR})
+target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS} ${SENSORCL_ZSTD_INCLUDE_DIR}
+  ${SENSORCL_ASSIMP_INCLUDE_DIR})
 # nlohmann-json is header-only and used by the scenario readers alone: the
 # objects see it, the exported libraries do not depend on it.
 target_link_libraries(sensorcl_objects PRIVATE nlohmann_json::nlohmann_json)
@@ -60,7 +66,8 @@ function(sensorcl_usage target)
     $<BUILD_INTERFACE:${SENSORCL_VERSION_INCLUDE}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC OpenCL::OpenCL Eigen3::Eigen Threads::Threads
-    PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${GeographicLib_LIBRARIES} ${SENSORCL_ZSTD_LIBRARY})
+    PRIVATE OpenMeshCore OpenEXR::OpenEXR PNG::PNG JPEG::JPEG ${GeographicLib_LIBRARIES} ${SENSORCL_ZSTD_LIBRARY}
+    ${SENSORCL_ASSIMP_LIBRARY})
 endfunction()
 include(GNUInstallDirs)
 sensorcl_usage(sensorcl_objects)

@@ -261,16 +261,21 @@ namespace sensorcl {
 
 using namespace mesh_io;
 
-Texture load_texture(const std::filesystem::path& file) {
-  const Rgb8Image image = read_rgb8(file);
+Texture mesh_io::linear_texture(const Rgb8Image& image, const std::string& name) {
   Texture tex;
-  tex.path = file.string();
+  tex.path = name;
   tex.width = image.width;
   tex.height = image.height;
   const auto& table = srgb_to_linear_table();
   tex.rgb.resize(image.rgb.size());
   for (size_t i = 0; i < image.rgb.size(); ++i) tex.rgb[i] = table[image.rgb[i]];
   return tex;
+}
+
+Texture load_texture(const std::filesystem::path& file) { return mesh_io::linear_texture(read_rgb8(file), file.string()); }
+
+Texture decode_texture(const std::vector<uint8_t>& bytes, const std::string& name) {
+  return mesh_io::linear_texture(decode_rgb8(bytes, name), name);
 }
 
 Mesh load_mesh(const std::filesystem::path& file) {

@@ -71,6 +71,9 @@ SENSORCL_API Mesh load_mesh(const std::filesystem::path& file);
 // taken as sRGB-encoded and converted to linear RGB floats (IEC 61966-2-1). Throws
 // sensorcl::Error (where = the file path) for a missing, unreadable or corrupt file.
 SENSORCL_API Texture load_texture(const std::filesystem::path& file);
+// The same from a PNG or JPEG file's bytes (textures embedded in a model file); `name`
+// becomes Texture::path and the errors' where.
+SENSORCL_API Texture decode_texture(const std::vector<uint8_t>& bytes, const std::string& name);
 
 // Writes binary little-endian PLY: float x,y,z per vertex, float nx,ny,nz when the mesh has
 // normals, uchar red/green/blue when it has colours (clamped to 0..1, times 255, rounded),

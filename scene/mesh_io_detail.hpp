@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "sensorcl/engine/base/image_io.hpp"
 #include "sensorcl/scene/mesh.hpp"
 
 namespace sensorcl::mesh_io {
@@ -30,6 +31,9 @@ constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 std::string at_line(size_t line);  // "line N: "
 std::string quote(string_view s);  // 'the first 60 characters'
 std::string lower(string_view s);
+// 8-bit sRGB-encoded texels as a linear Texture named `name` (load_texture, decode_texture,
+// and textures a model file embeds as raw texels, scene/asset_assimp.cpp).
+Texture linear_texture(const Rgb8Image& image, const std::string& name);
 
 // ---------------------------------------------------------------------------------------
 // Numbers and tokens

@@ -8,7 +8,7 @@ packages=(
   ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers pocl-opencl-icd clinfo
   libeigen3-dev libopenmesh-dev libopenexr-dev libgeographiclib-dev doctest-dev
   libembree-dev libpng-dev libjpeg62-turbo-dev libzstd-dev gnuplot-nox
-  nlohmann-json3-dev libcli11-dev
+  nlohmann-json3-dev libcli11-dev libassimp-dev
   "$@"
 )
 missing=()

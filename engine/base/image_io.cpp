@@ -668,9 +668,9 @@ Channel read_png(const std::filesystem::path& path) {
   return Channel("", px.width, px.height, px.components, std::vector<uint8_t>(samples.get(), samples.get() + n), "1");
 }
 
-Rgb8Image read_rgb8(const std::filesystem::path& path) {
-  const std::string where = path.string();
-  const std::vector<uint8_t> bytes = read_bytes(path);
+Rgb8Image read_rgb8(const std::filesystem::path& path) { return decode_rgb8(read_bytes(path), path.string()); }
+
+Rgb8Image decode_rgb8(const std::vector<uint8_t>& bytes, const std::string& where) {
   static constexpr uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) return decode_png(bytes, where);
   if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return decode_jpeg(bytes, where);

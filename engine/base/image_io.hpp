@@ -84,6 +84,9 @@ struct SENSORCL_API Rgb8Image {
 // signature, not its extension. A missing, unreadable, truncated or corrupt
 // file, any other format, and CMYK JPEGs throw sensorcl::Error with the path.
 SENSORCL_API Rgb8Image read_rgb8(const std::filesystem::path& path);
+// The same from a file's bytes in memory (textures embedded in glTF and FBX files);
+// errors name `where`.
+SENSORCL_API Rgb8Image decode_rgb8(const std::vector<uint8_t>& bytes, const std::string& where);
 
 // An 8-bit preview of a 1-component float32 range image (max_range > 0, finite):
 // a finite range r >= 0 maps to 1 + round(254 * (1 - min(r, max_range) /

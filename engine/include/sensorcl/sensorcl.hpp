@@ -30,6 +30,7 @@
 #include "sensorcl/engine/noise_stream.hpp"
 #include "sensorcl/engine/sensor.hpp"
 #include "sensorcl/engine/sensor_manager.hpp"
+#include "sensorcl/scene/asset.hpp"
 #include "sensorcl/scene/mesh.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
 #include "sensorcl/scene/procedural.hpp"

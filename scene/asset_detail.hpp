@@ -1,0 +1,32 @@
+#pragma once
+// Internal to scene/asset.cpp and scene/asset_assimp.cpp; not installed. What a reader
+// gives before the import options: meshes and nodes in the file's own units and axes.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sensorcl/scene/asset.hpp"
+
+namespace sensorcl::asset_io {
+
+struct FileNode {
+  uint32_t mesh = 0;
+  Eigen::Affine3d node_to_file = Eigen::Affine3d::Identity();  // the node's world transform
+  std::vector<std::string> names;  // the node's name, then its ancestors' up to the root
+};
+
+struct FileAsset {
+  std::vector<Mesh> meshes;
+  std::vector<std::string> mesh_names;
+  std::vector<FileNode> nodes;
+  Axis up = Axis::pos_z, forward = Axis::pos_x;  // the format's convention (auto_detect)
+};
+
+// True for the extensions Assimp reads that load_mesh does not (case-insensitive).
+bool read_by_assimp(const std::filesystem::path& file);
+// Throws sensorcl::Error (where = the file) as import_asset documents.
+FileAsset read_with_assimp(const std::filesystem::path& file);
+
+}  // namespace sensorcl::asset_io
