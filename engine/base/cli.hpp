@@ -45,6 +45,14 @@
 
 namespace sensorcl::cli {
 
+// A usage error outside parsing: flushes stdout, prints one line
+// "<program>: <reason>" to stderr and exits 2.
+[[noreturn]] inline void usage_error(const std::string& program, const std::string& reason) {
+  std::fflush(stdout);
+  std::cerr << program << ": " << reason << std::endl;
+  std::exit(2);
+}
+
 // Inclusive bounds of a numeric option's value.
 template <class T>
 struct Range {
@@ -233,11 +241,8 @@ public:
   // Whether the option appeared on the command line (after parse()).
   bool given(const std::string& name) const { return app_.count(name) > 0; }
 
-  [[noreturn]] void fail(const std::string& reason) const {
-    std::fflush(stdout);
-    std::cerr << app_.get_name() << ": " << reason << std::endl;
-    std::exit(2);
-  }
+  // A usage error found after parse(): usage_error() under the program's name.
+  [[noreturn]] void fail(const std::string& reason) const { usage_error(app_.get_name(), reason); }
 
   // Runs `check`; a sensorcl::Error from it is a usage error about `options`
   // (for checks that need the library, e.g. whether a lens fits the image).

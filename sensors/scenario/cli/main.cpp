@@ -30,12 +30,6 @@ using namespace sensorcl;
 
 namespace {
 
-[[noreturn]] void usage_error(const std::string& reason) {
-  std::fflush(stdout);
-  std::fprintf(stderr, "sensorcl: %s\n", reason.c_str());
-  std::exit(2);
-}
-
 // What `run` was given; CLI::Option::count() says which options override
 // the file's "run" object.
 struct RunArgs {
@@ -61,7 +55,7 @@ int run_command(const RunArgs& a) {
     while (std::getline(list, f, ',')) {
       if (f == "files") options.files = true;
       else if (f == "mcap") options.mcap = true;
-      else usage_error("--format: unknown format \"" + f + "\" (mcap, files)");
+      else cli::usage_error("sensorcl", "--format: unknown format \"" + f + "\" (mcap, files)");
     }
   }
   options.progress = a.progress || (!a.no_progress && ::isatty(STDERR_FILENO));
@@ -69,7 +63,7 @@ int run_command(const RunArgs& a) {
   try {
     scenario = load_scenario(a.scenario, a.rig);
   } catch (const Error& e) {
-    usage_error(e.what());
+    cli::usage_error("sensorcl", e.what());
   }
   try {
     const ScenarioRunSummary summary = run_scenario(*scenario, options);
@@ -102,7 +96,7 @@ int presets_command(const std::string& name) {
   try {
     std::printf("%s\n", preset_json(name).c_str());
   } catch (const Error& e) {
-    usage_error(e.what());
+    cli::usage_error("sensorcl", e.what());
   }
   return 0;
 }
