@@ -190,7 +190,8 @@ TEST_CASE("scenario: values reach the C++ structs, and absent keys keep the C++ 
   CHECK(gps.params().latitude == 43);
   CHECK(gps.params().noise.markov_time == 30);
   CHECK(s->run.seed == 7);
-  CHECK(s->run.mcap_compression == "zstd");
+  CHECK(s->run.mcap_compression == McapCompression::Zstd);
+  CHECK(s->run.mcap_images == ros2::ImageFormat::Png);
   CHECK(s->bodies.size() == 5);
   CHECK(s->attachments.size() == 1);
   CHECK(s->attachments[0].body == s->body("walker").id);

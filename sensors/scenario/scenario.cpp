@@ -38,8 +38,11 @@ void read_run(JsonObject o, ScenarioRunSettings& run) {
       else o.fail("formats", "unknown format " + f.dump() + " (files, mcap)");
     }
   }
-  o.read_enum<std::string>("mcap_compression", run.mcap_compression, {{"none", "none"}, {"zstd", "zstd"}});
-  o.read_enum<std::string>("mcap_images", run.mcap_images, {{"raw", "raw"}, {"png", "png"}, {"jpeg", "jpeg"}});
+  o.read_enum<McapCompression>("mcap_compression", run.mcap_compression,
+                               {{"none", McapCompression::None}, {"zstd", McapCompression::Zstd}});
+  o.read_enum<ros2::ImageFormat>(
+      "mcap_images", run.mcap_images,
+      {{"raw", ros2::ImageFormat::Raw}, {"png", ros2::ImageFormat::Png}, {"jpeg", ros2::ImageFormat::Jpeg}});
   o.finish();
 }
 

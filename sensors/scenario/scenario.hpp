@@ -39,8 +39,12 @@
 #include "sensorcl/engine/dynamics.hpp"
 #include "sensorcl/engine/sensor.hpp"
 #include "sensorcl/scene/scene.hpp"
+#include "sensorcl/sensors/ros2_messages.hpp"
 
 namespace sensorcl {
+
+// MCAP chunk compression of a run ("run": "mcap_compression").
+enum class McapCompression { None, Zstd };
 
 // How the command line runs a scenario ("run" in the file).
 struct SENSORCL_API ScenarioRunSettings {
@@ -51,8 +55,9 @@ struct SENSORCL_API ScenarioRunSettings {
   std::filesystem::path out = "out";   // output folder (relative to the working directory)
   bool write_files = true;             // per-sensor files and manifest.csv
   bool write_mcap = true;              // DIR/run.mcap
-  std::string mcap_compression = "none";  // "none" or "zstd"
-  std::string mcap_images = "raw";        // 8-bit images as "raw" Image, or "png" / "jpeg" CompressedImage
+  McapCompression mcap_compression = McapCompression::None;  // "none" or "zstd"
+  // 8-bit images as "raw" Image, or "png" / "jpeg" CompressedImage.
+  ros2::ImageFormat mcap_images = ros2::ImageFormat::Raw;
 };
 
 // What each vehicle does between steps.

@@ -240,9 +240,8 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   std::unique_ptr<McapRecorder> mcap;
   if (run.write_mcap) {
     McapRecorderOptions mcap_options;
-    mcap_options.compression = run.mcap_compression == "zstd" ? "zstd" : "";
-    if (run.mcap_images == "png") mcap_options.image_format = ros2::ImageFormat::Png;
-    if (run.mcap_images == "jpeg") mcap_options.image_format = ros2::ImageFormat::Jpeg;
+    mcap_options.compression = run.mcap_compression == McapCompression::Zstd ? "zstd" : "";
+    mcap_options.image_format = run.mcap_images;
     mcap = std::make_unique<McapRecorder>(run.out / "run.mcap", mcap_options);
   }
   ManagerOptions manager_options{.seed = run.seed};
