@@ -146,25 +146,26 @@ inline void apply_style(CLI::App& app) {
 // A number option into *out: anything but a finite number that
 // std::from_chars takes whole and that lies within `range` is a usage error
 // "<name>: expects a number from <min> to <max>, got '<value>'".
+//
+// Each value is parsed once, by the option's validator, which also stores
+// it: CLI11 runs validators on every value given, in order, before it keeps
+// the last (apply_style's TakeLast), so "--seed 1 --seed -1" and
+// "--seed -1 --seed 1" are both errors and *out ends at the last value.
 template <class T>
   requires std::is_arithmetic_v<T>
 CLI::Option* add_number(CLI::App& app, const std::string& name, const std::string& metavar, const std::string& help,
                         T* out, Range<T> range) {
   const std::string expects = "expects a number from " + detail::text(range.min) + " to " + detail::text(range.max);
   CLI::Validator number(
-      [range, expects](std::string& v) {
+      [out, range, expects](std::string& v) {
         T value{};
         if (!detail::parse_number(v, value) || value < range.min || value > range.max)
           return expects + ", got '" + v + "'";
+        *out = value;
         return std::string();
       },
       "");
-  CLI::Option* opt = app.add_option_function<std::string>(
-      name,
-      [out](const std::string& v) {
-        if (!detail::parse_number(v, *out)) throw CLI::ConversionError("cannot convert '" + v + "'");  // validated
-      },
-      help);
+  CLI::Option* opt = app.add_option(name, help);
   opt->type_name(metavar);
   opt->check(number);
   return opt;
