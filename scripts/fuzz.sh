@@ -55,7 +55,7 @@ for h in "${harnesses[@]}"; do
     tail -n 40 "$log"
     failed+=("$h")
   else
-    grep -E "stat::number_of_executed_units|stat::new_units_added" "$log" | sed "s/^/  /" || true
+    grep -aE "stat::number_of_executed_units|stat::new_units_added" "$log" | sed "s/^/  /" || true
   fi
 done
 if [ ${#failed[@]} -gt 0 ]; then
