@@ -41,3 +41,13 @@ sensorcl_executable(mcap_record_sample ${PROJECT_SOURCE_DIR}/tests/tools/mcap_re
 add_test(NAME mcap_python COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap_python_test.sh
          ${PROJECT_BINARY_DIR}/bin ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(mcap_python PROPERTIES LABELS "python" SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Debian's assimp-testmodels through SensorCL and through Assimp alone: triangle counts and
+# rays against the brute-force reference, per model (tests/assimp_models_test.sh writes the
+# table to assimp-models/table.md). Exit 77 (skipped) when the package cannot be had.
+sensorcl_executable(asset_compare ${PROJECT_SOURCE_DIR}/tests/tools/asset_compare.cpp)
+target_include_directories(asset_compare PRIVATE ${SENSORCL_ASSIMP_INCLUDE_DIR})
+target_link_libraries(asset_compare PRIVATE ${SENSORCL_ASSIMP_LIBRARY})
+add_test(NAME assimp_models COMMAND bash ${PROJECT_SOURCE_DIR}/tests/assimp_models_test.sh
+         ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/assimp-models)
+set_tests_properties(assimp_models PROPERTIES LABELS "assets" SKIP_RETURN_CODE 77 TIMEOUT 900)

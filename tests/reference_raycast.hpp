@@ -46,4 +46,27 @@ inline RefHit reference_cast(const Scene& scene, const Ray& ray) {
   return best;
 }
 
+// How far the float caster's t may be from the exact one. Its triangle test
+// works on origin-relative vertices: each coordinate carries a few roundings
+// of size eps |v - o| (and instancing rounds the ray's origin, eps |o|), an
+// error across the triangle's plane that a ray at angle theta to the normal
+// turns into a distance error 1 / |cos theta| as large, in units of |d|.
+// 64 roundings cover the transform, the edge functions and the division.
+inline double distance_tolerance(const Scene& scene, const Ray& ray, const test::RefHit& ref) {
+  using V = Eigen::Vector3d;
+  const V o(ray.org[0], ray.org[1], ray.org[2]), d(ray.dir[0], ray.dir[1], ray.dir[2]);
+  const Instance& inst = scene.instance(ref.instance);
+  const Mesh& m = scene.mesh(inst.mesh);
+  const Eigen::Affine3d xf = inst.object_to_world.cast<double>();
+  V v[3];
+  double reach = o.norm();
+  for (int k = 0; k < 3; ++k) {
+    v[k] = xf * m.positions[m.triangles[ref.triangle][k]].cast<double>();
+    reach = std::max(reach, (v[k] - o).norm() + o.norm());
+  }
+  const double cos_theta = std::abs((v[1] - v[0]).cross(v[2] - v[0]).normalized().dot(d.normalized()));
+  const double eps = std::numeric_limits<float>::epsilon() / 2;
+  return 64 * eps * reach / (d.norm() * std::max(cos_theta, 1e-3));
+}
+
 }  // namespace sensorcl::test

@@ -392,7 +392,8 @@ TEST_CASE("tools: every executable's command line: --help, and bad numbers and o
   const std::vector<std::pair<std::string, std::string>> programs = {
       {"raycast", ""},        {"quickstart", ""},     {"camera_lens", ""},     {"camera_noise", ""},
       {"custom_sensor", ""},  {"imu_stationary", ""}, {"lidar_walls", ""},     {"reference_scene", ""},
-      {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"sensorcl", "run scenario.json "}};
+      {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"asset_compare", "m.obj "},
+      {"sensorcl", "run scenario.json "}};
   for (const auto& entry : programs) {
     const std::string& name = entry.first;  // not a structured binding: CAPTURE (clang < 16)
     const std::string& prefix = entry.second;
@@ -404,8 +405,8 @@ TEST_CASE("tools: every executable's command line: --help, and bad numbers and o
     CHECK(help.out.rfind("usage: " + name, 0) == 0);
     CHECK(help.err.empty());
     const bool has_seed = help.out.find("--seed N") != std::string::npos;
-    // Everything writes files, so everything but raycast (stdout) takes --out.
-    if (name != "raycast") CHECK(help.out.find("--out DIR") != std::string::npos);
+    // Everything writes files, so everything but raycast and asset_compare (stdout) takes --out.
+    if (name != "raycast" && name != "asset_compare") CHECK(help.out.find("--out DIR") != std::string::npos);
 
     std::vector<std::string> bad = {"--no-such-option", "--out"};  // unknown; a value missing
     if (has_seed)
