@@ -22,7 +22,7 @@
 #include "sensorcl/engine/raycaster.hpp"
 #include "sensorcl/engine/base/text_encoding.hpp"
 #include "sensorcl/engine/base/cli.hpp"
-#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/asset.hpp"
 #include "sensorcl/scene/scene.hpp"
 
 using namespace sensorcl;
@@ -34,8 +34,10 @@ constexpr const char* kSummary =
     "Casts rays against a mesh on an OpenCL device (closest hit, t in [0, inf)) and writes\n"
     "one line per ray, in input order.\n"
     "\n"
-    "MESH: OBJ, PLY, STL or OFF; polygons are triangulated, and triangles are numbered\n"
-    "  from 0 in the file's face order after triangulation.\n"
+    "MESH: OBJ, PLY, STL, OFF, glTF 2.0, COLLADA, FBX, 3DS or another format Assimp reads,\n"
+    "  as stored (no unit or axis change); polygons are triangulated, and triangles are\n"
+    "  numbered from 0 in the file's face order after triangulation (for a model with a node\n"
+    "  hierarchy, each node's triangles in turn, in node order).\n"
     "RAYS: text, one ray per line: \"ox oy oz dx dy dz\" (origin, direction; 6 numbers\n"
     "  separated by whitespace). Blank lines and lines starting with '#' are ignored;\n"
     "  any other line that is not 6 finite numbers with a non-zero direction is an\n"
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
   std::string mesh_arg, rays_arg, out_dir, kind_arg = "any";
   int device_index = 0;
   cli::CommandLine cmd("raycast", kSummary);
-  cmd.positional("MESH", "mesh file (OBJ, PLY, STL, OFF)", &mesh_arg);
+  cmd.positional("MESH", "mesh or model file (OBJ, PLY, STL, OFF, glTF, ...)", &mesh_arg);
   cmd.positional("RAYS", "ray file (text, \"ox oy oz dx dy dz\" per line)", &rays_arg);
   cmd.option("--out", "DIR", "write DIR/hits.txt instead of stdout (DIR is created)", &out_dir);
   cmd.option("--device-kind", "KIND", "any, cpu, gpu or accelerator (default any)", &kind_arg);
@@ -141,7 +143,8 @@ int main(int argc, char** argv) {
   return cmd.run([&] {
     const fs::path mesh_path = mesh_arg, rays_path = rays_arg;
     if (!fs::exists(mesh_path)) throw Error("mesh file not found", mesh_path.string());
-    Mesh mesh = load_mesh(mesh_path);
+    // As stored: the file's own axes, so that hits are in the file's coordinates.
+    Mesh mesh = import_asset(mesh_path, {.up = Axis::pos_z, .forward = Axis::pos_x}).flatten();
     const std::vector<Ray> rays = read_rays(rays_path);
 
     Scene scene;

@@ -52,12 +52,12 @@ struct SENSORCL_API ImportOptions {
   // instance tries its node's name, then each ancestor's up to the root, then its mesh's,
   // then its material's; the first name that matches gives its class id, else
   // default_class_id.
-  std::vector<std::pair<std::string, uint32_t>> class_ids;
+  std::vector<std::pair<std::string, uint32_t>> class_ids{};
   uint32_t default_class_id = 0;
   // Lidar reflectance per material, by the same name matching. Materials without a match
   // take the luminance of their base colour factor (a diffuse surface's visible albedo as
   // the stand-in for its near-infrared one); files without materials keep Material's.
-  std::vector<std::pair<std::string, float>> lidar_reflectance;
+  std::vector<std::pair<std::string, float>> lidar_reflectance{};
 
   // Throws sensorcl::Error naming `where` for a scale that is not > 0 and finite, for up
   // and forward axes that are parallel, or for reflectances outside 0..1.
@@ -71,7 +71,7 @@ struct SENSORCL_API AssetInstance {
   // transforms and of ImportOptions::scale are baked into the mesh, which is then the
   // instance's own copy.
   Eigen::Affine3f object_to_asset = Eigen::Affine3f::Identity();
-  std::string name;  // the node's path from the root, "/"-separated ("truck/wheel_fl")
+  std::string name{};  // the node's path from the root, "/"-separated ("truck/wheel_fl")
   uint32_t class_id = 0;
 };
 

@@ -14,6 +14,7 @@
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/base/image_io.hpp"
 #include "sensorcl/scene/asset.hpp"
+#include "sensorcl/sensors/scenario/scenario.hpp"
 #include "tests/camera_support.hpp"
 
 using namespace sensorcl;
@@ -292,4 +293,48 @@ TEST_CASE("asset: embedded glTF textures load; a missing texture warns and keeps
   } catch (const Error& e) {
     CHECK(std::string(e.where()).find("junk.gltf") != std::string::npos);
   }
+}
+
+TEST_CASE("asset: a scenario object from a glTF file: import options, a class map, and every node attached to its body") {
+  test::TempDir dir("asset-scenario");
+  write_quadrant_png(dir.path / "quadrants.png");
+  write_file(dir.path / "truck.gltf", quad_gltf("quadrants.png"));
+  const auto scenario_with = [&](const std::string& mesh) {
+    return write_file(dir.path / "s.json", R"({"sensorcl": 1, "scene": {"objects": [
+      {"name": "truck", "class_id": 2, "body": "car", "pose": {"xyz_m": [1, 0, 0]}, "mesh": )" + mesh + R"(}]},
+      "bodies": [{"name": "car", "type": "fixed", "pose": {"xyz_m": [10, 0, 0], "rpy_deg": [0, 0, 90]}}],
+      "rig": {"sensors": []}})");
+  };
+  const auto s = load_scenario(scenario_with(
+      R"({"file": "truck.gltf", "scale": 0.01, "class_ids": {"wheel": 9}, "lidar_reflectance": {"paint": 0.25}})"));
+  REQUIRE(s->scene.instance_count() == 2);
+  CHECK(s->scene.mesh_count() == 1);
+  CHECK(s->scene.mesh_name(0) == "truck");
+  CHECK(s->scene.instance(0).class_id == 2);  // "panel_left": no key, the object's class
+  CHECK(s->scene.instance(1).class_id == 9);  // "wheel.001"
+  CHECK(s->scene.mesh(0).materials[0].lidar_reflectance == 0.25f);
+  REQUIRE(s->attachments.size() == 2);
+  // Node offsets (0, -+0.6, 0.1) in the object, which sits 1 m ahead on the body.
+  CHECK((s->attachments[0].offset.position - Eigen::Vector3d(1, -0.6, 0.1)).norm() < 1e-6);
+  CHECK((s->attachments[1].offset.position - Eigen::Vector3d(1, 0.6, 0.1)).norm() < 1e-6);
+  // Until a run places them on the body, instances stand at their offsets.
+  const Eigen::Vector3f centre = s->scene.instance(1).object_to_world * Eigen::Vector3f(0, 0, 0);
+  CHECK((centre - Eigen::Vector3f(1, 0.6f, 0.1f)).norm() < 1e-5f);
+
+  const auto error_of = [&](const std::string& mesh) {
+    try {
+      load_scenario(scenario_with(mesh));
+    } catch (const Error& e) {
+      return std::string(e.where()) + " | " + e.reason();
+    }
+    return std::string("no error");
+  };
+  CHECK(error_of(R"({"file": "truck.gltf", "class_ids": {"wheel": -1}})").find("/class_ids/wheel") != std::string::npos);
+  CHECK(error_of(R"({"file": "truck.gltf", "class_ids": [1]})").find("/class_ids") != std::string::npos);
+  CHECK(error_of(R"({"file": "truck.gltf", "lidar_reflectance": {"paint": 2}})").find("/lidar_reflectance/paint") !=
+        std::string::npos);
+  CHECK(error_of(R"({"file": "truck.gltf", "up_axis": "y", "forward_axis": "-y"})").find("/forward_axis") !=
+        std::string::npos);
+  CHECK(error_of(R"({"file": "truck.gltf", "up_axis": "w"})").find("/up_axis") != std::string::npos);
+  CHECK(error_of(R"({"file": "truck.gltf", "recentre": "middle"})").find("/recentre") != std::string::npos);
 }

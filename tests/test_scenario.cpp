@@ -335,8 +335,10 @@ TEST_CASE("scenario: rpy_deg turns about fixed x, y, z as ROS does, and a Y-up m
   // R = Rz(90) Rx(90): y -> z (roll) then z stays z: body y ends up along world z.
   const Pose tilted = s->world.state(s->body("tilted").id).pose;
   CHECK((tilted.orientation * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm() < 1e-12);
-  const Mesh& mesh = s->scene.mesh(0);
-  CHECK((mesh.positions[2] - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
+  // The axis turn is the instance's (import_asset keeps rigid node transforms there).
+  const Instance& standing = s->scene.instance(0);
+  const Eigen::Vector3f top = standing.object_to_world * s->scene.mesh(standing.mesh).positions[2];
+  CHECK((top - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
 }
 
 TEST_CASE("scenario: a path-following vehicle passes every waypoint of its path") {

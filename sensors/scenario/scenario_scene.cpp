@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/asset.hpp"
 #include "sensorcl/scene/procedural.hpp"
 #include "sensorcl/sensors/scenario/scenario_readers.hpp"
 
@@ -23,8 +23,8 @@ Eigen::Quaterniond from_rpy(const Eigen::Vector3d& rpy_rad) {
          Eigen::AngleAxisd(rpy_rad.x(), Eigen::Vector3d::UnitX());
 }
 
-Eigen::Affine3f to_affine(const Pose& p, double scale = 1.0) {
-  Eigen::Affine3d a = Eigen::Translation3d(p.position) * p.orientation * Eigen::Scaling(scale);
+Eigen::Affine3f to_affine(const Pose& p) {
+  Eigen::Affine3d a = Eigen::Translation3d(p.position) * p.orientation;
   return a.cast<float>();
 }
 
@@ -128,21 +128,58 @@ Mesh read_shape(const std::string& type, JsonObject o) {
   return mesh;
 }
 
-// A mesh file ($defs/mesh_file): the mesh, turned Z-up; `scale` returned.
-Mesh read_mesh_file(JsonObject o, const std::filesystem::path& folder, double& scale) {
-  const std::filesystem::path path = existing_file(o, "file", folder);
-  scale = 1.0;
-  o.read("scale", scale, Bounds::positive());
-  std::string up = "z";
-  o.read_enum<std::string>("up_axis", up, {{"z", "z"}, {"y", "y"}});
-  o.finish();
-  Mesh mesh = load_mesh(path);
-  if (up == "y") {  // Y-up files (glTF, most DCC exports): +90 degrees about x makes +y point along +z
-    const Eigen::Matrix3f r = Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitX()).toRotationMatrix();
-    for (auto& p : mesh.positions) p = r * p;
-    for (auto& n : mesh.normals) n = r * n;
+// {"name": value, ...} ($defs/mesh_file class_ids, lidar_reflectance): names are free, so
+// the map is read here rather than as a JsonObject of fixed keys.
+std::vector<std::pair<std::string, double>> read_name_map(JsonObject& o, std::string_view key, double lo, double hi,
+                                                          bool integer) {
+  std::vector<std::pair<std::string, double>> out;
+  const Json* map = o.raw(key);
+  if (!map) return out;
+  if (!map->is_object()) o.fail(key, "expected an object of names, found " + json_type_name(*map));
+  for (const auto& [name, value] : map->items()) {
+    const std::string at = o.where(key) + "/" + name;
+    if (name.empty()) throw Error("names must not be empty", at);
+    if (!value.is_number() || (integer && !value.is_number_integer()))
+      throw Error(std::string("expected ") + (integer ? "an integer" : "a number") + ", found " + json_type_name(value), at);
+    const double v = value.get<double>();
+    if (!(v >= lo && v <= hi)) throw Error("must be in " + std::to_string(lo) + " .. " + std::to_string(hi), at);
+    out.emplace_back(name, v);
   }
-  return mesh;
+  return out;
+}
+
+const std::vector<std::pair<std::string, Axis>> kAxes = {
+    {"auto", Axis::auto_detect}, {"x", Axis::pos_x}, {"-x", Axis::neg_x}, {"y", Axis::pos_y},
+    {"-y", Axis::neg_y},         {"z", Axis::pos_z}, {"-z", Axis::neg_z}};
+
+// A model file ($defs/mesh_file) and its import options.
+Asset read_mesh_file(JsonObject o, const std::filesystem::path& folder, uint32_t default_class_id) {
+  const std::filesystem::path path = existing_file(o, "file", folder);
+  ImportOptions options;
+  double scale = 1.0;
+  o.read("scale", scale, Bounds::positive());
+  options.scale = float(scale);
+  o.read_enum("up_axis", options.up, kAxes);
+  o.read_enum("forward_axis", options.forward, kAxes);
+  o.read("flip_winding", options.flip_winding);
+  o.read_enum<ImportOptions::Recentre>("recentre", options.recentre,
+                                       {{"none", ImportOptions::Recentre::none},
+                                        {"centre", ImportOptions::Recentre::centre},
+                                        {"base", ImportOptions::Recentre::base}});
+  for (const auto& [name, id] : read_name_map(o, "class_ids", 0, UINT32_MAX, true))
+    options.class_ids.emplace_back(name, uint32_t(id));
+  for (const auto& [name, r] : read_name_map(o, "lidar_reflectance", 0, 1, false))
+    options.lidar_reflectance.emplace_back(name, float(r));
+  options.default_class_id = default_class_id;
+  if (options.up != Axis::auto_detect && options.forward != Axis::auto_detect) {
+    try {
+      axis_rotation(options.up, options.forward, "");
+    } catch (const Error& e) {
+      o.fail("forward_axis", e.reason());
+    }
+  }
+  o.finish();
+  return import_asset(path, options);
 }
 
 const std::vector<std::string> kShapeTypes = {"plane", "box", "sphere", "cylinder", "cone"};
@@ -177,8 +214,7 @@ GroundHeight read_scene(JsonObject o, Scenario& scenario, const std::filesystem:
     obj.read("body", body);
     Pose pose;
     if (auto p = obj.object("pose", "pose")) pose = read_pose(*p, ground);
-    Mesh mesh;
-    double scale = 1.0;
+    Asset asset;
     int kinds = 0;
     // The mesh builders' and readers' errors name no JSON path: add the object's.
     const auto at_object = [&obj](auto build) {
@@ -191,28 +227,39 @@ GroundHeight read_scene(JsonObject o, Scenario& scenario, const std::filesystem:
     };
     for (const std::string& type : kShapeTypes)
       if (auto shape = obj.object(type, type)) {
-        mesh = at_object([&] { return read_shape(type, *shape); });
+        asset.meshes = {at_object([&] { return read_shape(type, *shape); })};
+        asset.mesh_names = {name};
+        asset.instances = {AssetInstance{.mesh = 0, .name = name, .class_id = class_id}};
         ++kinds;
       }
     if (auto file = obj.object("mesh", "mesh_file")) {
-      mesh = at_object([&] { return read_mesh_file(*file, folder, scale); });
+      asset = at_object([&] { return read_mesh_file(*file, folder, class_id); });
       ++kinds;
     }
     if (kinds != 1) obj.fail("", "an object needs exactly one of plane, box, sphere, cylinder, cone or mesh");
     if (!material.empty()) {
       const auto it = materials.find(material);
       if (it == materials.end()) obj.fail("material", "no material named \"" + material + "\" in scene.materials");
-      mesh.materials = {it->second};
-      mesh.face_materials.clear();
+      for (Mesh& mesh : asset.meshes) {
+        mesh.materials = {it->second};
+        mesh.face_materials.clear();
+      }
     }
     obj.finish();
-    const MeshId id = scenario.scene.add_mesh(std::move(mesh), name);
-    const InstanceId instance = scenario.scene.add_instance(id, to_affine(pose, scale), instance_id, class_id);
-    if (!body.empty()) {
-      if (scale != 1.0) obj.fail("body", "a scaled mesh cannot move with a body (scale the file instead)");
-      instances_of_body[body].push_back(instance);
-      scenario.attachments.push_back({instance, 0, pose});  // body resolved once bodies are read
-    }
+    // One mesh keeps the object's name; the meshes of a model file are "object/mesh".
+    if (asset.meshes.size() == 1) asset.mesh_names = {name};
+    const std::vector<InstanceId> placed =
+        add_asset(scenario.scene, asset, to_affine(pose), instance_id, asset.meshes.size() == 1 ? "" : name + "/");
+    if (!body.empty())
+      for (size_t i = 0; i < placed.size(); ++i) {
+        instances_of_body[body].push_back(placed[i]);
+        // Instance transforms are rigid (import_asset bakes the rest into the meshes).
+        const Eigen::Affine3d node = asset.instances[i].object_to_asset.cast<double>();
+        Pose offset;
+        offset.position = pose.position + pose.orientation * node.translation();
+        offset.orientation = pose.orientation * Eigen::Quaterniond(node.rotation()).normalized();
+        scenario.attachments.push_back({placed[i], 0, offset});  // body resolved once bodies are read
+      }
   }
   o.finish();
   return ground;
