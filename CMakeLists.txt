@@ -89,6 +89,12 @@ endif()
 sensorcl_executable(sensorcl-cli ${PROJECT_SOURCE_DIR}/sensors/scenario/cli/main.cpp)
 set_target_properties(sensorcl-cli PROPERTIES OUTPUT_NAME sensorcl)
 
+# The model importer (scene/importer/main.cpp): import_asset runs it as a child process for
+# the formats read through Assimp. Part of the library's runtime, so installed with it.
+sensorcl_executable(sensorcl-import ${PROJECT_SOURCE_DIR}/scene/importer/main.cpp)
+target_include_directories(sensorcl-import PRIVATE ${SENSORCL_ASSIMP_INCLUDE_DIR})
+install(TARGETS sensorcl-import RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR} COMPONENT runtime)
+
 if(SENSORCL_BUILD_BENCH)
   find_package(embree 3 QUIET)
   file(GLOB SENSORCL_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -53,6 +53,11 @@ target_include_directories(sensorcl_objects PRIVATE ${GeographicLib_INCLUDE_DIRS
 # nlohmann-json is header-only and used by the scenario readers alone: the
 # objects see it, the exported libraries do not depend on it.
 target_link_libraries(sensorcl_objects PRIVATE nlohmann_json::nlohmann_json)
+# Where import_asset looks for the importer process after $SENSORCL_IMPORTER and the
+# library's own folder (scene/asset_importer.cpp).
+include(GNUInstallDirs)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/scene/asset_importer.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SENSORCL_IMPORTER_BUILD_PATH=\"${PROJECT_BINARY_DIR}/bin/sensorcl-import\";SENSORCL_IMPORTER_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBEXECDIR}/sensorcl-import\"")
 
 # Usage requirements shared by the objects and both libraries. OpenCL and
 # Eigen are public (they appear in <sensorcl/opencl.hpp> and in poses); the

@@ -1,6 +1,7 @@
 // Model files through Assimp: glTF 2.0 (.gltf, .glb), COLLADA, FBX, 3DS and every other
 // format Assimp reads except OBJ, PLY, STL and OFF, which load_mesh reads (the design's
-// OpenMesh readers, scene/mesh_io.hpp).
+// OpenMesh readers, scene/mesh_io.hpp). This runs in the importer process
+// (scene/importer/main.cpp; scene/asset_importer.cpp starts it).
 //
 // Post-processing is kept to what the engine needs, so that every triangle of the file
 // survives as the file has it: Triangulate (polygons to triangles), SortByPType (points and
@@ -234,7 +235,7 @@ bool read_by_assimp(const fs::path& file) {
   return Assimp::Importer().IsExtensionSupported(ext);
 }
 
-FileAsset read_with_assimp(const fs::path& file) {
+FileAsset read_in_process(const fs::path& file) {
   const std::string where = file.string();
   if (!fs::is_regular_file(file)) throw Error("file not found", where);
   std::lock_guard lock(assimp_mutex());

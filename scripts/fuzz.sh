@@ -8,7 +8,8 @@
 # build-fuzz/artifacts/. The working corpus (build-fuzz/corpus/<harness>/)
 # grows across runs. libFuzzer's seed is SENSORCL_FUZZ_SEED (default 1).
 #
-# Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]   harnesses: obj ply stl off texture pcd plypoints exr scenario
+# Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]
+#   harnesses: obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario
 # JOBS=N sets build parallelism (default 2).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -17,13 +18,13 @@ seconds=${1:-30}
 seed=${SENSORCL_FUZZ_SEED:-1}  # fixed, so a run that fails can be repeated
 shift || true
 harnesses=("$@")
-bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off texture pcd plypoints exr scenario)
+bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev assimp-testmodels
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSENSORCL_FUZZ=ON \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" >/dev/null
-targets=(fuzz_corpus)
+targets=(fuzz_corpus sensorcl-import)  # import_asset runs sensorcl-import for the Assimp formats
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
 
@@ -37,12 +38,26 @@ i=0
 for f in "$root"/scenarios/*.json "$root"/rigs/*.json "$root"/rigs/*/*.json; do
   sed -E -e 's/\{"reference": \{[^}]*\}\}/{"objects": [{"box": {"size_m": [1, 20, 5]}, "pose": {"xyz_m": [10, 0, 0]}}]}/' \
     -e 's/"xy_m": \[([^]]*)\], "z_above_ground_m": ([-0-9.]+)/"xyz_m": [\1, \2]/' \
-    "$f" >"$build/seeds/scenario/$((i++))-$(basename "$f")"
+    "$f" >"$build/seeds/scenario/$i-$(basename "$f")"
+  i=$((i + 1))
+done
+# Model seeds: Debian's assimp-testmodels of each Assimp format, the self-contained ones
+# under 64 KB (a harness writes one file: external buffers and textures are absent).
+for ext in gltf glb dae fbx 3ds; do
+  mkdir -p "$build/seeds/$ext"
+  find /usr/share/assimp/models -type f -iname "*.$ext" -size -64k -print0 |
+    while IFS= read -r -d '' f; do cp "$f" "$build/seeds/$ext/$(echo "$f" | md5sum | cut -c1-12).$ext"; done
+done
+# Importer output seeds: what sensorcl-import writes for a few of those models.
+mkdir -p "$build/seeds/assetwire"
+for f in "$build"/seeds/glb/* "$build"/seeds/dae/*; do
+  "$build/bin/sensorcl-import" "$f" >"$build/seeds/assetwire/$(basename "$f").bin" 2>/dev/null || rm -f "$build/seeds/assetwire/$(basename "$f").bin"
 done
 mkdir -p "$build/artifacts"
 symbolizer=$(ls /usr/lib/llvm-*/bin/llvm-symbolizer 2>/dev/null | sort -V | tail -n 1 || true)
 [ -n "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
+export LSAN_OPTIONS="suppressions=$root/scripts/asan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 failed=()
 for h in "${harnesses[@]}"; do

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/scene/asset.hpp"
 #include "sensorcl/sensors/scenario/scenario.hpp"
 #include "tests/camera_support.hpp"
@@ -337,4 +339,78 @@ TEST_CASE("asset: a scenario object from a glTF file: import options, a class ma
         std::string::npos);
   CHECK(error_of(R"({"file": "truck.gltf", "up_axis": "w"})").find("/up_axis") != std::string::npos);
   CHECK(error_of(R"({"file": "truck.gltf", "recentre": "middle"})").find("/recentre") != std::string::npos);
+}
+
+namespace {
+
+// Points SENSORCL_IMPORTER at `program` while alive.
+class ImporterOverride {
+public:
+  explicit ImporterOverride(const fs::path& program) {
+    if (const char* old = std::getenv("SENSORCL_IMPORTER")) old_ = old;
+    ::setenv("SENSORCL_IMPORTER", program.c_str(), 1);
+  }
+  ~ImporterOverride() {
+    if (old_.empty()) ::unsetenv("SENSORCL_IMPORTER");
+    else ::setenv("SENSORCL_IMPORTER", old_.c_str(), 1);
+  }
+
+private:
+  std::string old_;
+};
+
+std::string import_error(const fs::path& file) {
+  try {
+    import_asset(file);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("asset: Assimp runs in the importer process: its crash, garbage or absence is an Error, and warnings reach the logger") {
+  test::TempDir dir("asset-importer");
+  const fs::path model = write_file(dir.path / "m.gltf", quad_gltf("absent.png"));
+  std::vector<std::string> warnings;
+  set_log_sink([&](LogLevel level, std::string_view text) {
+    if (level == LogLevel::Warning) warnings.emplace_back(text);
+  });
+  CHECK(import_asset(model).meshes.size() == 1);
+  set_log_sink(nullptr);
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].find("absent.png not found") != std::string::npos);
+
+  const auto script = [&](const std::string& name, const std::string& body) {
+    const fs::path p = write_file(dir.path / name, "#!/bin/sh\n" + body + "\n");
+    fs::permissions(p, fs::perms::owner_all);
+    return p;
+  };
+  {
+    ImporterOverride crash(script("crash.sh", "kill -SEGV $$"));
+    const std::string e = import_error(model);
+    CHECK(e.find("Assimp crashed reading the file") != std::string::npos);
+    CHECK(e.find("m.gltf") != std::string::npos);
+  }
+  {
+    ImporterOverride garbage(script("garbage.sh", "printf 'SCLASSET1 and then nonsense'"));
+    CHECK(import_error(model).find("the importer's output is malformed") != std::string::npos);
+  }
+  {
+    // A well-formed header whose first count claims more than the bytes hold.
+    ImporterOverride counts(script("counts.sh", "printf '\\011\\0\\0\\0\\0\\0\\0\\0SCLASSET1\\001\\0\\0\\0\\005\\0\\0\\0\\377\\377\\377\\377\\377\\377\\377\\177'"));
+    CHECK(import_error(model).find("malformed: a count exceeds the data") != std::string::npos);
+  }
+  {
+    ImporterOverride error(script("error.sh", "echo 'E some/where\tit broke' >&2; exit 1"));
+    CHECK(import_error(model) == "some/where: it broke");
+  }
+  {
+    ImporterOverride missing(dir.path / "no-such-importer");
+    CHECK(import_error(model).find("SENSORCL_IMPORTER is not an executable") != std::string::npos);
+  }
+  // OBJ, PLY, STL and OFF never need the importer.
+  ImporterOverride missing(dir.path / "no-such-importer");
+  CHECK(import_asset(write_file(dir.path / "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).meshes.size() == 1);
 }

@@ -1,12 +1,14 @@
-// libFuzzer harness of one mesh reader (load_mesh), chosen at build time by
-// SENSORCL_FUZZ_EXTENSION (".ply", ".stl", ".off"); ".obj" also fuzzes the
-// MTL reader: the bytes after a line "#---mtl" become the file m.mtl beside
-// m.obj (the seed corpus's OBJs say "mtllib m.mtl").
+// libFuzzer harness of one mesh or model reader through import_asset (load_mesh for OBJ,
+// PLY, STL and OFF; Assimp and scene/asset_assimp.cpp for glTF, GLB, COLLADA, FBX and 3DS),
+// chosen at build time by SENSORCL_FUZZ_EXTENSION (".ply", ".gltf", ...); ".obj" also
+// fuzzes the MTL reader: the bytes after a line "#---mtl" become the file m.mtl beside
+// m.obj (the seed corpus's OBJs say "mtllib m.mtl"). Import options that recentre and
+// flip are set, so that the asset layer runs all of its steps.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/asset.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -19,5 +21,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::write_input("m.mtl", at == std::string_view::npos ? std::string_view() : bytes.substr(at + kSplit.size()));
     if (at != std::string_view::npos) size = at;
   }
-  return fuzz::read_input("m" + extension, data, size, [](const auto& path) { (void)load_mesh(path); });
+  return fuzz::read_input("m" + extension, data, size, [](const auto& path) {
+    ImportOptions options;
+    options.flip_winding = true;
+    options.recentre = ImportOptions::Recentre::base;
+    options.class_ids = {{"a", 1}};
+    (void)import_asset(path, options).flatten();
+  });
 }
