@@ -11,7 +11,7 @@ include(CMakePackageConfigHelpers)
 # includes one of these).
 set(SENSORCL_INTERNAL_HEADERS
   engine/device_worker.hpp engine/channel_transfer.hpp engine/kernel_sources.hpp scene/pose_window.hpp
-  engine/base/text_encoding.hpp engine/base/cli.hpp engine/base/plot.hpp scene/bvh.hpp scene/mesh_io_detail.hpp scene/asset_detail.hpp
+  engine/base/text_encoding.hpp engine/base/cli.hpp engine/base/plot.hpp scene/bvh.hpp scene/mesh_io_detail.hpp scene/asset_detail.hpp scene/asset_wire.hpp
   sensors/scenario/json_reader.hpp sensors/scenario/scenario_readers.hpp)
 foreach(dir engine engine/base scene sensors sensors/scenario kernels)
   file(GLOB headers RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS

@@ -91,11 +91,16 @@ struct SENSORCL_API Asset {
 // the Assimp formats, scene/triangulate.hpp for the others); point and line primitives
 // are dropped with a warning. Materials: base colour factor (glTF) or diffuse colour as
 // albedo, the base colour or diffuse texture (embedded in the file or beside it, PNG or
-// JPEG) with the texture coordinates it names, vertex colours and normals. A missing or
-// undecodable texture file is a warning (the material keeps its colour), as a missing OBJ
-// material library is. Throws sensorcl::Error (where = the file) for a missing file, an
-// unsupported extension, a file Assimp rejects, non-finite vertices, out-of-range indices
-// and a file without triangles.
+// JPEG) with the texture coordinates it names, vertex colours and normals. A missing
+// texture file is a warning (the material keeps its colour), as a missing OBJ material
+// library is. Throws sensorcl::Error (where = the file) for a missing file, an unsupported
+// extension, a file Assimp rejects or crashes on, a corrupt texture, non-finite vertices,
+// out-of-range indices and a file without triangles.
+//
+// The Assimp formats are read in a child process, sensorcl-import (installed beside the
+// library as ../libexec/sensorcl-import; SENSORCL_IMPORTER may name another), because
+// Assimp's parsers can crash or run away on malformed files: that becomes an Error here. It
+// costs a process start (a few milliseconds) per file.
 SENSORCL_API Asset import_asset(const std::filesystem::path& file, const ImportOptions& options = {});
 
 // Adds the asset's meshes (named "<mesh_name_prefix><mesh name>") and one instance per

@@ -56,7 +56,7 @@ Eigen::Vector3f linear_rgb(const aiColor4D& c) {
 }
 
 // A texture of the file, embedded ("*0", or a name the file embeds) or beside it. Decoded
-// once per file; a missing or undecodable one is a warning and nullptr.
+// once per file; a missing file is a warning and nullptr, a corrupt one an Error.
 class TextureCache {
 public:
   TextureCache(const aiScene& scene, const fs::path& file) : scene_(scene), file_(file) {}
@@ -70,18 +70,13 @@ public:
 private:
   std::shared_ptr<const Texture> decode(const std::string& name) {
     const std::string where = file_.string() + ", texture " + name;
-    try {
-      if (const aiTexture* t = scene_.GetEmbeddedTexture(name.c_str())) return embedded(*t, where);
-      const fs::path path = file_.parent_path() / fs::path(name);
-      if (!fs::is_regular_file(path)) {
-        log_warning(file_.string(), ": texture ", name, " not found (", path.string(), "); its material keeps its colour");
-        return nullptr;
-      }
-      return std::make_shared<const Texture>(load_texture(path));
-    } catch (const Error& e) {
-      log_warning(file_.string(), ": texture ", name, " cannot be decoded (", e.reason(), "); its material keeps its colour");
+    if (const aiTexture* t = scene_.GetEmbeddedTexture(name.c_str())) return embedded(*t, where);
+    const fs::path path = file_.parent_path() / fs::path(name);
+    if (!fs::is_regular_file(path)) {
+      log_warning(file_.string(), ": texture ", name, " not found (", path.string(), "); its material keeps its colour");
       return nullptr;
     }
+    return std::make_shared<const Texture>(load_texture(path));
   }
 
   static std::shared_ptr<const Texture> embedded(const aiTexture& t, const std::string& where) {

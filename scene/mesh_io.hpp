@@ -25,8 +25,9 @@ namespace sensorcl {
 //    those of self-crossing faces are kept and counted in one warning per file. STL facets
 //    keep their file order and count, degenerate facets included (OpenMesh merges equal STL
 //    vertices).
-//  - PLY texture coordinates (u v, s t or texture_u texture_v, per vertex) become
-//    Mesh::texcoords per triangle corner, when every vertex a face uses has them.
+//  - PLY texture coordinates (u v, s t or texture_u texture_v, per vertex) and OFF ones (an
+//    ST header) become Mesh::texcoords per triangle corner, when every vertex a face uses
+//    has them.
 //  - Harmless oddities load with a warning: a PLY header line that declares nothing
 //    ("Created by Blender3D" without "comment"; one that names a type or a keyword is an
 //    error, as a misspelt declaration would misread the body), an OBJ "usemtl" without a
@@ -55,7 +56,8 @@ namespace sensorcl {
 //      (not an error: files referring to absent libraries load as before). Files without
 //      usemtl keep one default material and empty face_materials.
 //    * Textures (map_Kd) are decoded with load_texture; the same file is decoded once per
-//      load. A missing, unreadable or corrupt texture file throws sensorcl::Error naming it.
+//      load. A missing texture file is a warning (the material keeps its Kd); an unreadable
+//      or corrupt one throws sensorcl::Error naming it.
 //    Malformed MTL statements throw sensorcl::Error with where = the MTL file and "line N"
 //    in what().
 //  - Throws sensorcl::Error (where = the file path; OBJ and OFF name the line) for a missing

@@ -287,7 +287,10 @@ uint32_t set_obj_materials(Mesh& mesh, const ObjSurface& obj, const fs::path& fi
     }
     Material m = it->second.material;
     const fs::path& tex = it->second.texture;
-    if (!tex.empty()) {
+    if (!tex.empty() && !fs::exists(tex)) {  // as harmless as a missing library: the colour stays
+      log_warning(file.string(), ": texture ", tex.string(), " of material '", name,
+                  "' not found; the material keeps its colour");
+    } else if (!tex.empty()) {
       auto& slot = textures[tex];
       if (!slot) slot = std::make_shared<const Texture>(load_texture(tex));
       m.texture = slot;

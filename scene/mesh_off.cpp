@@ -2,9 +2,10 @@
 //
 // Accepted: an "OFF", "COFF", "NOFF", "CNOFF", "STOFF" ... header line holding only the
 // keyword, a counts line (vertices faces edges), vertex lines (with normals under N, a 1-, 3-
-// or 4-value colour under C, two texture coordinates under ST: read but not kept) and face
-// lines ("n i0 .. in-1", then a colour under COFF). Not accepted: comments, counts on the
-// header line, 4-D or n-D vertices and binary OFF (OpenMesh's reader misreads them).
+// or 4-value colour under C, then two texture coordinates under ST, which become
+// Mesh::texcoords) and face lines ("n i0 .. in-1", then a colour under COFF). Not accepted:
+// comments, counts on the header line, 4-D or n-D vertices and binary OFF (OpenMesh's
+// reader misreads them).
 #include "sensorcl/engine/base/text_encoding.hpp"
 #include "sensorcl/scene/mesh_io_detail.hpp"
 
@@ -25,7 +26,7 @@ OffLayout parse_off_magic(string_view line, const fs::path& file) {
   const auto t = split(line);
   string_view m = t.empty() ? string_view() : t[0];
   OffLayout layout;
-  if (m.substr(0, 2) == "ST") {  // texture coordinates: not kept
+  if (m.substr(0, 2) == "ST") {  // texture coordinates
     layout.texcoords = true;
     m.remove_prefix(2);
   }

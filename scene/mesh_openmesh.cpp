@@ -276,7 +276,7 @@ void read_into(Format format, const fs::path& file, Expected& ex, RawImporter& i
   OpenMesh::IO::Options options;
   options += OpenMesh::IO::Options::VertexNormal;
   options += OpenMesh::IO::Options::VertexColor;
-  if (format == Format::ply) options += OpenMesh::IO::Options::VertexTexCoord;
+  if (format == Format::ply || format == Format::off) options += OpenMesh::IO::Options::VertexTexCoord;
   if (ex.stl_binary) options += OpenMesh::IO::Options::Binary;
   bool ok = false;
   try {

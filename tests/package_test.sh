@@ -13,11 +13,13 @@ fail() { echo "package test: $*" >&2; exit 1; }
 
 cmake --install "$build" --prefix "$prefix" >/dev/null
 
-# Layout: every header under include/sensorcl/, both libraries, the CMake package, pkg-config.
+# Layout: every header under include/sensorcl/, both libraries, the CMake package, pkg-config,
+# and the model importer import_asset runs (found from libsensorcl.so as ../libexec).
 [ "$(ls "$prefix/include")" = sensorcl ] || fail "include/ holds more than sensorcl/: $(ls "$prefix/include")"
 for f in lib/libsensorcl.a lib/libsensorcl.so lib/cmake/SensorCL/SensorCLConfig.cmake \
          lib/cmake/SensorCL/SensorCLConfigVersion.cmake lib/pkgconfig/sensorcl.pc \
-         include/sensorcl/sensorcl.hpp include/sensorcl/opencl.hpp include/sensorcl/version.hpp; do
+         include/sensorcl/sensorcl.hpp include/sensorcl/opencl.hpp include/sensorcl/version.hpp \
+         libexec/sensorcl-import; do
   [ -e "$prefix/$f" ] || fail "$f is not installed"
 done
 # No installed header includes a header that is not installed.

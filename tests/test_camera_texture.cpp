@@ -8,6 +8,7 @@
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/base/image_io.hpp"
+#include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
 #include "sensorcl/scene/procedural.hpp"
 #include "sensorcl/sensors/camera.hpp"
@@ -203,7 +204,7 @@ TEST_CASE("mesh io: textures decode PNG and JPEG as sRGB to linear; bad texture 
   CHECK(message(dir / "bad.jpg").find("bad.jpg") != std::string::npos);
 }
 
-TEST_CASE("mesh io: OBJ materials - missing and corrupt textures, malformed MTL, unknown usemtl") {
+TEST_CASE("mesh io: OBJ materials - a missing texture warns, a corrupt one, a malformed MTL and bad references are errors") {
   test::TempDir dir("sensorcl-mtl");
   const std::string quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
   const auto error_of = [](const fs::path& obj) {
@@ -214,10 +215,19 @@ TEST_CASE("mesh io: OBJ materials - missing and corrupt textures, malformed MTL,
     }
     return std::string("no error");
   };
-  // map_Kd names a file that is not there.
-  write_text(dir / "a.mtl", "newmtl m\nmap_Kd wood_missing.png\n");
+  // map_Kd names a file that is not there: a warning, and the material keeps its colour.
+  write_text(dir / "a.mtl", "newmtl m\nKd 0.2 0.4 0.6\nmap_Kd wood_missing.png\n");
   write_text(dir / "a.obj", "mtllib a.mtl\n" + quad + "usemtl m\nf 1/1 2/2 3/3 4/4\n");
-  CHECK(error_of(dir / "a.obj").find("wood_missing.png") != std::string::npos);
+  std::vector<std::string> warnings;
+  set_log_sink([&](LogLevel level, std::string_view text) {
+    if (level == LogLevel::Warning) warnings.emplace_back(text);
+  });
+  const Mesh untextured = load_mesh(dir / "a.obj");
+  set_log_sink(nullptr);
+  CHECK(!untextured.materials.at(0).texture);
+  CHECK(untextured.materials.at(0).albedo.isApprox(Eigen::Vector3f(0.2f, 0.4f, 0.6f)));
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].find("wood_missing.png") != std::string::npos);
   // map_Kd names a corrupt PNG.
   write_text(dir / "broken.png", "\x89PNG\r\n\x1a\ngarbage");
   write_text(dir / "b.mtl", "newmtl m\nKd 1 1 1\nmap_Kd broken.png\n");

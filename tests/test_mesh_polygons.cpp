@@ -250,6 +250,27 @@ TEST_CASE("mesh polygons: PLY texture coordinates under u v, s t and texture_u t
   CHECK(m.texcoords[0][2] == Eigen::Vector2f(0.25f, 1));
 }
 
+TEST_CASE("mesh polygons: OFF ST texture coordinates land on the right corners, with and without colours") {
+  test::TempDir dir("sensorcl-mesh-polygons");
+  // (u, v) = (x, y) / 2 at every vertex; the second file has an RGB colour before them
+  // (Geomview's order: position, normal, colour, texture coordinates).
+  for (const std::string header : {"STOFF", "STCOFF"}) {
+    CAPTURE(header);
+    const std::string colour = header == "STCOFF" ? " 0.5 0.25 1" : "";
+    const std::string text = header + "\n4 1 0\n0 0 0" + colour + " 0 0\n2 0 0" + colour + " 1 0\n2 2 0" + colour +
+                             " 1 1\n0 2 0" + colour + " 0 1\n4 0 1 2 3\n";
+    const Mesh m = load_mesh(write_file(dir / "st.off", text));
+    REQUIRE(m.triangles.size() == 2);
+    REQUIRE(m.texcoords.size() == 2);
+    for (size_t t = 0; t < 2; ++t)
+      for (size_t c = 0; c < 3; ++c) CHECK(m.texcoords[t][c] == m.positions[m.triangles[t][c]].head<2>() / 2);
+    if (header == "STCOFF") {
+      REQUIRE(m.colors.size() == 4);
+      CHECK(m.colors[2].isApprox(Eigen::Vector3f(0.5f, 0.25f, 1)));
+    }
+  }
+}
+
 TEST_CASE("mesh polygons: OBJ vertex colours (v x y z r g b) on a concave face") {
   test::TempDir dir("sensorcl-mesh-polygons");
   const Mesh m = load_mesh(write_file(dir / "coloured.obj", prefixed(kLVertices, "v ").replace(0, 7, "v 2 1 0 0.5 0.25 1") +
