@@ -29,6 +29,7 @@ export LSAN_OPTIONS="suppressions=$root/scripts/asan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/scripts/ubsan.supp"
 cd "$build"
 # The package test builds samples/downstream, an uninstrumented program, against
-# this instrumented library: it belongs to the Release suite (scripts/test.sh).
-ctest -j"$jobs" --output-on-failure --timeout 1800 -LE "package|rigs|python" "$@"
+# this instrumented library: it belongs to the Release suite (scripts/test.sh). So does
+# assimp_models (154 model files; the readers are fuzzed instead, scripts/fuzz.sh).
+ctest -j"$jobs" --output-on-failure --timeout 1800 -LE "package|rigs|python|assets" "$@"
 echo "sanitize: the test suite passed under ASan and UBSan"
