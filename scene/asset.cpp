@@ -133,7 +133,8 @@ Asset finish(asset_io::FileAsset file, const ImportOptions& options, const std::
   Axis forward = options.forward == Axis::auto_detect ? file.forward : options.forward;
   if (options.forward == Axis::auto_detect && parallel(up, forward))
     forward = parallel(up, Axis::pos_x) ? Axis::pos_y : Axis::pos_x;
-  const Eigen::Matrix3d to_sensorcl = axis_rotation(up, forward, where).cast<double>() * double(options.scale);
+  const double scale = double(options.scale) * (options.file_units ? file.metres_per_unit : 1.0);
+  const Eigen::Matrix3d to_sensorcl = axis_rotation(up, forward, where).cast<double>() * scale;
   Asset asset;
   for (Mesh& mesh : file.meshes) {
     if (options.flip_winding) flip(mesh);

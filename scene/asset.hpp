@@ -30,8 +30,12 @@ namespace sensorcl {
 enum class Axis { auto_detect, pos_x, neg_x, pos_y, neg_y, pos_z, neg_z };
 
 struct SENSORCL_API ImportOptions {
-  // File units to metres: 0.01 for centimetres, 0.0254 for inches. > 0, finite.
+  // File units to metres: 0.01 for centimetres, 0.0254 for inches. > 0, finite. With
+  // file_units, on top of the unit the file declares: FBX's UnitScaleFactor (centimetres by
+  // default, so an FBX in cm comes out in metres with scale 1); COLLADA's <unit> Assimp
+  // applies itself; glTF is in metres; OBJ, PLY, STL, OFF and 3DS declare none.
   float scale = 1.0f;
+  bool file_units = true;
   // The file's up and forward axes, turned onto +z and +x. auto_detect: the format's
   // convention: glTF is Y-up facing +Z (its specification), COLLADA as Assimp gives it
   // (Y-up, +Z forward), FBX from its UpAxis/FrontAxis header where present (else as glTF),
@@ -92,8 +96,8 @@ struct SENSORCL_API Asset {
 // are dropped with a warning. Materials: base colour factor (glTF) or diffuse colour as
 // albedo, the base colour or diffuse texture (embedded in the file or beside it, PNG or
 // JPEG) with the texture coordinates it names, vertex colours and normals. A missing
-// texture file is a warning (the material keeps its colour), as a missing OBJ material
-// library is. Throws sensorcl::Error (where = the file) for a missing file, an unsupported
+// texture file, or one in another format (TGA, BMP, DDS...), is a warning (the material
+// keeps its colour), as a missing OBJ material library is. Throws sensorcl::Error (where = the file) for a missing file, an unsupported
 // extension, a file Assimp rejects or crashes on, a corrupt texture, non-finite vertices,
 // out-of-range indices and a file without triangles.
 //

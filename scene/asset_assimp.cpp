@@ -56,7 +56,8 @@ Eigen::Vector3f linear_rgb(const aiColor4D& c) {
 }
 
 // A texture of the file, embedded ("*0", or a name the file embeds) or beside it. Decoded
-// once per file; a missing file is a warning and nullptr, a corrupt one an Error.
+// once per file; a missing file or one in another format than PNG or JPEG is a warning and
+// nullptr, a corrupt PNG or JPEG an Error.
 class TextureCache {
 public:
   TextureCache(const aiScene& scene, const fs::path& file) : scene_(scene), file_(file) {}
@@ -70,13 +71,24 @@ public:
 private:
   std::shared_ptr<const Texture> decode(const std::string& name) {
     const std::string where = file_.string() + ", texture " + name;
-    if (const aiTexture* t = scene_.GetEmbeddedTexture(name.c_str())) return embedded(*t, where);
+    if (const aiTexture* t = scene_.GetEmbeddedTexture(name.c_str())) {
+      if (t->mHeight == 0 && !png_or_jpeg({reinterpret_cast<const char*>(t->pcData), t->mWidth}))
+        return unsupported(name);
+      return embedded(*t, where);
+    }
     const fs::path path = file_.parent_path() / fs::path(name);
     if (!fs::is_regular_file(path)) {
       log_warning(file_.string(), ": texture ", name, " not found (", path.string(), "); its material keeps its colour");
       return nullptr;
     }
+    if (!mesh_io::png_or_jpeg_file(path)) return unsupported(name);
     return std::make_shared<const Texture>(load_texture(path));
+  }
+
+  std::shared_ptr<const Texture> unsupported(const std::string& name) const {
+    log_warning(file_.string(), ": texture ", name,
+                " is neither PNG nor JPEG (the formats SensorCL decodes); its material keeps its colour");
+    return nullptr;
   }
 
   static std::shared_ptr<const Texture> embedded(const aiTexture& t, const std::string& where) {
@@ -199,6 +211,13 @@ void format_axes(const aiScene& scene, const std::string& ext, FileAsset& out) {
     static const Axis neg[] = {Axis::neg_x, Axis::neg_y, Axis::neg_z};
     return a >= 0 && a <= 2 ? (sign < 0 ? neg[a] : pos[a]) : Axis::auto_detect;
   };
+  // FBX states its unit in centimetres (UnitScaleFactor 1: cm, 100: m); Assimp leaves the
+  // coordinates in it.
+  double cm = 0;
+  float cm_as_float = 0;  // Assimp stores it as either type
+  if (!scene.mMetaData->Get("UnitScaleFactor", cm) && scene.mMetaData->Get("UnitScaleFactor", cm_as_float))
+    cm = cm_as_float;
+  if (std::isfinite(cm) && cm > 0) out.metres_per_unit = cm / 100.0;
   const Axis u = axis(up, up_sign), f = axis(front, front_sign);
   if (u != Axis::auto_detect && f != Axis::auto_detect && up != front) {
     out.up = u;

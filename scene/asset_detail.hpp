@@ -22,6 +22,7 @@ struct FileAsset {
   std::vector<std::string> mesh_names;
   std::vector<FileNode> nodes;
   Axis up = Axis::pos_z, forward = Axis::pos_x;  // the format's convention (auto_detect)
+  double metres_per_unit = 1.0;  // the unit the file declares (FBX UnitScaleFactor), else 1
 };
 
 // True for the extensions Assimp reads that load_mesh does not (case-insensitive).

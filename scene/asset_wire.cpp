@@ -97,6 +97,7 @@ std::string encode(const FileAsset& asset) {
   w.put(std::string(kMagic));
   w.put<int32_t>(int32_t(asset.up));
   w.put<int32_t>(int32_t(asset.forward));
+  w.put(asset.metres_per_unit);
   std::map<const Texture*, int32_t> texture_index;
   std::vector<const Texture*> textures;
   for (const Mesh& m : asset.meshes)
@@ -149,6 +150,8 @@ FileAsset decode(std::string_view bytes, const std::string& where) {
   };
   out.up = axis();
   out.forward = axis();
+  out.metres_per_unit = r.get<double>();
+  if (!(std::isfinite(out.metres_per_unit) && out.metres_per_unit > 0)) r.fail("a unit that is not > 0");
   // Counts of records are bounded by their smallest encoding, so that no count can make
   // this allocate more than a small multiple of the bytes it was given.
   std::vector<std::shared_ptr<const Texture>> textures(r.count(24));

@@ -272,6 +272,13 @@ Texture mesh_io::linear_texture(const Rgb8Image& image, const std::string& name)
   return tex;
 }
 
+bool mesh_io::png_or_jpeg_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  return png_or_jpeg(string_view(head, size_t(in.gcount())));
+}
+
 Texture load_texture(const std::filesystem::path& file) { return mesh_io::linear_texture(read_rgb8(file), file.string()); }
 
 Texture decode_texture(const std::vector<uint8_t>& bytes, const std::string& name) {

@@ -56,8 +56,8 @@ namespace sensorcl {
 //      (not an error: files referring to absent libraries load as before). Files without
 //      usemtl keep one default material and empty face_materials.
 //    * Textures (map_Kd) are decoded with load_texture; the same file is decoded once per
-//      load. A missing texture file is a warning (the material keeps its Kd); an unreadable
-//      or corrupt one throws sensorcl::Error naming it.
+//      load. A missing texture file, or one neither PNG nor JPEG, is a warning (the material
+//      keeps its Kd); an unreadable or corrupt PNG or JPEG throws sensorcl::Error naming it.
 //    Malformed MTL statements throw sensorcl::Error with where = the MTL file and "line N"
 //    in what().
 //  - Throws sensorcl::Error (where = the file path; OBJ and OFF name the line) for a missing

@@ -34,6 +34,10 @@ std::string lower(string_view s);
 // 8-bit sRGB-encoded texels as a linear Texture named `name` (load_texture, decode_texture,
 // and textures a model file embeds as raw texels, scene/asset_assimp.cpp).
 Texture linear_texture(const Rgb8Image& image, const std::string& name);
+// Whether a file begins as a PNG or a JPEG does (png_or_jpeg, engine/base/image_io.hpp), the
+// texture formats SensorCL decodes; textures in other formats (TGA, BMP, DDS...) are skipped
+// with a warning by the readers.
+bool png_or_jpeg_file(const fs::path& file);
 
 // ---------------------------------------------------------------------------------------
 // Numbers and tokens

@@ -290,6 +290,9 @@ uint32_t set_obj_materials(Mesh& mesh, const ObjSurface& obj, const fs::path& fi
     if (!tex.empty() && !fs::exists(tex)) {  // as harmless as a missing library: the colour stays
       log_warning(file.string(), ": texture ", tex.string(), " of material '", name,
                   "' not found; the material keeps its colour");
+    } else if (!tex.empty() && !png_or_jpeg_file(tex)) {
+      log_warning(file.string(), ": texture ", tex.string(), " of material '", name,
+                  "' is neither PNG nor JPEG (the formats SensorCL decodes); the material keeps its colour");
     } else if (!tex.empty()) {
       auto& slot = textures[tex];
       if (!slot) slot = std::make_shared<const Texture>(load_texture(tex));

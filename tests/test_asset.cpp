@@ -285,6 +285,11 @@ TEST_CASE("asset: embedded glTF textures load; a missing texture warns and keeps
   const Asset missing = import_asset(write_file(dir.path / "m.gltf", quad_gltf("absent.png")));
   CHECK(!missing.meshes[0].materials[0].texture);
   CHECK(missing.meshes[0].triangles.size() == 2);
+  // A texture in a format SensorCL does not decode (TGA) is skipped too; a corrupt PNG is an error.
+  write_file(dir.path / "t.tga", std::string("\0\0\2\0\0\0\0\0\0\0\0\0\1\0\1\0\30\0\0\0\377", 21));
+  CHECK(!import_asset(write_file(dir.path / "tga.gltf", quad_gltf("t.tga"))).meshes[0].materials[0].texture);
+  write_file(dir.path / "broken.png", "\x89PNG\r\n\x1a\ngarbage");
+  CHECK_THROWS_AS(import_asset(write_file(dir.path / "broken.gltf", quad_gltf("broken.png"))), Error);
 
   const std::string whole = quad_gltf("q.png");
   CHECK_THROWS_AS(import_asset(write_file(dir.path / "cut.gltf", whole.substr(0, whole.size() / 2))), Error);
@@ -398,8 +403,9 @@ TEST_CASE("asset: Assimp runs in the importer process: its crash, garbage or abs
     CHECK(import_error(model).find("the importer's output is malformed") != std::string::npos);
   }
   {
-    // A well-formed header whose first count claims more than the bytes hold.
-    ImporterOverride counts(script("counts.sh", "printf '\\011\\0\\0\\0\\0\\0\\0\\0SCLASSET1\\001\\0\\0\\0\\005\\0\\0\\0\\377\\377\\377\\377\\377\\377\\377\\177'"));
+    // A well-formed header (axes +x and +z, a unit of 1 m) whose first count claims more
+    // than the bytes hold.
+    ImporterOverride counts(script("counts.sh", "printf '\\011\\0\\0\\0\\0\\0\\0\\0SCLASSET1\\001\\0\\0\\0\\005\\0\\0\\0\\0\\0\\0\\0\\0\\0\\360\\077\\377\\377\\377\\377\\377\\377\\377\\177'"));
     CHECK(import_error(model).find("malformed: a count exceeds the data") != std::string::npos);
   }
   {
@@ -413,4 +419,58 @@ TEST_CASE("asset: Assimp runs in the importer process: its crash, garbage or abs
   // OBJ, PLY, STL and OFF never need the importer.
   ImporterOverride missing(dir.path / "no-such-importer");
   CHECK(import_asset(write_file(dir.path / "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).meshes.size() == 1);
+}
+
+TEST_CASE("asset: an FBX file's unit (UnitScaleFactor) and axes (UpAxis, FrontAxis) are applied unless asked otherwise") {
+  test::TempDir dir("asset-fbx");
+  // Inches (2.54 cm per unit), Z up, front facing -Y (3ds Max's convention): a right triangle
+  // with legs 100 along x and 50 along y.
+  const fs::path file = write_file(dir.path / "tri.fbx", R"(; FBX 7.4.0 project file
+FBXHeaderExtension:  {
+	FBXHeaderVersion: 1003
+	FBXVersion: 7400
+}
+GlobalSettings:  {
+	Version: 1000
+	Properties70:  {
+		P: "UpAxis", "int", "Integer", "",2
+		P: "UpAxisSign", "int", "Integer", "",1
+		P: "FrontAxis", "int", "Integer", "",1
+		P: "FrontAxisSign", "int", "Integer", "",-1
+		P: "CoordAxis", "int", "Integer", "",0
+		P: "CoordAxisSign", "int", "Integer", "",1
+		P: "UnitScaleFactor", "double", "Number", "",2.54
+	}
+}
+Objects:  {
+	Geometry: 1000, "Geometry::tri", "Mesh" {
+		Vertices: *9 {
+			a: 0,0,0,100,0,0,0,50,0
+		}
+		PolygonVertexIndex: *3 {
+			a: 0,1,-3
+		}
+	}
+	Model: 2000, "Model::tri", "Mesh" {
+		Version: 232
+	}
+}
+Connections:  {
+	C: "OO",2000,0
+	C: "OO",1000,2000
+}
+)");
+  const Mesh m = import_asset(file).flatten();
+  REQUIRE(m.positions.size() == 3);
+  // File (x, y, z) -> SensorCL (-y, x, z) (forward -y becomes +x), times 0.0254 m per unit.
+  CHECK(m.positions[0].norm() < 1e-6f);
+  CHECK((m.positions[1] - Eigen::Vector3f(0, 2.54f, 0)).norm() < 1e-5f);
+  CHECK((m.positions[2] - Eigen::Vector3f(-1.27f, 0, 0)).norm() < 1e-5f);
+  ImportOptions raw;
+  raw.file_units = false;
+  raw.up = Axis::pos_z;
+  raw.forward = Axis::pos_x;
+  const Mesh r = import_asset(file, raw).flatten();
+  CHECK((r.positions[1] - Eigen::Vector3f(100, 0, 0)).norm() < 1e-4f);
+  CHECK((r.positions[2] - Eigen::Vector3f(0, 50, 0)).norm() < 1e-4f);
 }

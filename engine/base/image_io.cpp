@@ -670,10 +670,25 @@ Channel read_png(const std::filesystem::path& path) {
 
 Rgb8Image read_rgb8(const std::filesystem::path& path) { return decode_rgb8(read_bytes(path), path.string()); }
 
+namespace {
+
+bool png_signature(std::string_view b) {
+  return b.size() >= 8 &&
+         std::equal(kPngSignature, kPngSignature + 8, b.begin(), [](uint8_t p, char c) { return p == uint8_t(c); });
+}
+
+bool jpeg_signature(std::string_view b) {
+  return b.size() >= 3 && uint8_t(b[0]) == 0xFF && uint8_t(b[1]) == 0xD8 && uint8_t(b[2]) == 0xFF;
+}
+
+}  // namespace
+
+bool png_or_jpeg(std::string_view first_bytes) { return png_signature(first_bytes) || jpeg_signature(first_bytes); }
+
 Rgb8Image decode_rgb8(const std::vector<uint8_t>& bytes, const std::string& where) {
-  static constexpr uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) return decode_png(bytes, where);
-  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return decode_jpeg(bytes, where);
+  const std::string_view head(reinterpret_cast<const char*>(bytes.data()), std::min<size_t>(bytes.size(), 8));
+  if (png_signature(head)) return decode_png(bytes, where);
+  if (jpeg_signature(head)) return decode_jpeg(bytes, where);
   throw Error("not a PNG or JPEG file (unknown signature)", where);
 }
 

@@ -84,6 +84,8 @@ struct SENSORCL_API Rgb8Image {
 // signature, not its extension. A missing, unreadable, truncated or corrupt
 // file, any other format, and CMYK JPEGs throw sensorcl::Error with the path.
 SENSORCL_API Rgb8Image read_rgb8(const std::filesystem::path& path);
+// Whether bytes begin with a PNG or a JPEG signature (what read_rgb8 decodes).
+SENSORCL_API bool png_or_jpeg(std::string_view first_bytes);
 // The same from a file's bytes in memory (textures embedded in glTF and FBX files);
 // errors name `where`.
 SENSORCL_API Rgb8Image decode_rgb8(const std::vector<uint8_t>& bytes, const std::string& where);

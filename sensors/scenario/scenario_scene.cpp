@@ -159,6 +159,7 @@ Asset read_mesh_file(JsonObject o, const std::filesystem::path& folder, uint32_t
   double scale = 1.0;
   o.read("scale", scale, Bounds::positive());
   options.scale = float(scale);
+  o.read("file_units", options.file_units);
   o.read_enum("up_axis", options.up, kAxes);
   o.read_enum("forward_axis", options.forward, kAxes);
   o.read("flip_winding", options.flip_winding);
