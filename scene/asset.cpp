@@ -8,6 +8,7 @@
 #include <map>
 
 #include "sensorcl/engine/base/error.hpp"
+#include "sensorcl/engine/base/log.hpp"
 #include "sensorcl/scene/asset_detail.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
 
@@ -127,7 +128,8 @@ void drop_unused(Asset& asset) {
 }
 
 // Turns the reader's meshes and nodes into the asset: options.scale and the axis rotation
-// lead every node transform; what of it is not rigid is baked into a mesh copy.
+// lead every node transform; what of it is not rigid is baked into a mesh copy, and nodes
+// whose transform is singular are left out (with a warning).
 Asset finish(asset_io::FileAsset file, const ImportOptions& options, const std::string& where) {
   Axis up = options.up == Axis::auto_detect ? file.up : options.up;
   Axis forward = options.forward == Axis::auto_detect ? file.forward : options.forward;
@@ -144,6 +146,7 @@ Asset finish(asset_io::FileAsset file, const ImportOptions& options, const std::
   asset.meshes = std::move(file.meshes);
   asset.mesh_names = std::move(file.mesh_names);
   std::map<std::pair<uint32_t, std::array<double, 9>>, uint32_t> copies;  // (mesh, baked linear) -> copy
+  size_t hidden = 0;
   for (const asset_io::FileNode& node : file.nodes) {
     Eigen::Affine3d world = node.node_to_file;
     world.linear() = to_sensorcl * world.linear();
@@ -152,21 +155,35 @@ Asset finish(asset_io::FileAsset file, const ImportOptions& options, const std::
     inst.mesh = node.mesh;
     inst.name = path_of(node);
     inst.class_id = class_of(options, node, asset.meshes[node.mesh], asset.mesh_names[node.mesh]);
-    if (is_rotation(world.linear())) {
-      inst.object_to_asset = world.cast<float>();
-    } else {
+    const double det = world.linear().determinant();
+    if (!(std::abs(det) > 1e-18)) {  // a node hidden by a zero scale: nothing to hit
+      ++hidden;
+      continue;
+    }
+    // A uniform scale times a rotation (every node of a file in centimetres) bakes only the
+    // scale, so that the nodes sharing a mesh still share one copy; the rest bakes whole.
+    const double uniform = std::cbrt(det);
+    const bool rotation_left = is_rotation(world.linear() / uniform);
+    const Eigen::Matrix3d bake = rotation_left ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * uniform) : world.linear();
+    const Eigen::Matrix3d keep = rotation_left ? Eigen::Matrix3d(world.linear() / uniform) : Eigen::Matrix3d::Identity();
+    if (!bake.isIdentity(1e-12)) {
       std::array<double, 9> key;
-      Eigen::Map<Eigen::Matrix3d>(key.data()) = world.linear();
+      Eigen::Map<Eigen::Matrix3d>(key.data()) = bake;
       auto [it, added] = copies.try_emplace({node.mesh, key}, uint32_t(asset.meshes.size()));
       if (added) {
-        asset.meshes.push_back(baked(asset.meshes[node.mesh], world.linear()));
+        asset.meshes.push_back(baked(asset.meshes[node.mesh], bake));
         asset.mesh_names.push_back(asset.mesh_names[node.mesh]);
       }
       inst.mesh = it->second;
-      inst.object_to_asset = Eigen::Translation3f(world.translation().cast<float>()) * Eigen::Affine3f::Identity();
     }
+    Eigen::Affine3d rigid = Eigen::Affine3d::Identity();
+    rigid.linear() = keep;
+    rigid.translation() = world.translation();
+    inst.object_to_asset = rigid.cast<float>();
     asset.instances.push_back(std::move(inst));
   }
+  if (hidden > 0) log_warning(where, ": ", hidden, " node(s) with a singular transform (a zero scale) are left out");
+  if (asset.instances.empty()) throw Error("every node that places a mesh has a singular transform", where);
   drop_unused(asset);
   recentre(asset, options.recentre);
   return asset;

@@ -58,9 +58,10 @@ struct SENSORCL_API ImportOptions {
   // default_class_id.
   std::vector<std::pair<std::string, uint32_t>> class_ids{};
   uint32_t default_class_id = 0;
-  // Lidar reflectance per material, by the same name matching. Materials without a match
-  // take the luminance of their base colour factor (a diffuse surface's visible albedo as
-  // the stand-in for its near-infrared one); files without materials keep Material's.
+  // Lidar reflectance per material, by the same name matching. Materials of the Assimp
+  // formats without a match take the luminance of their base colour factor times their
+  // texture's mean luminance (a diffuse surface's visible albedo as the stand-in for its
+  // near-infrared one); OBJ materials keep Material's default.
   std::vector<std::pair<std::string, float>> lidar_reflectance{};
 
   // Throws sensorcl::Error naming `where` for a scale that is not > 0 and finite, for up

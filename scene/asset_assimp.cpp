@@ -9,6 +9,7 @@
 // range). Vertices are not joined, degenerate triangles are not removed, meshes are not
 // merged. Each aiMesh becomes one Mesh with its one material; each node that refers to a
 // mesh becomes one FileNode per mesh, with the node's world transform.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -135,8 +136,17 @@ MaterialRead read_material(const aiMaterial& m, uint32_t index, TextureCache& te
   // A texture multiplies the colour factor, which defaults to white then (glTF, MTL).
   if (has_colour) out.material.albedo = linear_rgb(colour);
   else if (out.material.texture) out.material.albedo = Eigen::Vector3f::Ones();
+  // The visible albedo as the stand-in for the near-infrared one: the factor's luminance,
+  // times the texture's mean luminance (the factor alone is white for most textured ones).
+  const auto luminance = [](float r, float g, float b) { return 0.2126f * r + 0.7152f * g + 0.0722f * b; };
   const Eigen::Vector3f& a = out.material.albedo;
-  out.material.lidar_reflectance = 0.2126f * a.x() + 0.7152f * a.y() + 0.0722f * a.z();
+  float reflectance = luminance(a.x(), a.y(), a.z());
+  if (const Texture* t = out.material.texture.get()) {
+    double sum = 0;
+    for (size_t i = 0; i + 2 < t->rgb.size(); i += 3) sum += luminance(t->rgb[i], t->rgb[i + 1], t->rgb[i + 2]);
+    reflectance *= float(sum / double(t->rgb.size() / 3));
+  }
+  out.material.lidar_reflectance = std::clamp(reflectance, 0.0f, 1.0f);
   return out;
 }
 

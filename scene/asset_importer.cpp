@@ -35,7 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kTimeoutSeconds = 600;                  // a model Assimp cannot read in 10 min is a hang
-constexpr size_t kMaxOutputBytes = size_t(1) << 34;   // 16 GiB
+constexpr size_t kMaxOutputBytes = size_t(1) << 32;   // 4 GiB
 
 bool executable(const fs::path& p) { return !p.empty() && ::access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p); }
 
@@ -71,45 +71,84 @@ fs::path importer_path(const std::string& where) {
 struct Child {
   std::string out, err;
   int status = 0;
-  bool timed_out = false;
+  bool timed_out = false, reaped = false;
+};
+
+// The child's pid and pipe ends, which are killed, closed and reaped however the reading
+// ends (an exception included: a child left behind would block on a full pipe forever).
+class ChildGuard {
+public:
+  ChildGuard(pid_t pid, int out_fd, int err_fd) : pid_(pid), fds_{{out_fd, POLLIN, 0}, {err_fd, POLLIN, 0}} {}
+  ChildGuard(const ChildGuard&) = delete;
+  ChildGuard& operator=(const ChildGuard&) = delete;
+  ~ChildGuard() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      int status = 0;
+      reap(status);
+    }
+    close_all();
+  }
+  pollfd* fds() { return fds_; }
+  int open() const { return (fds_[0].fd >= 0) + (fds_[1].fd >= 0); }
+  void close(int i) {
+    ::close(fds_[i].fd);
+    fds_[i].fd = -1;
+  }
+  void close_all() {
+    for (int i = 0; i < 2; ++i)
+      if (fds_[i].fd >= 0) close(i);
+  }
+  // Kills the child first if it still has pipes open; false if it could not be reaped
+  // (SIGCHLD ignored by the host process, for one).
+  bool finish(int& status) {
+    if (open() > 0) ::kill(pid_, SIGKILL);
+    close_all();
+    const bool ok = reap(status);
+    pid_ = -1;
+    return ok;
+  }
+
+private:
+  bool reap(int& status) {
+    pid_t r;
+    while ((r = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+    }
+    return r == pid_;
+  }
+  pid_t pid_;
+  pollfd fds_[2];
 };
 
 // Reads both pipes to their ends (or the deadline), then reaps the child.
 Child collect(pid_t pid, int out_fd, int err_fd, const std::string& where) {
+  ChildGuard child(pid, out_fd, err_fd);
   Child c;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kTimeoutSeconds);
-  pollfd fds[2] = {{out_fd, POLLIN, 0}, {err_fd, POLLIN, 0}};
   std::string* sinks[2] = {&c.out, &c.err};
-  int open = 2;
   char buffer[1 << 16];
   bool too_big = false;
-  while (open > 0) {
+  while (child.open() > 0 && !too_big) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       c.timed_out = true;
       break;
     }
-    const int n = ::poll(fds, 2, int(std::min<long long>(left.count(), 1000)));
+    const int n = ::poll(child.fds(), 2, int(std::min<long long>(left.count(), 1000)));
     if (n < 0 && errno != EINTR) break;
     for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      const ssize_t got = ::read(fds[i].fd, buffer, sizeof buffer);
+      const pollfd& f = child.fds()[i];
+      if (f.fd < 0 || !(f.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const ssize_t got = ::read(f.fd, buffer, sizeof buffer);
       if (got > 0) {
         sinks[i]->append(buffer, size_t(got));
         too_big = too_big || c.out.size() > kMaxOutputBytes || c.err.size() > (size_t(1) << 24);
       } else if (got == 0 || errno != EINTR) {
-        ::close(fds[i].fd);
-        fds[i].fd = -1;
-        --open;
+        child.close(i);
       }
     }
-    if (too_big) break;
   }
-  if (open > 0) ::kill(pid, SIGKILL);
-  for (pollfd& f : fds)
-    if (f.fd >= 0) ::close(f.fd);
-  while (::waitpid(pid, &c.status, 0) < 0 && errno == EINTR) {
-  }
+  c.reaped = child.finish(c.status);
   if (too_big) throw Error("the importer's output exceeds its limit (a model this large is not supported)", where);
   return c;
 }
@@ -169,6 +208,7 @@ FileAsset read_with_assimp(const fs::path& file) {
   std::string error_where, error_reason, other;
   read_messages(c.err, error_where, error_reason, other);
   if (c.timed_out) throw Error("Assimp did not finish reading the file in " + std::to_string(kTimeoutSeconds) + " s", where);
+  if (!c.reaped) throw Error("the model importer's exit status is lost (is SIGCHLD ignored?)", where);
   if (WIFSIGNALED(c.status))
     throw Error(std::string("Assimp crashed reading the file (") + strsignal(WTERMSIG(c.status)) + ")" +
                     (other.empty() ? "" : ": " + other),

@@ -196,6 +196,7 @@ FileAsset decode(std::string_view bytes, const std::string& where) {
     n.names.resize(r.count(8));
     for (std::string& s : n.names) s = r.get_string();
   }
+  if (out.nodes.empty()) r.fail("no node places a mesh");
   if (!r.done()) r.fail("bytes after the end");
   return out;
 }

@@ -9,6 +9,12 @@ namespace sensorcl {
 void Texture::validate(const std::string& where) const {
   const std::string at = where + (path.empty() ? std::string() : ", texture " + path);
   if (width == 0 || height == 0) throw Error("texture has no texels", at);
+  // Sides are bounded first, so that the product below cannot wrap (the samplers index
+  // texels with 32-bit integers, kernels/surface.h).
+  if (width > kMaxSide || height > kMaxSide)
+    throw Error("texture is " + std::to_string(width) + " x " + std::to_string(height) + " texels; at most " +
+                    std::to_string(kMaxSide) + " per side",
+                at);
   if (rgb.size() != size_t(width) * height * 3)
     throw Error("texture has " + std::to_string(rgb.size()) + " floats for " + std::to_string(width) + " x " +
                     std::to_string(height) + " RGB texels",

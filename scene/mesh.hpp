@@ -23,8 +23,9 @@ struct SENSORCL_API Texture {
   std::string path;                // where it came from (messages), may be empty
   uint32_t width = 0, height = 0;  // >= 1 each
   std::vector<float> rgb;          // width * height * 3, finite
-  // Throws sensorcl::Error naming `where` and the path for empty sizes,
-  // a wrong texel count or non-finite texels.
+  static constexpr uint32_t kMaxSide = 32768;
+  // Throws sensorcl::Error naming `where` and the path for empty sizes, a side
+  // over kMaxSide, a wrong texel count or non-finite texels.
   void validate(const std::string& where) const;
 };
 

@@ -12,9 +12,9 @@
 # and the brute-force reference. OUT_DIR/table.md and OUT_DIR/table.tsv get every model.
 #
 # A model passes when Assimp cannot read it, when neither finds a triangle, or when SensorCL
-# has Assimp's triangle count and no ray mismatch. Every other model must be listed, with
-# the reason, in tests/assimp_models_expected.tsv; an entry for a model that passes is an
-# error too, so the list stays true.
+# has Assimp's triangle count, its bounding box within 1e-5 of the size and no ray mismatch.
+# Every other model must be listed, with the reason, in tests/assimp_models_expected.tsv; an
+# entry for a model that passes is an error too, so the list stays true.
 set -uo pipefail
 [ $# -eq 3 ] || { echo "usage: $0 BIN_DIR SOURCE_DIR OUT_DIR" >&2; exit 2; }
 mkdir -p "$3"
@@ -39,22 +39,22 @@ cd "$models"
 find . -type f \( -iname '*.obj' -o -iname '*.ply' -o -iname '*.stl' -o -iname '*.off' -o -iname '*.gltf' \
   -o -iname '*.glb' -o -iname '*.dae' -o -iname '*.fbx' -o -iname '*.3ds' \) | sed 's#^\./##' | LC_ALL=C sort >"$tmp/list"
 
-printf 'model\tassimp\tsensorcl\tmeshes\tinstances\trays\thits\tmismatches\tgrazing\tverdict\tnote\n' >"$out/table.tsv"
+printf 'model\tassimp\tsensorcl\tbox\tmeshes\tinstances\trays\thits\tmismatches\tgrazing\tverdict\tnote\n' >"$out/table.tsv"
 failures=0 passed=0 explained=0 unreadable=0
 while IFS= read -r model; do
   line=$(timeout 300 "$bin/asset_compare" --label "$model" "$model" 2>"$tmp/err")
   rc=$?
   if [ $rc -ne 0 ] || [ -z "$line" ]; then
-    line=$(printf '%s\t-\terror\t-\t-\t-\t-\t-\t-\tasset_compare exited %d: %s' "$model" "$rc" "$(head -c 300 "$tmp/err" | tr '\t\n' '  ')")
+    line=$(printf '%s\t-\terror\t-\t-\t-\t-\t-\t-\t-\tasset_compare exited %d: %s' "$model" "$rc" "$(head -c 300 "$tmp/err" | tr '\t\n' '  ')")
   fi
-  IFS=$'\t' read -r _ assimp ours _ _ _ _ mismatches _ note <<<"$line"
+  IFS=$'\t' read -r _ assimp ours box _ _ _ _ mismatches _ note <<<"$line"
   reason=$(awk -F'\t' -v m="$model" '$1 == m { print $2 }' "$expected" 2>/dev/null)
   if [ "$assimp" = error ]; then
     verdict="Assimp cannot read it"
     unreadable=$((unreadable + 1))
   elif [ "$assimp" = 0 ] && [ "$ours" = error ] && [ $rc -eq 0 ]; then
     verdict="no triangles in either"
-  elif [ "$assimp" = "$ours" ] && [ "$mismatches" = 0 ]; then
+  elif [ "$assimp" = "$ours" ] && [ "$mismatches" = 0 ] && awk -v b="$box" 'BEGIN { exit !(b + 0 <= 1e-5) }'; then
     verdict=same
   elif [ -n "$reason" ]; then
     verdict="differs, expected: $reason"
@@ -73,18 +73,19 @@ while IFS= read -r model; do
     fi ;;
   esac
   # The line's fields, then the verdict before the note.
-  printf '%s\t%s\t%s\n' "$(cut -f1-9 <<<"$line")" "$verdict" "$note" >>"$out/table.tsv"
+  printf '%s\t%s\t%s\n' "$(cut -f1-10 <<<"$line")" "$verdict" "$note" >>"$out/table.tsv"
 done <"$tmp/list"
 
 {
   echo "# assimp-testmodels through SensorCL and Assimp"
   echo
-  echo "Written by tests/assimp_models_test.sh. Triangles over instances, after triangulation."
+  echo "Written by tests/assimp_models_test.sh. Triangles over instances, after triangulation; box:"
+  echo "how far the boxes of SensorCL's placed instances and of Assimp's node-transformed meshes differ, over their size."
   echo "Rays: cast by the OpenCL caster and by the brute-force reference; grazing ones hit within"
   echo "the float bound of a triangle's border."
   echo
-  echo "| model | Assimp | SensorCL | meshes | instances | rays | hits | mismatches | grazing | verdict | note |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"
+  echo "| model | Assimp | SensorCL | box | meshes | instances | rays | hits | mismatches | grazing | verdict | note |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"
   tail -n +2 "$out/table.tsv" | sed 's/|/\\|/g; s/\t/ | /g; s/^/| /; s/$/ |/'
 } >"$out/table.md"
 

@@ -69,15 +69,15 @@ void write_quadrant_png(const fs::path& path) {
 // glTF 2.0 (Y up, +Z forward, here in centimetres): a horizontal 100 x 100 quad facing +Y,
 // uv (0, 0) (image top-left) at X = -50, Z = -50, placed by two child nodes of "truck" at
 // X = -60 and X = +60 (the root also lifts everything by 10 cm), textured with the PNG
-// `image_uri`.
-std::string quad_gltf(const std::string& image_uri) {
+// `image_uri`; `left_node_extra` adds JSON to the left node.
+std::string quad_gltf(const std::string& image_uri, const std::string& left_node_extra = "") {
   std::string buffer;
   put<float>(buffer, {-50, 0, -50, 50, 0, -50, 50, 0, 50, -50, 0, 50});  // positions, 48 bytes
   put<float>(buffer, {0, 0, 1, 0, 1, 1, 0, 1});                          // uv, 32 bytes
   put<uint16_t>(buffer, {0, 2, 1, 0, 3, 2});                             // faces up (+Y), 12 bytes
   return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
   "nodes": [{"name": "truck", "translation": [0, 10, 0], "children": [1, 2]},
-            {"name": "panel_left", "translation": [-60, 0, 0], "mesh": 0},
+            {"name": "panel_left", "translation": [-60, 0, 0], "mesh": 0)" + left_node_extra + R"(},
             {"name": "wheel.001", "translation": [60, 0, 0], "mesh": 0}],
   "meshes": [{"name": "panel", "primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
   "materials": [{"name": "paint", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
@@ -473,4 +473,32 @@ Connections:  {
   const Mesh r = import_asset(file, raw).flatten();
   CHECK((r.positions[1] - Eigen::Vector3f(100, 0, 0)).norm() < 1e-4f);
   CHECK((r.positions[2] - Eigen::Vector3f(0, 50, 0)).norm() < 1e-4f);
+}
+
+TEST_CASE("asset: mirrored and non-uniformly scaled nodes are baked with their faces still facing out; hidden nodes are left out") {
+  test::TempDir dir("asset-mirror");
+  write_quadrant_png(dir.path / "q.png");
+  // The left node mirrors glTF X and stretches glTF Z (SensorCL x) twice.
+  const Asset a = import_asset(write_file(dir.path / "m.gltf", quad_gltf("q.png", R"(, "scale": [-1, 1, 2])")), centimetres());
+  REQUIRE(a.instances.size() == 2);
+  CHECK(a.meshes.size() == 2);  // the right node's copy (uniform 0.01) and the left node's
+  for (const AssetInstance& inst : a.instances) {
+    const Mesh& m = a.meshes[inst.mesh];
+    const Eigen::Matrix3f r = inst.object_to_asset.linear();
+    CHECK((r.transpose() * r - Eigen::Matrix3f::Identity()).norm() < 1e-5f);  // rigid
+    for (const auto& t : m.triangles) {
+      const Eigen::Vector3f p0 = inst.object_to_asset * m.positions[t[0]], p1 = inst.object_to_asset * m.positions[t[1]],
+                            p2 = inst.object_to_asset * m.positions[t[2]];
+      CHECK((p1 - p0).cross(p2 - p0).z() > 0);  // faces up, as the file's quad does (+Y)
+    }
+  }
+  Eigen::AlignedBox3f left;
+  for (const auto& p : a.meshes[a.instances[0].mesh].positions) left.extend(a.instances[0].object_to_asset * p);
+  CHECK((left.min() - Eigen::Vector3f(-1, -1.1f, 0.1f)).norm() < 1e-5f);
+  CHECK((left.max() - Eigen::Vector3f(1, -0.1f, 0.1f)).norm() < 1e-5f);
+  // A zero scale hides a node: it is left out with a warning.
+  const Asset hidden =
+      import_asset(write_file(dir.path / "h.gltf", quad_gltf("q.png", R"(, "scale": [0, 0, 0])")), centimetres());
+  REQUIRE(hidden.instances.size() == 1);
+  CHECK(hidden.instances[0].name == "truck/wheel.001");
 }

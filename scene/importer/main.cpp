@@ -5,6 +5,9 @@
 //
 // stderr carries one line per message: "W text" (warning), "I text" (info) and, when the
 // file cannot be read, "E where<TAB>reason" (exit 1).
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <string>
 
@@ -28,10 +31,32 @@ std::string one_line(std::string s) {
   return s;
 }
 
+// Outside sanitizer builds (whose shadow memory needs the address space), the address
+// space is capped at half the machine's memory: a malformed count that makes Assimp
+// allocate without bound fails here as bad_alloc instead of starving the simulation.
+void limit_memory() {
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+  return;
+#endif
+#endif
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return;
+  const rlim_t half = rlim_t(pages) * rlim_t(page) / 2;
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) == 0 && (limit.rlim_cur == RLIM_INFINITY || limit.rlim_cur > half)) {
+    limit.rlim_cur = half;
+    ::setrlimit(RLIMIT_AS, &limit);
+  }
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace sensorcl;
+  limit_memory();
   std::string file;
   cli::CommandLine cl("sensorcl-import",
                       "Reads a model file through Assimp and writes it to stdout in SensorCL's internal form "

@@ -2,22 +2,26 @@
 // for the assimp-testmodels test (tests/assimp_models_test.sh), which writes the table.
 //
 // Prints one tab-separated line:
-//   model  assimp_triangles  sensorcl_triangles  meshes  instances  rays  hits  mismatches  grazing  note
+//   model  assimp_triangles  sensorcl_triangles  box  meshes  instances  rays  hits  mismatches  grazing  note
 // Triangle counts are over instances (a mesh placed by two nodes counts twice), after
 // triangulation, of triangle primitives only; Assimp's is read with Triangulate,
 // SortByPType and ValidateDataStructure, the post-processing SensorCL's Assimp reader
 // uses (OBJ, PLY, STL and OFF go through SensorCL's own OpenMesh readers, so for them this
-// compares two independent readers). A side that cannot read the file prints "error" and
-// its message goes to the note.
+// compares two independent readers). `box` checks the placement: the largest difference of
+// the bounding boxes of SensorCL's instances (imported as stored: no axis turn, no file
+// unit) and of Assimp's meshes under Assimp's node matrices, relative to the box's size. A
+// side that cannot read the file prints "error" and its message goes to the note.
 //
 // Rays: --rays rays from a sphere around the model's box toward points spread through the
 // box (Halton points: deterministic, no seed), cast by the OpenCL ray caster on the first
 // device and by the brute-force double-precision reference (tests/reference_raycast.hpp).
 // A mismatch is a ray on which they disagree about hit or miss, or whose distances differ
-// by more than the float caster's error bound; a hit against a miss where the hit lies
-// within the float bound of its triangle's border is counted apart, as grazing.
+// by more than the float caster's error bound; one where the nearer hit lies within the
+// float bound of its triangle's border (one side passed it by, the other did not) is
+// counted apart, as grazing.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -41,25 +45,47 @@ using namespace sensorcl;
 
 namespace {
 
-size_t instanced_triangles(const aiScene& scene, const aiNode& node) {
-  size_t n = 0;
+// Assimp's own view of the file: triangles over instances, and the box of the vertices of
+// its triangle meshes placed by the node transforms (Assimp's matrices, multiplied here).
+struct Reference {
+  size_t triangles = 0;
+  Eigen::AlignedBox3d box;
+};
+
+void walk(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, Reference& ref) {
+  const aiMatrix4x4 world = parent * node.mTransformation;
   for (unsigned i = 0; i < node.mNumMeshes; ++i) {
     const aiMesh& m = *scene.mMeshes[node.mMeshes[i]];
-    for (unsigned f = 0; f < m.mNumFaces; ++f) n += m.mFaces[f].mNumIndices == 3;
+    size_t triangles = 0;
+    for (unsigned f = 0; f < m.mNumFaces; ++f) triangles += m.mFaces[f].mNumIndices == 3;
+    ref.triangles += triangles;
+    if (triangles > 0)
+      for (unsigned v = 0; v < m.mNumVertices; ++v) {
+        const aiVector3D p = world * m.mVertices[v];
+        ref.box.extend(Eigen::Vector3d(p.x, p.y, p.z));
+      }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) n += instanced_triangles(scene, *node.mChildren[c]);
-  return n;
+  for (unsigned c = 0; c < node.mNumChildren; ++c) walk(scene, *node.mChildren[c], world, ref);
 }
 
-std::string assimp_count(const std::string& file, std::string& note) {
+bool assimp_reference(const std::string& file, Reference& ref, std::string& note) {
   Assimp::Importer importer;
   const aiScene* s =
       importer.ReadFile(file, aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure);
   if (!s || !s->mRootNode) {
     note += std::string("assimp: ") + importer.GetErrorString() + "; ";
-    return "error";
+    return false;
   }
-  return std::to_string(instanced_triangles(*s, *s->mRootNode));
+  walk(*s, *s->mRootNode, aiMatrix4x4(), ref);
+  return true;
+}
+
+// The largest difference of the two boxes' corners, relative to the reference's size.
+double box_difference(const Eigen::AlignedBox3d& ours, const Eigen::AlignedBox3d& theirs) {
+  if (ours.isEmpty() || theirs.isEmpty()) return ours.isEmpty() == theirs.isEmpty() ? 0 : 1;
+  const double size = std::max(theirs.sizes().norm(), 1e-12);
+  return std::max((ours.min() - theirs.min()).cwiseAbs().maxCoeff(), (ours.max() - theirs.max()).cwiseAbs().maxCoeff()) /
+         size;
 }
 
 double halton(uint32_t i, uint32_t base) {
@@ -146,10 +172,13 @@ RayResult check_rays(const Scene& scene, Device& device, uint32_t count, bool ve
     const bool same = ours == theirs &&
                       (!theirs || std::abs(hits[i].t - ref.t) <= test::distance_tolerance(scene, rays[i], ref));
     if (same) continue;
-    // Hit against miss where the hit grazes its triangle's border within the float bound.
-    const BorderDistance border = theirs ? border_distance(scene, rays[i], ref.instance, ref.triangle, ref.t)
-                                         : border_distance(scene, rays[i], hits[i].instance, hits[i].triangle, hits[i].t);
-    const bool grazing = ours != theirs && border.distance <= border.bound;
+    // Grazing: the nearer of the two hits (or the only one) lies within the float bound of
+    // its triangle's border, so that the other side passing it by is within float error.
+    const bool reference_nearer = theirs && (!ours || ref.t < hits[i].t);
+    const BorderDistance border =
+        reference_nearer ? border_distance(scene, rays[i], ref.instance, ref.triangle, ref.t)
+                         : border_distance(scene, rays[i], hits[i].instance, hits[i].triangle, hits[i].t);
+    const bool grazing = border.distance <= border.bound;
     ++(grazing ? out.grazing : out.mismatches);
     if (verbose)
       std::cerr << "ray " << i << (grazing ? " (grazing)" : "") << ": caster t " << hits[i].t << " (instance "
@@ -181,12 +210,23 @@ int main(int argc, char** argv) {
   if (label.empty()) label = file;
   set_log_level(LogLevel::Error);
   std::string note;
-  const std::string reference = assimp_count(file, note);
+  Reference ref;
+  const bool assimp_read = assimp_reference(file, ref, note);
+  const std::string reference = assimp_read ? std::to_string(ref.triangles) : "error";
+  std::string box = "-";
   std::string ours = "error", meshes = "-", instances = "-", cast = "-", hit = "-", mismatches = "-", grazing = "-";
   try {
-    const Asset asset = import_asset(file);
+    // As stored (no axis turn, no file unit), so that it is comparable with Assimp's numbers.
+    const Asset asset = import_asset(file, {.file_units = false, .up = Axis::pos_z, .forward = Axis::pos_x});
     size_t triangles = 0;
     for (const AssetInstance& inst : asset.instances) triangles += asset.meshes[inst.mesh].triangles.size();
+    if (assimp_read) {
+      Eigen::AlignedBox3d ours;
+      for (const auto& p : asset.flatten().positions) ours.extend(p.cast<double>());
+      char text[32];
+      std::snprintf(text, sizeof text, "%.2g", box_difference(ours, ref.box));
+      box = text;
+    }
     ours = std::to_string(triangles);
     meshes = std::to_string(asset.meshes.size());
     instances = std::to_string(asset.instances.size());
@@ -203,7 +243,7 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     note += std::string("sensorcl: ") + e.what();
   }
-  std::cout << clean(label) << '\t' << reference << '\t' << ours << '\t' << meshes << '\t' << instances << '\t'
-            << cast << '\t' << hit << '\t' << mismatches << '\t' << grazing << '\t' << clean(note) << '\n';
+  std::cout << clean(label) << '\t' << reference << '\t' << ours << '\t' << box << '\t' << meshes << '\t' << instances
+            << '\t' << cast << '\t' << hit << '\t' << mismatches << '\t' << grazing << '\t' << clean(note) << '\n';
   return 0;
 }
