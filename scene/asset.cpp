@@ -205,6 +205,7 @@ void ImportOptions::validate(const std::string& where) const {
   if (!(std::isfinite(scale) && scale > 0)) throw Error("import scale must be > 0 and finite", where);
   if (up != Axis::auto_detect && forward != Axis::auto_detect && parallel(up, forward))
     throw Error("import up and forward axes must be perpendicular", where);
+  if (!(timeout_s > 0)) throw Error("import timeout must be > 0", where);
   for (const auto& [name, r] : lidar_reflectance)
     if (!(r >= 0 && r <= 1)) throw Error("lidar reflectance of \"" + name + "\" must be in 0..1", where);
 }
@@ -245,7 +246,7 @@ Mesh Asset::flatten() const {
 Asset import_asset(const std::filesystem::path& file, const ImportOptions& options) {
   options.validate(file.string());
   asset_io::FileAsset read =
-      asset_io::read_by_assimp(file) ? asset_io::read_with_assimp(file) : read_with_openmesh(file);
+      asset_io::read_by_assimp(file) ? asset_io::read_with_assimp(file, options.timeout_s) : read_with_openmesh(file);
   return finish(std::move(read), options, file.string());
 }
 

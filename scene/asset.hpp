@@ -63,9 +63,12 @@ struct SENSORCL_API ImportOptions {
   // texture's mean luminance (a diffuse surface's visible albedo as the stand-in for its
   // near-infrared one); OBJ materials keep Material's default.
   std::vector<std::pair<std::string, float>> lidar_reflectance{};
+  // How long the importer process may take on an Assimp format before it is stopped and
+  // the import fails with an Error (a parser stuck on a malformed file). > 0.
+  double timeout_s = 600;
 
   // Throws sensorcl::Error naming `where` for a scale that is not > 0 and finite, for up
-  // and forward axes that are parallel, or for reflectances outside 0..1.
+  // and forward axes that are parallel, for reflectances outside 0..1 or a timeout <= 0.
   void validate(const std::string& where) const;
 };
 
@@ -99,7 +102,7 @@ struct SENSORCL_API Asset {
 // JPEG) with the texture coordinates it names, vertex colours and normals. A missing
 // texture file, or one in another format (TGA, BMP, DDS...), is a warning (the material
 // keeps its colour), as a missing OBJ material library is. Throws sensorcl::Error (where = the file) for a missing file, an unsupported
-// extension, a file Assimp rejects or crashes on, a corrupt texture, non-finite vertices,
+// extension, a file Assimp rejects, crashes on or takes longer than timeout_s on, a corrupt texture, non-finite vertices,
 // out-of-range indices and a file without triangles.
 //
 // The Assimp formats are read in a child process, sensorcl-import (installed beside the

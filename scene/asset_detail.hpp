@@ -30,7 +30,7 @@ bool read_by_assimp(const std::filesystem::path& file);
 // Throws sensorcl::Error (where = the file) as import_asset documents. read_with_assimp runs
 // read_in_process in the importer process (scene/asset_importer.cpp), which is the only
 // caller of read_in_process (scene/asset_assimp.cpp).
-FileAsset read_with_assimp(const std::filesystem::path& file);
+FileAsset read_with_assimp(const std::filesystem::path& file, double timeout_s);
 FileAsset read_in_process(const std::filesystem::path& file);
 
 }  // namespace sensorcl::asset_io

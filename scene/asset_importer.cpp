@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -34,7 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kTimeoutSeconds = 600;                  // a model Assimp cannot read in 10 min is a hang
 constexpr size_t kMaxOutputBytes = size_t(1) << 32;   // 4 GiB
 
 bool executable(const fs::path& p) { return !p.empty() && ::access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p); }
@@ -121,10 +121,12 @@ private:
 };
 
 // Reads both pipes to their ends (or the deadline), then reaps the child.
-Child collect(pid_t pid, int out_fd, int err_fd, const std::string& where) {
+Child collect(pid_t pid, int out_fd, int err_fd, double timeout_s, const std::string& where) {
   ChildGuard child(pid, out_fd, err_fd);
   Child c;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kTimeoutSeconds);
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(std::min(timeout_s, 1e7)));  // no overflow
   std::string* sinks[2] = {&c.out, &c.err};
   char buffer[1 << 16];
   bool too_big = false;
@@ -153,7 +155,7 @@ Child collect(pid_t pid, int out_fd, int err_fd, const std::string& where) {
   return c;
 }
 
-Child spawn(const fs::path& importer, const fs::path& file, const std::string& where) {
+Child spawn(const fs::path& importer, const fs::path& file, double timeout_s, const std::string& where) {
   int out[2], err[2];
   if (::pipe2(out, O_CLOEXEC) != 0) throw Error(std::string("cannot create a pipe: ") + std::strerror(errno), where);
   if (::pipe2(err, O_CLOEXEC) != 0) {
@@ -178,7 +180,7 @@ Child spawn(const fs::path& importer, const fs::path& file, const std::string& w
     ::close(err[0]);
     throw Error("cannot start the model importer " + program + ": " + std::strerror(rc), where);
   }
-  return collect(pid, out[0], err[0], where);
+  return collect(pid, out[0], err[0], timeout_s, where);
 }
 
 // Relays the child's log lines; returns its error line's parts, and what else it printed.
@@ -201,13 +203,17 @@ void read_messages(const std::string& err, std::string& error_where, std::string
 
 }  // namespace
 
-FileAsset read_with_assimp(const fs::path& file) {
+FileAsset read_with_assimp(const fs::path& file, double timeout_s) {
   const std::string where = file.string();
   if (!fs::is_regular_file(file)) throw Error("file not found", where);
-  const Child c = spawn(importer_path(where), file, where);
+  const Child c = spawn(importer_path(where), file, timeout_s, where);
   std::string error_where, error_reason, other;
   read_messages(c.err, error_where, error_reason, other);
-  if (c.timed_out) throw Error("Assimp did not finish reading the file in " + std::to_string(kTimeoutSeconds) + " s", where);
+  if (c.timed_out) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", timeout_s);
+    throw Error(std::string("Assimp did not finish reading the file in ") + limit + " s (ImportOptions::timeout_s)", where);
+  }
   if (!c.reaped) throw Error("the model importer's exit status is lost (is SIGCHLD ignored?)", where);
   if (WIFSIGNALED(c.status))
     throw Error(std::string("Assimp crashed reading the file (") + strsignal(WTERMSIG(c.status)) + ")" +

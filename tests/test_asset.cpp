@@ -5,6 +5,7 @@
 // texture's quadrants where the file puts them.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -415,6 +416,20 @@ TEST_CASE("asset: Assimp runs in the importer process: its crash, garbage or abs
   {
     ImporterOverride missing(dir.path / "no-such-importer");
     CHECK(import_error(model).find("SENSORCL_IMPORTER is not an executable") != std::string::npos);
+  }
+  {
+    // A stuck importer is stopped at the timeout (exec, so that the kill reaches the sleep).
+    ImporterOverride stuck(script("stuck.sh", "exec sleep 30"));
+    ImportOptions quick;
+    quick.timeout_s = 0.3;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      import_asset(model, quick);
+      FAIL("expected an Error");
+    } catch (const Error& e) {
+      CHECK(std::string(e.what()).find("did not finish reading the file in 0.3 s") != std::string::npos);
+    }
+    CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
   }
   // OBJ, PLY, STL and OFF never need the importer.
   ImporterOverride missing(dir.path / "no-such-importer");

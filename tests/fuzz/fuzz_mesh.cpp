@@ -26,6 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     options.flip_winding = true;
     options.recentre = ImportOptions::Recentre::base;
     options.class_ids = {{"a", 1}};
+    options.timeout_s = 5;  // within libFuzzer's 10 s per input: a stuck Assimp parser is an Error
     (void)import_asset(path, options).flatten();
   });
 }
