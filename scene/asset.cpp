@@ -55,22 +55,19 @@ bool is_rotation(const Eigen::Matrix3d& m) {
 
 // A copy of `mesh` with `linear` applied to its vertices (normals by the inverse transpose;
 // a mirror reverses the winding so that faces keep facing out).
+void flip(Mesh& mesh) {
+  for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  for (auto& t : mesh.texcoords) std::swap(t[1], t[2]);
+}
+
 Mesh baked(const Mesh& mesh, const Eigen::Matrix3d& linear) {
   Mesh out = mesh;
   const Eigen::Matrix3f l = linear.cast<float>();
   const Eigen::Matrix3f n = linear.inverse().transpose().cast<float>();
   for (auto& p : out.positions) p = l * p;
   for (auto& v : out.normals) v = (n * v).normalized();
-  if (linear.determinant() < 0) {
-    for (auto& t : out.triangles) std::swap(t[1], t[2]);
-    for (auto& t : out.texcoords) std::swap(t[1], t[2]);
-  }
+  if (linear.determinant() < 0) flip(out);
   return out;
-}
-
-void flip(Mesh& mesh) {
-  for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-  for (auto& t : mesh.texcoords) std::swap(t[1], t[2]);
 }
 
 uint32_t class_of(const ImportOptions& options, const asset_io::FileNode& node, const Mesh& mesh,

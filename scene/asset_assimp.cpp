@@ -35,11 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string lower_extension(const fs::path& file) {
-  std::string ext = file.extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
+std::string lower_extension(const fs::path& file) { return mesh_io::lower(file.extension().string()); }
 
 Eigen::Affine3d to_eigen(const aiMatrix4x4& m) {
   Eigen::Matrix4d e;
