@@ -18,22 +18,36 @@ void AccessPoint::set_retain(bool retain) {
 }
 
 void AccessPoint::on_frame(std::function<void(const Frame&)> callback) {
+  if (!callback) return on_shared_frame({});
+  on_shared_frame([callback = std::move(callback)](const FramePtr& f) { callback(*f); });
+}
+
+void AccessPoint::on_shared_frame(std::function<void(const FramePtr&)> callback) {
   std::lock_guard lock(mutex_);
   callback_ = std::move(callback);
 }
 
 std::optional<Frame> AccessPoint::newest() const {
-  std::lock_guard lock(mutex_);
-  if (!newest_) return std::nullopt;
-  return *newest_;
+  if (FramePtr f = newest_shared()) return *f;
+  return std::nullopt;
 }
 
 std::optional<Frame> AccessPoint::pop() {
+  if (FramePtr f = pop_shared()) return *f;
+  return std::nullopt;
+}
+
+AccessPoint::FramePtr AccessPoint::newest_shared() const {
   std::lock_guard lock(mutex_);
-  if (queue_.empty()) return std::nullopt;
+  return newest_;
+}
+
+AccessPoint::FramePtr AccessPoint::pop_shared() {
+  std::lock_guard lock(mutex_);
+  if (queue_.empty()) return nullptr;
   FramePtr f = std::move(queue_.front());
   queue_.pop_front();
-  return *f;
+  return f;
 }
 
 size_t AccessPoint::pending() const {
@@ -47,7 +61,7 @@ uint64_t AccessPoint::delivered() const {
 }
 
 void AccessPoint::deliver(Frame frame) {
-  std::function<void(const Frame&)> cb;
+  std::function<void(const FramePtr&)> cb;
   auto shared = std::make_shared<const Frame>(std::move(frame));
   {
     std::lock_guard lock(mutex_);
@@ -59,7 +73,7 @@ void AccessPoint::deliver(Frame frame) {
     ++delivered_;
     cb = callback_;
   }
-  if (cb) cb(*shared);  // outside the lock: a callback may read this access point
+  if (cb) cb(shared);  // outside the lock: a callback may read this access point
 }
 
 }  // namespace sensorcl

@@ -17,6 +17,10 @@ namespace sensorcl {
 
 class SENSORCL_API AccessPoint {
 public:
+  // Delivered frames are shared, never copied: between the queue, `newest`
+  // and whoever keeps one (the Python module's arrays point into it).
+  using FramePtr = std::shared_ptr<const Frame>;
+
   explicit AccessPoint(std::string name = "output", size_t history = 0)
       : name_(std::move(name)), history_(history) {}
 
@@ -31,17 +35,21 @@ public:
   void set_retain(bool retain);
   // Called on the thread that calls SensorManager::update(), in frame order.
   void on_frame(std::function<void(const Frame&)> callback);
+  // As on_frame, with the shared frame, to keep without a copy. One callback
+  // per access point: either call replaces the other.
+  void on_shared_frame(std::function<void(const FramePtr&)> callback);
 
   std::optional<Frame> newest() const;
   std::optional<Frame> pop();  // oldest frame not yet popped
+  // As newest() and pop(), without copying the frame; null when there is none.
+  FramePtr newest_shared() const;
+  FramePtr pop_shared();
   size_t pending() const;
   uint64_t delivered() const;
 
   void deliver(Frame frame);  // used by the manager
 
 private:
-  // Frames are shared between the queue and `newest`: delivery copies nothing.
-  using FramePtr = std::shared_ptr<const Frame>;
   std::string name_;
   size_t history_;
   bool retain_ = true;
@@ -49,7 +57,7 @@ private:
   std::deque<FramePtr> queue_;
   FramePtr newest_;
   uint64_t delivered_ = 0;
-  std::function<void(const Frame&)> callback_;
+  std::function<void(const FramePtr&)> callback_;
 };
 
 }  // namespace sensorcl

@@ -432,6 +432,75 @@ TEST_SUITE("multi-device") {
   }
 }
 
+TEST_CASE("scenario: ScenarioRun step by step gives run_scenario's bytes, its frames shared, not copied") {
+  TempDir dir;
+  const fs::path file = all_keys_scenario(dir);
+  ScenarioRunOptions options;
+  options.devices = 1u;
+  options.seconds = 0.3;
+  options.out = dir / "whole";
+  auto whole = load_scenario(file);
+  const ScenarioRunSummary expected = run_scenario(*whole, options);
+
+  auto stepped = load_scenario(file);
+  options.out = dir / "stepped";
+  std::vector<std::shared_ptr<const Frame>> frames;
+  options.on_shared_frame = [&](const std::shared_ptr<const Frame>& f) { frames.push_back(f); };
+  ScenarioRun run(*stepped, options);
+  CHECK(run.duration() == doctest::Approx(0.3));
+  size_t steps = 0;
+  while (!run.done()) {
+    run.step();
+    ++steps;
+    // The frame handed out is the one the access point keeps: shared, not copied.
+    if (!frames.empty()) {
+      const ScenarioSensor* s = nullptr;
+      for (const ScenarioSensor& x : stepped->sensors)
+        if (x.sensor->name() == frames.back()->sensor_name) s = &x;
+      REQUIRE(s);
+      CHECK(s->sensor->output().newest_shared().get() == frames.back().get());
+    }
+  }
+  CHECK(steps == 30);
+  CHECK_THROWS_AS(run.step(), Error);
+  const ScenarioRunSummary summary = run.finish();
+  CHECK_THROWS_AS(run.finish(), Error);
+  CHECK(summary.simulated_s == doctest::Approx(expected.simulated_s));
+  CHECK(summary.mcap_messages == expected.mcap_messages);
+  const auto a = files_under(dir / "whole"), b = files_under(dir / "stepped");
+  CHECK(a.size() == b.size());
+  for (const auto& entry : a) {
+    const std::string& name = entry.first;
+    CAPTURE(name);
+    REQUIRE(b.count(name) == 1);
+    CHECK(entry.second == b.at(name));
+  }
+  uint64_t delivered = 0;
+  for (const SensorRunSummary& r : summary.sensors) delivered += r.frames;
+  CHECK(frames.size() == delivered);
+}
+
+TEST_CASE("scenario: sensor_from_json builds one rig entry on the given body, errors naming the key") {
+  const ScenarioSensor s = sensor_from_json(
+      R"({"name": "top", "preset": "VLP-16", "mount": {"body": "any", "xyz_m": [0, 0, 2]},
+          "timing": {"lag_s": 0.02}, "params": {"columns": 900}})", 5, "py");
+  CHECK(s.type == "lidar");
+  CHECK(s.sensor->mount().body == 5);
+  CHECK(s.sensor->mount().pose.position.z() == 2.0);
+  CHECK(s.sensor->timing().lag == 0.02);
+  CHECK(dynamic_cast<const Lidar&>(*s.sensor).params().columns == 900);
+  CHECK(dynamic_cast<const Lidar&>(*s.sensor).params().channels == 16);  // the preset's
+  try {
+    sensor_from_json(R"({"name": "top", "type": "lidar", "mount": {"body": "b"}, "params": {"colums": 9}})", 0, "py");
+    FAIL("an unknown key must throw");
+  } catch (const Error& e) {
+    CHECK(e.where() == "py: /params/colums");
+  }
+  CHECK_THROWS_AS(sensor_from_json("{\"name\": ", 0, "py"), Error);
+  CHECK_THROWS_AS(filter_from_json(R"({"type": "gamma", "gamma": -1})", "py"), Error);
+  CHECK(filter_from_json(R"({"type": "srgb"})", "py") != nullptr);
+}
+
 TEST_CASE("scenario: the README's example scenario loads as printed") {
   const std::string readme = test::slurp(kRoot / "README.md");
   const size_t start = readme.find("```json\n");

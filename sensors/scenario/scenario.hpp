@@ -119,6 +119,16 @@ SENSORCL_API std::unique_ptr<Scenario> load_scenario(const std::filesystem::path
 // one-line description ("scenario: 7 sensors, 2 bodies"); throws as above.
 SENSORCL_API std::string validate_file(const std::filesystem::path& file);
 
+// One sensor entry of a rig ($defs/sensor: type or preset, name, mount,
+// timing, params, noise, filters, outputs) as JSON text, built as a scenario
+// builds it: preset merged, every key read and checked, filters added. Its
+// mount may name any body: the sensor is mounted on `body`. Errors are
+// sensorcl::Error at "<where>: <JSON pointer>". (The Python module's
+// sensor constructors: one reader for files and keyword arguments.)
+SENSORCL_API ScenarioSensor sensor_from_json(const std::string& entry, BodyId body,
+                                             const std::string& where = "sensor");
+// One filter entry ($defs/filter) as JSON text, errors as above.
+SENSORCL_API std::shared_ptr<Filter> filter_from_json(const std::string& entry, const std::string& where = "filter");
 // Preset names, in order, and one preset as pretty-printed JSON (the keys a
 // sensor entry takes: "type", "params", "noise", "timing"); Error if unknown.
 SENSORCL_API std::vector<std::string> preset_names();

@@ -214,8 +214,9 @@ std::string ScenarioRunSummary::describe() const {
   return s;
 }
 
-ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& options) {
-  const auto t_start = std::chrono::steady_clock::now();
+namespace {
+
+ScenarioRunSettings resolved_settings(const Scenario& scenario, const ScenarioRunOptions& options) {
   ScenarioRunSettings run = scenario.run;
   if (options.seconds) run.duration_s = *options.seconds;
   if (options.seed) run.seed = *options.seed;
@@ -224,59 +225,94 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   if (options.files) run.write_files = *options.files;
   if (options.mcap) run.write_mcap = *options.mcap;
   if (!(run.duration_s > 0) || !(run.step_s > 0)) throw Error("duration and step must be > 0", "run");
+  return run;
+}
 
+DeviceSet open_devices(unsigned count) {
   DeviceSelector selector;
-  selector.max_devices = run.devices;
+  selector.max_devices = count;
   DeviceSet devices = DeviceSet::open(selector);
-  if (run.devices > 0 && devices.size() < run.devices)
-    throw Error(std::to_string(run.devices) + " devices requested but only " + std::to_string(devices.size()) +
+  if (count > 0 && devices.size() < count)
+    throw Error(std::to_string(count) + " devices requested but only " + std::to_string(devices.size()) +
                     " OpenCL device(s) found (several PoCL CPU devices: POCL_DEVICES=\"pthread pthread\")",
                 "devices");
-  make_directory(run.out);
+  return devices;
+}
 
-  // Recorders outlive the manager, whose callbacks use them.
+}  // namespace
+
+// Members in construction order: the recorders outlive the manager, whose
+// callbacks use them.
+struct ScenarioRun::Impl {
+  Scenario& scenario;
+  ScenarioRunOptions options;
+  ScenarioRunSettings run;
+  std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now(), t_sim;
+  DeviceSet devices;
   std::unique_ptr<FileOutputs> files;
-  if (run.write_files) files = std::make_unique<FileOutputs>(run.out);
   std::unique_ptr<McapRecorder> mcap;
-  if (run.write_mcap) {
-    McapRecorderOptions mcap_options;
-    mcap_options.compression = run.mcap_compression == McapCompression::Zstd ? "zstd" : "";
-    mcap_options.image_format = run.mcap_images;
-    mcap = std::make_unique<McapRecorder>(run.out / "run.mcap", mcap_options);
+  std::unique_ptr<SensorManager> manager;
+  long long steps = 0, taken = 0;
+  bool finished = false;
+
+  Impl(Scenario& s, const ScenarioRunOptions& o)
+      : scenario(s), options(o), run(resolved_settings(s, o)), devices(open_devices(run.devices)) {
+    make_directory(run.out);
+    if (run.write_files) files = std::make_unique<FileOutputs>(run.out);
+    if (run.write_mcap) {
+      McapRecorderOptions mcap_options;
+      mcap_options.compression = run.mcap_compression == McapCompression::Zstd ? "zstd" : "";
+      mcap_options.image_format = run.mcap_images;
+      mcap = std::make_unique<McapRecorder>(run.out / "run.mcap", mcap_options);
+    }
+    ManagerOptions manager_options{.seed = run.seed};
+    if (options.progress) manager_options.progress = progress_printer(duration());
+    manager = std::make_unique<SensorManager>(scenario.scene, scenario.world, devices, manager_options);
+    for (const ScenarioAttachment& a : scenario.attachments) manager->attach_instance(a.instance, a.body, a.offset);
+    for (const ScenarioSensor& s : scenario.sensors) add_sensor(s);
+    steps = std::llround(run.duration_s / run.step_s);
+    t_sim = std::chrono::steady_clock::now();
+    record_tf();
+    manager->update();
   }
-  ManagerOptions manager_options{.seed = run.seed};
-  const double total = std::floor(run.duration_s / run.step_s + 0.5) * run.step_s;
-  if (options.progress) manager_options.progress = progress_printer(total);
-  SensorManager manager(scenario.scene, scenario.world, devices, manager_options);
-  for (const ScenarioAttachment& a : scenario.attachments) manager.attach_instance(a.instance, a.body, a.offset);
-  for (const ScenarioSensor& s : scenario.sensors) {
+
+  double duration() const { return std::floor(run.duration_s / run.step_s + 0.5) * run.step_s; }
+
+  void add_sensor(const ScenarioSensor& s) {
     if (files && s.files) files->add(s);
     if (mcap && s.mcap) mcap->add_sensor(*s.sensor, body_name(scenario, s.sensor->mount().body));
     s.sensor->output().set_history(1);
-    s.sensor->output().on_frame([&files, &mcap, &options, &s](const Frame& f) {
-      if (files && s.files) files->write(s, f);
-      if (mcap && s.mcap) mcap->record(f);
-      if (options.on_frame) options.on_frame(f);
+    s.sensor->output().on_shared_frame([this, &s](const std::shared_ptr<const Frame>& f) {
+      if (files && s.files) files->write(s, *f);
+      if (mcap && s.mcap) mcap->record(*f);
+      if (options.on_frame) options.on_frame(*f);
+      if (options.on_shared_frame) options.on_shared_frame(f);
     });
-    manager.add_sensor(s.sensor);
+    manager->add_sensor(s.sensor);
   }
-  const auto record_tf = [&] {
+
+  void record_tf() {
     if (!mcap) return;
     std::vector<std::pair<std::string, Pose>> poses;
     for (const ScenarioBody& b : scenario.bodies) poses.emplace_back(b.name, scenario.world.state(b.id).pose);
     mcap->record_tf(scenario.world.time(), poses);
-  };
+  }
 
-  const auto t_sim = std::chrono::steady_clock::now();
-  const auto steps = static_cast<long long>(std::llround(run.duration_s / run.step_s));
-  record_tf();
-  manager.update();
-  for (long long i = 0; i < steps; ++i) {
+  void step() {
+    if (finished || taken >= steps) throw Error("the run has no steps left", "ScenarioRun::step");
     scenario.step(run.step_s);
     record_tf();
-    manager.update();
+    manager->update();
+    ++taken;
   }
-  manager.flush();
+
+  ScenarioRunSummary finish();
+};
+
+ScenarioRunSummary ScenarioRun::Impl::finish() {
+  if (finished) throw Error("the run is finished already", "ScenarioRun::finish");
+  finished = true;
+  manager->flush();
   const double sim_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
 
   ScenarioRunSummary summary;
@@ -286,8 +322,8 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   summary.real_time_factor = sim_wall > 0 ? summary.simulated_s / sim_wall : 0.0;
   for (const ScenarioSensor& s : scenario.sensors)
     summary.sensors.push_back({s.sensor->name(), s.type, s.sensor->timing().rate, s.sensor->output().delivered()});
-  summary.plan = manager.plan().describe();
-  summary.devices = manager.report();
+  summary.plan = manager->plan().describe();
+  summary.devices = manager->report();
   if (files) files->close();
   if (mcap) {
     mcap->close();
@@ -315,6 +351,27 @@ ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& op
   plan.write(text);
   plan.close();
   return summary;
+}
+
+ScenarioRun::ScenarioRun(Scenario& scenario, const ScenarioRunOptions& options)
+    : impl_(std::make_unique<Impl>(scenario, options)) {}
+
+ScenarioRun::~ScenarioRun() {
+  // The sensors outlive this run (they belong to the scenario): their
+  // callbacks must not reach the recorders destroyed here.
+  for (const ScenarioSensor& s : impl_->scenario.sensors) s.sensor->output().on_shared_frame({});
+}
+
+bool ScenarioRun::done() const { return impl_->finished || impl_->taken >= impl_->steps; }
+void ScenarioRun::step() { impl_->step(); }
+double ScenarioRun::time() const { return impl_->scenario.world.time(); }
+double ScenarioRun::duration() const { return impl_->duration(); }
+ScenarioRunSummary ScenarioRun::finish() { return impl_->finish(); }
+
+ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& options) {
+  ScenarioRun run(scenario, options);
+  while (!run.done()) run.step();
+  return run.finish();
 }
 
 }  // namespace sensorcl

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,8 @@ struct SENSORCL_API ScenarioRunOptions {
   bool progress = false;  // a progress line on stderr about once a wall second
   // Called with every delivered frame, in delivery order, after it is recorded.
   std::function<void(const Frame&)> on_frame;
+  // The same, with the shared frame (kept without a copy: the Python module).
+  std::function<void(const std::shared_ptr<const Frame>&)> on_shared_frame;
 };
 
 struct SENSORCL_API SensorRunSummary {
@@ -70,5 +73,34 @@ struct SENSORCL_API ScenarioRunSummary {
 // Errors in the run (a device failing, a disk full) throw sensorcl::Error
 // after the frames delivered so far were written.
 SENSORCL_API ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& options = {});
+
+// run_scenario one step at a time, for callers that take frames between
+// steps (the Python module's generator). The constructor opens the devices
+// and the outputs and makes the update at t = 0; each step() advances the
+// world by one step and updates; finish() flushes, closes the outputs and
+// writes plan.txt. run_scenario is exactly
+//   ScenarioRun run(scenario, options);
+//   while (!run.done()) run.step();
+//   return run.finish();
+// so both give the same bytes. Destroyed unfinished (an error, a caller that
+// stops early), it closes what was written so far, as run_scenario does on
+// an error.
+class SENSORCL_API ScenarioRun {
+public:
+  ScenarioRun(Scenario& scenario, const ScenarioRunOptions& options = {});
+  ~ScenarioRun();
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun& operator=(const ScenarioRun&) = delete;
+
+  bool done() const;      // every step taken
+  void step();            // Error after done() or finish()
+  double time() const;    // simulated seconds so far
+  double duration() const;  // simulated seconds of the whole run
+  ScenarioRunSummary finish();  // once; the steps not taken are not taken
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace sensorcl

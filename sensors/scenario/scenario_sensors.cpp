@@ -431,3 +431,17 @@ std::vector<ScenarioSensor> read_rig(const Json& rig, const std::string& file, c
 }
 
 }  // namespace sensorcl::scenario
+
+namespace sensorcl {
+
+ScenarioSensor sensor_from_json(const std::string& entry, BodyId body, const std::string& where) {
+  const scenario::Json json = scenario::parse_json(entry, where);
+  return scenario::read_sensor(scenario::JsonObject(json, where, "", "sensor"),
+                               [body](const std::string&, const std::string&) { return body; });
+}
+
+std::shared_ptr<Filter> filter_from_json(const std::string& entry, const std::string& where) {
+  return scenario::read_filter(scenario::parse_json(entry, where), where, "");
+}
+
+}  // namespace sensorcl
