@@ -13,6 +13,14 @@ option(SENSORCL_BUILD_TESTS "Build the test suite (needs doctest)" ${SENSORCL_TO
 option(SENSORCL_BUILD_BENCH "Build the benchmark runner (Embree optional)" ${SENSORCL_TOP_LEVEL})
 option(SENSORCL_BUILD_SAMPLES "Build the samples and tools" ${SENSORCL_TOP_LEVEL})
 option(SENSORCL_WERROR "Treat warnings as errors" OFF)
+# The Python module (cmake/python.cmake; needs nanobind): on when
+# scikit-build-core builds the package (`pip install .`, pyproject.toml).
+if(DEFINED SKBUILD)
+  set(SENSORCL_PYTHON_DEFAULT ON)
+else()
+  set(SENSORCL_PYTHON_DEFAULT OFF)
+endif()
+option(SENSORCL_BUILD_PYTHON "Build the Python module sensorcl._sensorcl" ${SENSORCL_PYTHON_DEFAULT})
 # Both libsensorcl.a and libsensorcl.so are built from one set of objects;
 # this picks which one the target `sensorcl` (SensorCL::sensorcl) is.
 option(BUILD_SHARED_LIBS "SensorCL::sensorcl is the shared library" OFF)
@@ -120,3 +128,6 @@ if(SENSORCL_BUILD_TESTS)
 endif()
 
 include(${PROJECT_SOURCE_DIR}/cmake/install.cmake)
+if(SENSORCL_BUILD_PYTHON)
+  include(${PROJECT_SOURCE_DIR}/cmake/python.cmake)
+endif()

@@ -51,3 +51,9 @@ target_link_libraries(asset_compare PRIVATE ${SENSORCL_ASSIMP_LIBRARY})
 add_test(NAME assimp_models COMMAND bash ${PROJECT_SOURCE_DIR}/tests/assimp_models_test.sh
          ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/assimp-models)
 set_tests_properties(assimp_models PROPERTIES LABELS "assets" SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The Python package: `pip install .` into a fresh venv, then pytest on
+# python/tests (tests/python_test.sh). Exit 77 (skipped) without venv or PyPI.
+add_test(NAME python_package COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python_test.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_package PROPERTIES LABELS "python" SKIP_RETURN_CODE 77 TIMEOUT 1800)
