@@ -24,7 +24,14 @@ void Sensor::validate() const {
   check_pose(mount_.pose, where + " mount");
 }
 
+void Sensor::check_chain_open(const char* what) const {
+  if (running_)
+    throw Error(std::string(what) + " after its manager's first update(): the filter chain is fixed by then",
+                "sensor '" + name_ + "'");
+}
+
 Sensor& Sensor::add_filter(std::shared_ptr<Filter> filter) {
+  check_chain_open("a filter added");
   if (!filter) throw Error("null filter", "sensor '" + name_ + "'");
   if (auto d = std::dynamic_pointer_cast<DeviceFilter>(filter)) {
     if (!host_filters_.empty())
@@ -40,6 +47,7 @@ Sensor& Sensor::add_filter(std::shared_ptr<Filter> filter) {
 }
 
 std::shared_ptr<AccessPoint> Sensor::add_access_point(const std::string& name) {
+  check_chain_open("an access point added");
   auto tap = std::make_shared<Tap>(name);
   host_filters_.push_back(tap);
   return tap->point();

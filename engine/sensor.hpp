@@ -61,8 +61,10 @@ public:
   double frame_available(uint64_t k) const { return frame_end(k) + timing_.lag; }
 
   // Appends a stage. Device filters must all come before host filters.
+  // The chain is fixed at its manager's first update() (device workers
+  // read it from then on): later calls throw sensorcl::Error.
   Sensor& add_filter(std::shared_ptr<Filter> filter);
-  // An access point at the current end of the host chain.
+  // An access point at the current end of the host chain (fixed as above).
   std::shared_ptr<AccessPoint> add_access_point(const std::string& name);
   const std::vector<std::shared_ptr<DeviceFilter>>& device_filters() const { return device_filters_; }
   const std::vector<std::shared_ptr<HostFilter>>& host_filters() const { return host_filters_; }
@@ -80,6 +82,8 @@ private:
   SensorId id_ = 0;
   uint64_t noise_stream_ = 0;
   const SensorManager* manager_ = nullptr;  // the one it was added to
+  bool running_ = false;                     // that manager has started: the chain is fixed
+  void check_chain_open(const char* what) const;
   std::vector<std::shared_ptr<DeviceFilter>> device_filters_;
   std::vector<std::shared_ptr<HostFilter>> host_filters_;
   std::shared_ptr<AccessPoint> output_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <set>
 
 #include "sensorcl/engine/base/error.hpp"
@@ -56,7 +57,10 @@ SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceS
 
 SensorManager::~SensorManager() {
   workers_.clear();  // no frame is rendered any more: the sensors are free for another manager
-  for (auto& s : sensors_) s->manager_ = nullptr;
+  for (auto& s : sensors_) {
+    s->manager_ = nullptr;
+    s->running_ = false;
+  }
 }
 
 SensorId SensorManager::add_sensor(std::shared_ptr<Sensor> sensor) {
@@ -110,6 +114,7 @@ const Plan& SensorManager::plan() {
 }
 
 void SensorManager::start() {
+  for (const auto& s : sensors_) s->running_ = true;
   std::set<BodyId> bodies;
   for (const auto& s : sensors_) bodies.insert(s->mount().body);
   for (const auto& a : attachments_) bodies.insert(a.body);
@@ -288,8 +293,19 @@ void SensorManager::deliver(Pending& p) {
     throw Error(e.what(), "sensor '" + sensors_[p.sensor]->name() + "' frame " + std::to_string(p.frame));
   }
   if (out.failure) throw Error(out.failure->reason, out.failure->where);
-  for (auto& [point, frame] : out.taps) point->deliver(std::move(frame));
-  sensors_[p.sensor]->output().deliver(std::move(out.frame));
+  // Every access point gets its frame even if a callback throws (a Python
+  // controller's exception, say); the first exception then comes out.
+  std::exception_ptr first;
+  const auto deliver_to = [&first](AccessPoint& point, Frame frame) {
+    try {
+      point.deliver(std::move(frame));
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  };
+  for (auto& [point, frame] : out.taps) deliver_to(*point, std::move(frame));
+  deliver_to(sensors_[p.sensor]->output(), std::move(out.frame));
+  if (first) std::rethrow_exception(first);
 }
 
 void SensorManager::deliver_due_frames(double now, bool wait_all) {

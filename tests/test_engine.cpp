@@ -714,3 +714,37 @@ TEST_SUITE("multi-device") {
     MESSAGE(manager.plan().describe());
   }
 }
+
+TEST_CASE("manager: a callback that throws loses no frame of the other access points; chains fix at start") {
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  auto imu = std::make_shared<Imu>("imu", Mount{body, {}}, SensorTiming{.rate = 100});
+  auto raw = imu->add_access_point("raw");
+  raw->on_frame([](const Frame& f) {
+    if (f.sequence == 2) throw Error("controller gave up", "test callback");
+  });
+  Scene scene;
+  SensorManager manager(scene, world, test::devices());
+  manager.add_sensor(imu);
+  manager.update();
+  CHECK_THROWS_AS(imu->add_filter(std::make_shared<ScaleFilter>(2.0f)), Error);
+  CHECK_THROWS_AS(imu->add_access_point("late"), Error);
+  bool thrown = false;
+  for (int i = 0; i < 5; ++i) {
+    world.step(0.01);
+    try {
+      manager.update();
+    } catch (const Error& e) {
+      CHECK(e.reason() == "controller gave up");
+      thrown = true;
+    }
+  }
+  CHECK(thrown);
+  // Frame 2 reached both access points, the one whose callback threw and the output.
+  CHECK(raw->delivered() == 6);
+  for (uint64_t k = 0; k < 6; ++k) {
+    const auto f = imu->output().pop_shared();
+    REQUIRE(f);
+    CHECK(f->sequence == k);
+  }
+}

@@ -221,18 +221,22 @@ class Simulation:
         return self._frames(run)
 
     def _frames(self, run) -> Iterator[Frame]:
-        finished = False
         try:
             yield from run.take()  # the update at t = 0
             while not run.done:
                 run.step()
                 yield from run.take()
+        except GeneratorExit:
+            # Stopped early (a break): the frames so far are recorded, the outputs closed.
             self.summary = run.finish()
-            finished = True
-            yield from run.take()  # due at the last step, finished by the flush
-        finally:
-            if not finished:
-                self.summary = run.finish()
+            raise
+        except BaseException:
+            # An error (a device, a disk, a callback): as the command line does, the
+            # outputs are closed with what was written, and the error comes out.
+            run.close()
+            raise
+        self.summary = run.finish()
+        yield from run.take()  # due at the last step, finished by the flush
 
 
 def load_scenario(path, rig=None) -> Simulation:

@@ -32,11 +32,19 @@ struct PyFrame {
 class PyCallable {
 public:
   explicit PyCallable(nb::callable fn);
-  // Calls it with the GIL held; a Python exception propagates as nb::python_error.
+  // Calls it with the GIL held, its result dropped there too (a decref
+  // without the GIL would crash); a Python exception propagates as
+  // nb::python_error.
   template <class... Args>
-  nb::object operator()(Args&&... args) const {
+  void operator()(Args&&... args) const {
     nb::gil_scoped_acquire gil;
-    return (*fn_)(std::forward<Args>(args)...);
+    (*fn_)(std::forward<Args>(args)...);
+  }
+  // The same, its result cast to R under the GIL.
+  template <class R, class... Args>
+  R call_as(Args&&... args) const {
+    nb::gil_scoped_acquire gil;
+    return nb::cast<R>((*fn_)(std::forward<Args>(args)...));
   }
 
 private:

@@ -5,6 +5,7 @@
 // after the access point, the sensor and the manager are gone. Shapes:
 //   an image (height > 1)          (height, width, components)
 //   a list (height 1)              (width, components), or (width,) for one component
+//                                  (an empty list too: width 0)
 //   one value or vector (1 x 1)    (components,)
 // and "points" of a lidar is a structured array over the same bytes, fields
 // x, y, z, intensity, ring, time, return, valid (float32, sensors/lidar.hpp).
@@ -61,7 +62,7 @@ nb::object channel_array(const std::shared_ptr<const Frame>& frame, const Channe
     shape[ndim++] = c.height;
     shape[ndim++] = c.width;
     shape[ndim++] = c.components;
-  } else if (c.width > 1 || c.name == "points") {
+  } else if (c.width != 1 || c.name == "points") {
     shape[ndim++] = c.width;
     if (c.components > 1) shape[ndim++] = c.components;
   } else {

@@ -63,6 +63,11 @@ PyRun* start_run(PyScenario& s, std::optional<double> seconds, std::optional<uin
   return run.release();
 }
 
+ScenarioRun& live(const PyRun& r) {
+  if (!r.run) throw Error("the run is closed", "sensorcl run");
+  return *r.run;
+}
+
 nb::list take(PyRun& r) {
   nb::list frames;
   for (auto& f : r.delivered) frames.append(PyFrame{std::move(f)});
@@ -100,18 +105,22 @@ void bind_scenario(nb::module_& m) {
            nb::rv_policy::take_ownership);
 
   nb::class_<PyRun>(m, "_Run")
-      .def_prop_ro("done", [](const PyRun& r) { return r.run->done(); })
-      .def_prop_ro("time", [](const PyRun& r) { return r.run->time(); })
+      .def_prop_ro("done", [](const PyRun& r) { return live(r).done(); })
+      .def_prop_ro("time", [](const PyRun& r) { return live(r).time(); })
       .def("step", [](PyRun& r) {
         nb::gil_scoped_release release;
-        r.run->step();
+        live(r).step();
       })
       .def("take", &take, "The frames delivered since the last take, in delivery order.")
+      .def("close", [](PyRun& r) {
+        nb::gil_scoped_release release;
+        r.run.reset();
+      }, "Closes the outputs with what was written (the error path); the run is over.")
       .def("finish", [](PyRun& r) {
         ScenarioRunSummary s;
         {
           nb::gil_scoped_release release;
-          s = r.run->finish();
+          s = live(r).finish();
         }
         return summary_dict(s);
       });

@@ -102,7 +102,7 @@ void bind_world(nb::module_& m) {
           "add_trajectory",
           [](World& w, nb::callable trajectory) {
             PyCallable call(std::move(trajectory));
-            return w.add_kinematic(Trajectory([call](double t) { return nb::cast<Pose>(call(t)); }));
+            return w.add_kinematic(Trajectory([call](double t) { return call.call_as<Pose>(t); }));
           },
           nb::arg("trajectory"),
           "A body whose pose is trajectory(t) (a Pose or 4x4 matrix), also called just before and after each "

@@ -187,3 +187,22 @@ def test_an_external_world_fed_from_python_moves_the_sensor(devices):
         assert measured == pytest.approx(1.0 + 0.1 * k, rel=1e-5)
     with pytest.raises(sensorcl.Error):
         world.set_time(0.1)  # backwards
+
+
+def test_callbacks_may_return_values_and_chains_fix_at_the_first_update(devices):
+    world = sensorcl.World()
+    imu = sensorcl.imu("imu", world.add_fixed(), rate_hz=100)
+    manager = sensorcl.SensorManager(sensorcl.Scene(), world, devices)
+    manager.add_sensor(imu)
+    imu.output.on_frame(lambda f: (f.start, f["accel"]))  # the result is dropped with the GIL held
+    manager.update()
+    for _ in range(5):
+        world.step(0.01)
+        manager.update()
+    assert imu.output.delivered == 6
+    with pytest.raises(sensorcl.Error, match="filter chain is fixed"):
+        imu.add_access_point("late")
+    imu.output.on_frame(None)
+    world.step(0.01)
+    manager.update()
+    assert imu.output.delivered == 7

@@ -241,10 +241,21 @@ DeviceSet open_devices(unsigned count) {
 
 }  // namespace
 
+// The scenario's sensors outlive a run (they belong to the scenario): on every
+// way out, a constructor that throws included, their callbacks must let go
+// of the run's recorders.
+struct CallbackRelease {
+  Scenario& scenario;
+  ~CallbackRelease() {
+    for (const ScenarioSensor& s : scenario.sensors) s.sensor->output().on_shared_frame({});
+  }
+};
+
 // Members in construction order: the recorders outlive the manager, whose
 // callbacks use them.
 struct ScenarioRun::Impl {
   Scenario& scenario;
+  CallbackRelease release;
   ScenarioRunOptions options;
   ScenarioRunSettings run;
   std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now(), t_sim;
@@ -256,7 +267,7 @@ struct ScenarioRun::Impl {
   bool finished = false;
 
   Impl(Scenario& s, const ScenarioRunOptions& o)
-      : scenario(s), options(o), run(resolved_settings(s, o)), devices(open_devices(run.devices)) {
+      : scenario(s), release{s}, options(o), run(resolved_settings(s, o)), devices(open_devices(run.devices)) {
     make_directory(run.out);
     if (run.write_files) files = std::make_unique<FileOutputs>(run.out);
     if (run.write_mcap) {
@@ -356,11 +367,7 @@ ScenarioRunSummary ScenarioRun::Impl::finish() {
 ScenarioRun::ScenarioRun(Scenario& scenario, const ScenarioRunOptions& options)
     : impl_(std::make_unique<Impl>(scenario, options)) {}
 
-ScenarioRun::~ScenarioRun() {
-  // The sensors outlive this run (they belong to the scenario): their
-  // callbacks must not reach the recorders destroyed here.
-  for (const ScenarioSensor& s : impl_->scenario.sensors) s.sensor->output().on_shared_frame({});
-}
+ScenarioRun::~ScenarioRun() = default;
 
 bool ScenarioRun::done() const { return impl_->finished || impl_->taken >= impl_->steps; }
 void ScenarioRun::step() { impl_->step(); }
