@@ -86,18 +86,11 @@ typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
 #error "SCL_PACKET must be 1, 4, 8 or 16"
 #endif
 #endif
-#if SCL_PACKET == 1
-typedef ulong ulongP;
-#define SCL_TO_ULONGP(x) convert_ulong(x)
-#define SCL_TO_UINTP(x) convert_uint(x)
-#else
-typedef SCL_IMG_CAT(ulong, SCL_PACKET) ulongP;
-#define SCL_TO_ULONGP(x) SCL_IMG_CAT(convert_ulong, SCL_PACKET)(x)
-#define SCL_TO_UINTP(x) SCL_IMG_CAT(convert_uint, SCL_PACKET)(x)
-#endif
-/* Both halves from one 64-bit product per lane: the compiler shares it. */
-#define SCL_MULHI_P(a, b) SCL_TO_UINTP((SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b)) >> 32)
-#define SCL_MUL_P(a, b) SCL_TO_UINTP(SCL_TO_ULONGP(a) * SCL_TO_ULONGP(b))
+/* Philox's 32 x 32 -> 64-bit products per lane as mul_hi and the wrapping
+ * product: exact, and no 64-bit vectors, whose ulong8 is wider than AVX2's
+ * registers (clang's -Wpsabi, an error under -Werror). */
+#define SCL_MULHI_P(a, b) mul_hi((a), (b))
+#define SCL_MUL_P(a, b) ((a) * (b))
 
 kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong stream,
                         ulong frame, uint draw_base) {

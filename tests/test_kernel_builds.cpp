@@ -42,7 +42,7 @@ TEST_CASE("kernels: every program builds warning-free (-Werror) on every device"
         try {
           dev->kernel(name, kernel, "-DSCL_PACKET=" + std::to_string(width) + " -Werror");
         } catch (const Error& e) {
-          FAIL_CHECK(e.what());
+          FAIL_CHECK(std::string(e.what()));  // the build log, not a pointer
         }
       }
     }
