@@ -2,7 +2,9 @@
 line's bytes, and the frames' arrays are the bytes in its files."""
 import filecmp
 import json
+import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -132,3 +134,26 @@ def test_bad_scenario_files_raise_with_where(tmp_path):
     path.write_text("{\"sensorcl\": 1, ")
     with pytest.raises(sensorcl.Error):
         sensorcl.load_scenario(path)
+
+
+DEVICE_SWEEP = r"""
+import json, sys
+import sensorcl
+scenario = sys.argv[1]
+def frames(devices):
+    sim = sensorcl.load_scenario(scenario)
+    return [(f.sensor, f.sequence, {k: f[k].tobytes() for k in f.keys()})
+            for f in sim.run(seed=5, devices=devices, files=False, mcap=False, out=sys.argv[2])]
+one, three = frames(1), frames(3)
+assert len(one) == len(three) > 0
+assert one == three, "frames differ between 1 and 3 devices"
+print(len(one), "frames byte-identical on 1 and 3 devices")
+"""
+
+
+def test_frames_are_byte_identical_on_one_and_three_devices(scenario_file, tmp_path):
+    env = dict(os.environ, POCL_DEVICES="pthread pthread pthread", POCL_MAX_PTHREAD_COUNT="1")
+    result = subprocess.run([sys.executable, "-c", DEVICE_SWEEP, str(scenario_file), str(tmp_path)],
+                            capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stderr
+    assert "byte-identical" in result.stdout
