@@ -21,3 +21,13 @@ def test_follow_wall_usage_errors_exit_2(tmp_path):
     assert subprocess.run([sys.executable, str(EXAMPLE)], capture_output=True).returncode == 2
     assert subprocess.run([sys.executable, str(EXAMPLE), "--out", str(tmp_path), "--seconds", "-1"],
                           capture_output=True).returncode == 2
+
+
+def test_the_python_frames_benchmark_runs(tmp_path):
+    bench = EXAMPLE.parents[2] / "bench" / "python_frames.py"
+    result = subprocess.run([sys.executable, str(bench), "--out", str(tmp_path), "--width", "64", "--height", "48",
+                             "--seconds", "0.05"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "same_memory_every_access True" in result.stdout
+    assert (tmp_path / "python-frames.csv").is_file()
+    assert subprocess.run([sys.executable, str(bench)], capture_output=True).returncode == 2
