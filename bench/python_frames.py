@@ -56,17 +56,22 @@ def camera_frame(width, height, seed):
     return camera.output.pop()
 
 
-def scenario_seconds(scenario, seconds, seed, out):
-    """Wall seconds of one run from Python and one by the command line, same outputs."""
-    t = time.perf_counter()
-    frames = sum(1 for _ in sensorcl.load_scenario(scenario).run(seconds=seconds, seed=seed, out=out / "python"))
-    python_s = time.perf_counter() - t
+def scenario_seconds(scenario, seconds, seed, out, rounds=3):
+    """Wall seconds of a run from Python and of the same run by the command
+    line (same outputs), interleaved, best of `rounds` each. The command
+    line's figure includes its process start and opening the devices."""
     cli = pathlib.Path(sensorcl.__file__).parent / "bin" / "sensorcl"
     command = [str(cli) if cli.is_file() else shutil.which("sensorcl") or "sensorcl"]
-    t = time.perf_counter()
-    subprocess.run(command + ["run", str(scenario), "--seconds", str(seconds), "--seed", str(seed),
-                              "--out", str(out / "cli"), "--no-progress"], check=True, stdout=subprocess.DEVNULL)
-    return python_s, time.perf_counter() - t, frames
+    python_s, cli_s = [], []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        frames = sum(1 for _ in sensorcl.load_scenario(scenario).run(seconds=seconds, seed=seed, out=out / "python"))
+        python_s.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        subprocess.run(command + ["run", str(scenario), "--seconds", str(seconds), "--seed", str(seed),
+                                  "--out", str(out / "cli"), "--no-progress"], check=True, stdout=subprocess.DEVNULL)
+        cli_s.append(time.perf_counter() - t)
+    return min(python_s), min(cli_s), frames
 
 
 def main(argv=None):
