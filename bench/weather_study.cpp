@@ -1,10 +1,12 @@
 // Study `weather`: what the scene's atmosphere costs a lidar frame. One 10 Hz
 // lidar (1800 x 32 beams, 1 or 9 samples per beam, strongest return) drives
-// the reference scene clear, in rain (extinction only), and in fog (extinction,
-// and the soft-return table looked up per beam), configurations interleaved
+// the reference scene clear, in rain (extinction; its drops hardly ever clear
+// the threshold), in snow (extinction, a flake drawn per beam) and in fog
+// (extinction, the soft-return table looked up per beam), configurations interleaved
 // round by round, the best round of each kept; `ratio weather-<kind>-vs-clear-
 // <samples>` is wall time over the clear run's. It also counts what the fog
-// does to the returns: surface returns kept, fog returns added.
+// does to the returns: surface returns kept, atmospheric (fog or flake)
+// returns added.
 #include <iostream>
 #include <memory>
 
@@ -25,10 +27,11 @@ struct Weather {
 };
 
 std::vector<Weather> weathers() {
-  Atmosphere rain, fog;
+  Atmosphere rain, snow, fog;
   rain.rain_rate = 10;
+  snow.snow_rate = 2;
   fog.fog_visibility = 50;
-  return {{"clear", Atmosphere{}}, {"rain", rain}, {"fog", fog}};
+  return {{"clear", Atmosphere{}}, {"rain", rain}, {"snow", snow}, {"fog", fog}};
 }
 
 }  // namespace
@@ -71,7 +74,7 @@ int run_weather(const StudyOptions& opt) {
         }
       }
   StudyReport report("weather", {"weather", "samples_per_beam", "frames", "ms_per_frame", "surface_returns",
-                                 "fog_returns"});
+                                 "atmosphere_returns"});
   std::string findings = "Wall time against the clear run of the same lidar, best of " + std::to_string(rounds) +
                          " interleaved rounds:\n\n";
   for (size_t r = 0; r < radii.size(); ++r) {
@@ -83,7 +86,7 @@ int run_weather(const StudyOptions& opt) {
       report.add({kinds[k].name, cell(uint64_t(samples)), cell(c.best.frames), cell(ms), cell(c.surface), cell(c.fog)},
                  m);
       std::cout << "weather " << kinds[k].name << " x" << samples << ": " << fixed(ms, 2) << " ms/frame, "
-                << uint64_t(c.surface) << " surface and " << uint64_t(c.fog) << " fog returns in the last frame\n";
+                << uint64_t(c.surface) << " surface and " << uint64_t(c.fog) << " atmospheric returns in the last frame\n";
       if (k == 0) continue;
       const std::string line = std::string("ratio weather-") + kinds[k].name + "-vs-clear-" +
                                std::to_string(samples) + " " + fixed(c.wall / cells[r][0].wall, 3);
@@ -95,11 +98,12 @@ int run_weather(const StudyOptions& opt) {
       "One 10 Hz lidar of 1800 x 32 beams (1 or 9 samples per beam) on the vehicle driving +x at 10 m/s through the "
       "reference scene, " + fixed(sim, 2) + " simulated s per configuration after a " + fixed(warmup, 2) +
       " s warm-up" + (opt.quick ? "; quick run" : "") +
-      ". Weather: clear; rain 10 mm/h (extinction 0.040 /m); fog of 50 m visibility (extinction 0.060 /m and the "
-      "soft returns of Hahner et al.). Returns counted in the last frame of the best round.";
+      ". Weather: clear; rain 10 mm/h (extinction 0.040 /m); snow 2 mm/h melted (extinction " +
+      fixed(weathers()[2].atmosphere.lidar_extinction(), 4) + " /m and its flakes); fog of 50 m visibility "
+      "(extinction 0.060 /m and the soft returns of Hahner et al.). Returns counted in the last frame of the best round.";
   report.write_csv(opt.out);
   report.plot(opt.out, PlotSpec{.x = "samples_per_beam", .y = "wall_per_sim_second", .series = "weather",
-                                .title = "weather: a lidar's frame cost, clear, rain and fog",
+                                .title = "weather: a lidar's frame cost, clear, rain, snow and fog",
                                 .x_label = "samples per beam", .y_label = "wall s per simulated s"});
   report.write_markdown(opt.out, intro, findings);
   return 0;

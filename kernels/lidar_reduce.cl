@@ -7,8 +7,9 @@
  * by (seed, sensor, frame, beam, return). An echo carries the ids of its
  * strongest sample (the nearer of equals): one surface, never a blend.
  * The atmosphere's extinction attenuates every echo by e^(-2 alpha range);
- * in fog the first return may be the fog's soft return instead (its table
- * from the host, sensors/lidar.hpp), which carries no ids.
+ * the first return may be the atmosphere's instead (fog's soft return, or a
+ * rain drop or snowflake: tables from the host, sensors/lidar.hpp), which
+ * carries no ids; a particle also shadows the echoes behind it.
  * Outputs per (beam, return): range and intensity (NaN and 0: no return),
  * instance and class ids as floats (-1: no return) and
  * SCL_LIDAR_POINT_FLOATS floats x, y, z (sensor frame at the column's time),
@@ -45,7 +46,38 @@ inline void pick_returns(uint mode, const Echo* e, int n, int* first, int* secon
   } else *first = strongest; /* strongest; mean has a single echo */
 }
 
-kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fog, global const float* elevations,
+/* The first detectable precipitation particle before `target`: the first
+ * arrival of the Poisson process whose cumulative count the table holds
+ * (inverted by bisection), its diameter from the size distribution's tail.
+ * Returns its range (INFINITY: none) and sets its beam fill and intensity. */
+inline float precipitation_particle(const LidarDeviceParams* p, global const LidarPrecipEntry* table, float target,
+                                    SclU32x4 u, float* fill, float* intensity) {
+  const uint last = min(p->precip_entries - 1, (uint)(target / p->fog_step));
+  const float arrival = -log(scl_u32_to_unit_float(u.v[0])); /* unit-rate exponential, > 0 */
+  if (!(arrival < table[last].count)) return INFINITY;
+  uint lo = 1, hi = last; /* the first entry past the arrival; entry 0 counts 0 */
+  while (lo < hi) {
+    const uint mid = (lo + hi) / 2;
+    if (table[mid].count > arrival) hi = mid;
+    else lo = mid + 1;
+  }
+  const float c0 = table[lo - 1].count, c1 = table[lo].count;
+  const LidarPrecipEntry q = table[lo];
+  const float diameter = q.min_diameter - log(scl_u32_to_unit_float(u.v[1])) / p->precip_lambda; /* mm */
+  *fill = fmin(1.0f, 0.25e-6f * M_PI_F * diameter * diameter / q.beam_area);
+  *intensity = q.full_intensity * *fill;
+  return p->fog_step * ((float)(lo - 1) + (arrival - c0) / (c1 - c0));
+}
+
+/* Whether the atmosphere's return takes the first reported return's place. */
+inline int atmosphere_replaces(uint mode, float atmosphere_power, int has_echo, float echo_power) {
+  if (mode == SCL_RETURN_FIRST) return 1; /* it is always nearer than the target */
+  if (mode == SCL_RETURN_LAST) return !has_echo;
+  return atmosphere_power > echo_power;
+}
+
+kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fog,
+                         global const LidarPrecipEntry* precipitation, global const float* elevations,
                          global const CosSin* columns,
                          global const CosSin* channels, global const float* sample_range,
                          global const float* sample_power, global const uint* sample_ids, global float* out_range,
@@ -93,14 +125,35 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     weighted += w[i] * r[i];
   }
   if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[n - 1];
-  /* Two-way extinction of the atmosphere (fog, rain) on every echo. */
+  /* Two-way extinction of the atmosphere (fog, rain, snow) on every echo. */
   if (p->extinction > 0.0f)
     for (int i = 0; i < ne; ++i) echoes[i].power *= exp(-2.0f * p->extinction * echoes[i].range);
+  const SclKey key = scl_philox_key(((ulong)p->stream_hi << 32) | p->stream_lo);
+  const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
+
+  /* The atmosphere's candidate return before the first hard target: the
+   * stronger of the fog's soft return and a precipitation particle, which
+   * also shadows the echoes behind it. */
+  const float target = n > 0 ? r[0] : p->max_range;
+  float atmosphere_range = NAN, atmosphere_power = 0.0f;
+  if (p->fog_entries > 0) {
+    const LidarFogPeak f = fog[min(p->fog_entries - 1, (uint)(target / p->fog_step))];
+    if (f.intensity >= p->fog_threshold) atmosphere_range = f.range, atmosphere_power = f.intensity;
+  }
+  if (p->precip_entries > 0) {
+    float fill = 0.0f, intensity = 0.0f;
+    const float at = precipitation_particle(p, precipitation, target,
+                                            scl_philox4x32_10(scl_philox_counter(frame, beam, 2u), key), &fill,
+                                            &intensity);
+    if (at < INFINITY) {
+      for (int i = 0; i < ne; ++i)
+        if (echoes[i].range > at) echoes[i].power *= 1.0f - fill;
+      if (intensity > atmosphere_power) atmosphere_range = at, atmosphere_power = intensity;
+    }
+  }
 
   int pick[2];
   pick_returns(p->return_mode, echoes, ne, &pick[0], &pick[1]);
-  const SclKey key = scl_philox_key(((ulong)p->stream_hi << 32) | p->stream_lo);
-  const ulong frame = ((ulong)p->frame_hi << 32) | p->frame_lo;
   const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
                     p->sigma_elevation > 0.0f;
   const float az_sign = p->clockwise ? -1.0f : 1.0f; /* as the host's column table (sensors/lidar.cpp) */
@@ -114,17 +167,13 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     global float* pt = out_points + (size_t)o * SCL_LIDAR_POINT_FLOATS;
     const int e = pick[k];
     float echo_range = e >= 0 ? echoes[e].range : NAN, echo_power = e >= 0 ? echoes[e].power : 0.0f;
-    /* Fog (Hahner et al. 2021): the beam's strongest soft return before its
-     * first hard target replaces the first reported return when stronger
-     * and above the noise floor; it has no surface, hence no ids. */
-    int from_fog = 0;
-    if (k == 0 && p->fog_entries > 0) {
-      const float target = n > 0 ? r[0] : p->max_range;
-      const LidarFogPeak f = fog[min(p->fog_entries - 1, (uint)(target / p->fog_step))];
-      if (f.intensity > echo_power && f.intensity >= p->fog_threshold)
-        from_fog = 1, echo_range = f.range, echo_power = f.intensity;
-    }
-    int valid = (e >= 0 || from_fog) && echo_power >= p->intensity_threshold;
+    /* The atmosphere's return (fog after Hahner et al. 2021, or a particle)
+     * has no surface, hence no ids. */
+    int from_atmosphere = 0;
+    if (k == 0 && atmosphere_power > 0.0f &&
+        atmosphere_replaces(p->return_mode, atmosphere_power, e >= 0, echo_power))
+      from_atmosphere = 1, echo_range = atmosphere_range, echo_power = atmosphere_power;
+    int valid = (e >= 0 || from_atmosphere) && echo_power >= p->intensity_threshold;
     /* The draw costs more than the rest of the reduction: only with noise on. */
     float z[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     if (noisy) scl_gaussian4(scl_philox4x32_10(scl_philox_counter(frame, beam, k), key), z);
@@ -139,7 +188,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     }
     out_range[o] = valid ? range : NAN;
     out_intensity[o] = valid ? intensity : 0.0f;
-    const int surface = valid && !from_fog;
+    const int surface = valid && !from_atmosphere;
     const global uint* ids = sample_ids + ((size_t)beam * p->samples + (surface ? echoes[e].best : 0)) * SCL_LIDAR_SAMPLE_IDS;
     out_instance[o] = surface ? (float)ids[0] : -1.0f;
     out_class[o] = surface ? (float)ids[1] : -1.0f;

@@ -37,7 +37,10 @@ typedef struct LidarDeviceParams {
   float extinction;       /* atmosphere's alpha, 1/m: echo power x e^(-2 alpha range) */
   float fog_step;         /* fog table: entry i for a hard target at range i fog_step */
   uint fog_entries;       /* 0: no fog */
-  float fog_threshold;    /* weaker fog returns are noise */
+  float fog_threshold;    /* weaker fog and precipitation returns are noise */
+  uint precip_entries;    /* precipitation table (same grid as the fog's); 0: none */
+  float precip_lambda;    /* its particles' size scale: N(D) ~ e^(-lambda D), 1/mm */
+  uint pad[2];
 } LidarDeviceParams;
 
 /* One sample ray of a beam, relative to the beam axis: cosine and sine of
@@ -59,6 +62,18 @@ typedef struct LidarFogPeak {
   float intensity;
   float range;
 } LidarFogPeak;
+
+/* Precipitation seen by a beam, at range i fog_step (sensors/lidar.cpp,
+ * lidar_precipitation_table()): the expected number of detectable particles
+ * the beam meets before that range, the smallest detectable diameter there
+ * (mm), the beam's cross-section there (m^2), and the apparent intensity of
+ * a particle that would fill it. */
+typedef struct LidarPrecipEntry {
+  float count;
+  float min_diameter;
+  float beam_area;
+  float full_intensity;
+} LidarPrecipEntry;
 
 /* Cosine and sine of an angle: per column (azimuth) and channel (elevation). */
 typedef struct CosSin {
@@ -85,14 +100,15 @@ SCL_NAMESPACE_END
   X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
   X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
   X(LidarDeviceParams, clockwise) X(LidarDeviceParams, extinction) X(LidarDeviceParams, fog_threshold)         \
+  X(LidarDeviceParams, precip_lambda) X(LidarPrecipEntry, beam_area) X(LidarPrecipEntry, full_intensity)         \
   X(LidarSample, cos_d_azimuth) X(LidarSample, power) X(CosSin, s) X(LidarFogPeak, range)
-#define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin) X(LidarFogPeak)
+#define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin) X(LidarFogPeak) X(LidarPrecipEntry)
 
 #ifndef __OPENCL_C_VERSION__
-static_assert(sizeof(sensorcl::LidarDeviceParams) == 160 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136 &&
+static_assert(sizeof(sensorcl::LidarDeviceParams) == 176 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136 &&
               offsetof(sensorcl::LidarDeviceParams, clockwise) == 140 &&
               offsetof(sensorcl::LidarDeviceParams, fog_threshold) == 156);
-static_assert(sizeof(sensorcl::LidarFogPeak) == 8);
+static_assert(sizeof(sensorcl::LidarFogPeak) == 8 && sizeof(sensorcl::LidarPrecipEntry) == 16);
 static_assert(sizeof(sensorcl::LidarSample) == 32 && sizeof(sensorcl::CosSin) == 8);
 #endif
 

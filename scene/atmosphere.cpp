@@ -10,7 +10,24 @@ namespace sensorcl {
 double Atmosphere::fog_extinction() const { return has_fog() ? std::log(20.0) / fog_visibility : 0.0; }
 double Atmosphere::fog_backscatter() const { return has_fog() ? 0.046 / fog_visibility : 0.0; }
 double Atmosphere::lidar_extinction() const {
-  return fog_extinction() + (rain_rate > 0 ? 0.01 * std::pow(rain_rate, 0.6) : 0.0);
+  return fog_extinction() + (rain_rate > 0 ? 0.01 * std::pow(rain_rate, 0.6) : 0.0) + snow_extinction();
+}
+
+Atmosphere::Particles Atmosphere::particles() const {
+  if (rain_rate > 0) return {8000.0, 4.1 * std::pow(rain_rate, -0.21), 0.05};
+  if (snow_rate > 0) {
+    const double flake = std::cbrt(10.0);  // flake / melted diameter at density 0.1
+    return {3800.0 * std::pow(snow_rate, -0.87) / flake, 2.55 * std::pow(snow_rate, -0.48) / flake, 0.8};
+  }
+  return {};
+}
+
+// Twice the geometric cross-section per volume: integral of 2 n0 e^(-lambda D)
+// pi D^2 / 4 over D = pi n0 / lambda^3, in mm^2 / m^3.
+double Atmosphere::snow_extinction() const {
+  if (!(snow_rate > 0)) return 0.0;
+  const Particles p = particles();
+  return M_PI * p.n0 / std::pow(p.lambda, 3) * 1e-6;
 }
 
 void Atmosphere::validate() const {
@@ -19,6 +36,9 @@ void Atmosphere::validate() const {
   };
   check(fog_visibility, "fog visibility");
   check(rain_rate, "rain rate");
+  check(snow_rate, "snow rate");
+  if (rain_rate > 0 && snow_rate > 0)
+    throw Error("rain and snow at once (sleet) are not modelled: set one of them", "atmosphere");
   for (int c = 0; c < 3; ++c) check(fog_color[c], "fog colour");
 }
 

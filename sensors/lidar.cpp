@@ -25,7 +25,8 @@ struct Lidar::DeviceState {
   // Per sample ray, reused every frame (the device queue runs in order).
   cl::Buffer sample_range, sample_power, sample_ids;
   cl::Buffer fog;  // lidar_fog_table() of the current fog (one entry when clear)
-  uint32_t fog_entries = 0;
+  cl::Buffer precipitation;  // lidar_precipitation_table() of the current rain or snow (likewise)
+  uint32_t fog_entries = 0, precip_entries = 0;
 };
 
 namespace {
@@ -138,6 +139,42 @@ std::vector<LidarFogPeak> lidar_fog_table(const LidarParams& p, const Atmosphere
   return table;
 }
 
+// Sums the rate nu(r) (sensors/lidar.hpp) by the midpoint rule, 8 points per
+// step; the entries hold C at i step and D_min, A and the full intensity there.
+std::vector<LidarPrecipEntry> lidar_precipitation_table(const LidarParams& p, const Atmosphere& atmosphere,
+                                                        double step) {
+  std::vector<LidarPrecipEntry> table;
+  const Atmosphere::Particles particles = atmosphere.particles();
+  if (!(particles.n0 > 0) || !(step > 0)) return table;
+  const double alpha = atmosphere.lidar_extinction(), threshold = std::max(p.fog_threshold, 1e-9);
+  const auto area = [&](double r) {
+    return M_PI / 4 * (p.beam_diameter + p.h_divergence * r) * (p.beam_diameter + p.v_divergence * r);
+  };
+  const auto full = [&](double r) {
+    double i = particles.reflectivity * std::clamp((r - 0.9) / 0.1, 0.0, 1.0) * std::exp(-2 * alpha * r);
+    if (p.falloff_range > 0 && r > 0) i *= std::min(1.0, std::pow(p.falloff_range / r, 2));
+    return i;
+  };
+  // D_min in mm: pi D^2 / 4 = A threshold / full (no particle can when full < threshold).
+  const auto min_diameter = [&](double r) {
+    const double f = full(r);
+    return f >= threshold ? 1e3 * std::sqrt(4 * area(r) * threshold / (M_PI * f)) : INFINITY;
+  };
+  const auto rate = [&](double r) {
+    return area(r) * particles.n0 / particles.lambda * std::exp(-particles.lambda * min_diameter(r));
+  };
+  const size_t entries = size_t(std::ceil(p.max_range / step)) + 1;
+  double count = 0;
+  for (size_t i = 0; i < entries; ++i) {
+    const double r = i * step;
+    if (i > 0)
+      for (int k = 0; k < 8; ++k) count += rate(r - step + (k + 0.5) * step / 8) * step / 8;
+    const double d = min_diameter(r);
+    table.push_back({float(count), float(std::isfinite(d) ? d : 1e30), float(area(r)), float(full(r))});
+  }
+  return table;
+}
+
 std::vector<LidarPoint> lidar_points(const Frame& frame) {
   std::vector<LidarPoint> out;
   const Channel* pts = frame.find("points");
@@ -220,6 +257,7 @@ void Lidar::validate() const {
     throw Error("intensity threshold and falloff range must be >= 0", where);
   if (!(p.pulse_width > 0) || !(p.fog_threshold >= 0))
     throw Error("pulse width must be > 0 and fog threshold >= 0", where);
+  if (!(p.beam_diameter >= 0) || !std::isfinite(p.beam_diameter)) throw Error("beam diameter must be >= 0", where);
   if (table_.empty()) throw Error("the beam shape leaves no sample ray", where);
   check_frame_size(where);
 }
@@ -269,6 +307,7 @@ Lidar::DeviceState::DeviceState(Device& dev, const Lidar& lidar) : device(&dev) 
   sample_power = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * sizeof(float));
   sample_ids = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * SCL_LIDAR_SAMPLE_IDS * sizeof(uint32_t));
   fog = cl::Buffer(dev.context(), CL_MEM_READ_ONLY, sizeof(LidarFogPeak));
+  precipitation = cl::Buffer(dev.context(), CL_MEM_READ_ONLY, sizeof(LidarPrecipEntry));
 }
 
 void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
@@ -277,17 +316,23 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   const size_t beams = size_t(p.columns) * p.channels, samples = beams * table_.size();
   if (!device_ || device_->device != &dev) {
     device_ = std::make_unique<DeviceState>(dev, *this);
-    fog_visibility_ = fog_rain_ = -1;
+    fog_visibility_ = fog_rain_ = fog_snow_ = -1;
   }
   DeviceState& st = *device_;
-  if (ctx.atmosphere.fog_visibility != fog_visibility_ || ctx.atmosphere.rain_rate != fog_rain_) {  // new weather: its table
-    std::vector<LidarFogPeak> fog = lidar_fog_table(p, ctx.atmosphere, kFogStep);
-    st.fog_entries = uint32_t(fog.size());
-    if (!fog.empty())
-      st.fog = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, fog.size() * sizeof(fog[0]),
-                          fog.data());
-    fog_visibility_ = ctx.atmosphere.fog_visibility;
-    fog_rain_ = ctx.atmosphere.rain_rate;
+  const Atmosphere& weather = ctx.atmosphere;
+  if (weather.fog_visibility != fog_visibility_ || weather.rain_rate != fog_rain_ || weather.snow_rate != fog_snow_) {
+    // New weather: its tables (a buffer keeps its one-entry placeholder when clear).
+    const auto upload = [&dev](cl::Buffer& buffer, const auto& v) {
+      if (!v.empty())
+        buffer = cl::Buffer(dev.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]),
+                            const_cast<void*>(static_cast<const void*>(v.data())));
+      return uint32_t(v.size());
+    };
+    st.fog_entries = upload(st.fog, lidar_fog_table(p, weather, kFogStep));
+    st.precip_entries = upload(st.precipitation, lidar_precipitation_table(p, weather, kFogStep));
+    fog_visibility_ = weather.fog_visibility;
+    fog_rain_ = weather.rain_rate;
+    fog_snow_ = weather.snow_rate;
   }
   LidarDeviceParams d{};
   d.pose = pose_window(ctx.pose_start, ctx.pose_end);
@@ -313,6 +358,8 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.fog_step = float(kFogStep);
   d.fog_entries = st.fog_entries;
   d.fog_threshold = float(p.fog_threshold);
+  d.precip_entries = st.precip_entries;
+  d.precip_lambda = float(weather.particles().lambda);
 
   cl::Kernel& k1 = st.samples_kernel;
   set_kernel_args(k1, 0, d, st.column_angles, st.channel_angles, st.table, st.sample_range, st.sample_power,
@@ -332,7 +379,7 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   cl::Kernel& k2 = st.reduce_kernel;
-  set_kernel_args(k2, 0, d, st.fog, st.elevations, st.column_angles, st.channel_angles, st.sample_range, st.sample_power,
+  set_kernel_args(k2, 0, d, st.fog, st.precipitation, st.elevations, st.column_angles, st.channel_angles, st.sample_range, st.sample_power,
                   st.sample_ids, range.buffer, intensity.buffer, instance.buffer, class_id.buffer, points.buffer);
   dev.launch("lidar reduce", k2, packet_global_range(beams, 1), packet_local_range(1));
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points}) out.channels.push_back(std::move(*c));

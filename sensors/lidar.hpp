@@ -21,7 +21,8 @@
  * | intensity_threshold | -    | 0            | weaker echoes give no return                      |
  * | falloff_range       | m    | 0 (off)      | intensity x min(1, (falloff_range / range)^2)     |
  * | pulse_width         | s    | 20e-9        | half-power pulse width tau_H (fog's soft return)  |
- * | fog_threshold       | -    | 0.01         | fog returns weaker than this apparent intensity are noise |
+ * | fog_threshold       | -    | 0.01         | fog and precipitation returns weaker than this are noise |
+ * | beam_diameter       | m    | 0.01         | the beam's width at the lens (precipitation)      |
  *
  * Weather (the scene's Atmosphere, scene/atmosphere.hpp): every echo's
  * intensity is multiplied by e^(-2 alpha range), alpha the fog's and rain's
@@ -33,10 +34,34 @@
  *               e^(-2 alpha (R - u)) / (R - u)^2 du
  * with xi the optics' overlap (0 below 0.9 m, 1 beyond 1 m, linear between).
  * lidar_fog_table() holds its maximum over R before each hard-target range;
- * when that beats the first reported return (or the beam has none) and
- * clears fog_threshold, the return is the fog's: at its range, with its
- * intensity and no instance or class id. Rain adds extinction only (no
- * false returns yet).
+ * when that clears fog_threshold and the mode puts it first (below), the
+ * return is the fog's: at its range, with its intensity and no instance or
+ * class id.
+ *
+ * Rain and snow: the beam of cross-section A(r) = pi/4 (b + theta_h r)
+ * (b + theta_v r) (b the beam_diameter, theta the divergences) meets the
+ * Atmosphere's particles, N(D) = n0 e^(-lambda D). One of diameter D at
+ * range r fills f = min(1, pi D^2 / 4A) of the beam and returns
+ *   I_p = rho f xi(r) F(r) e^(-2 alpha r)
+ * (rho the particle's reflectivity, xi the overlap, F the falloff). It is
+ * detectable when I_p >= fog_threshold, that is D >= D_min(r). Detectable
+ * particles lie along the beam as a Poisson process of rate
+ *   nu(r) = A(r) (n0 / lambda) e^(-lambda D_min(r))   per metre,
+ * so a beam whose first hard target is at R meets one before R with
+ * probability 1 - e^(-C(R)), C(R) the integral of nu up to R
+ * (lidar_precipitation_table()). The kernel draws the first such particle
+ * from the counter-based RNG (element: the beam, draw 2): its range by
+ * inverting C, its diameter D_min + an exponential of scale 1 / lambda (the
+ * distribution's tail). Then
+ * - it is a false return, with no ids, competing like the fog's soft return
+ *   (the stronger of the two is the beam's atmospheric return);
+ * - it shadows what lies behind it: surface echoes beyond it keep 1 - f of
+ *   their power, and drop out when that falls below intensity_threshold;
+ * - an atmospheric return takes the first reported return's place when the
+ *   mode puts it there: always for first, when stronger for strongest, mean
+ *   and dual, only when the beam has no echo for last.
+ * Rain's drops (rho 0.05, at most a few mm) rarely clear the threshold;
+ * snowflakes (rho 0.8, up to a centimetre and more) do, within metres.
  *
  * Intensity is the share of the beam's power an echo returns: sample share x
  * lidar reflectance x cos(incidence), summed over the echo's samples (1: the
@@ -122,6 +147,7 @@ struct SENSORCL_API LidarParams {
   double falloff_range = 0.0;
   double pulse_width = 20e-9;
   double fog_threshold = 0.01;
+  double beam_diameter = 0.01;
 };
 
 // Published figures: Velodyne HDL-32E (32 channels -30.67..+10.67 deg, 10 Hz,
@@ -155,6 +181,12 @@ struct Atmosphere;    // scene/atmosphere.hpp
 // header's I_soft), i up to max_range / step. Empty without fog.
 SENSORCL_API std::vector<LidarFogPeak> lidar_fog_table(const LidarParams& params, const Atmosphere& atmosphere,
                                                        double step);
+struct LidarPrecipEntry;  // kernels/lidar_types.h
+// Entry i: the precipitation a beam meets before range i * step (the
+// header's C, D_min, A and rho xi F e^(-2 alpha r)), i up to max_range /
+// step. Empty without rain or snow.
+SENSORCL_API std::vector<LidarPrecipEntry> lidar_precipitation_table(const LidarParams& params,
+                                                                     const Atmosphere& atmosphere, double step);
 
 class SENSORCL_API Lidar : public RayTracedSensor {
 public:
@@ -180,7 +212,7 @@ private:
 
   LidarParams params_;
   std::vector<LidarSample> table_;  // the beam's sample rays (kernels/lidar_types.h)
-  double fog_visibility_ = -1, fog_rain_ = -1;  // the atmosphere of the fog table on the device (-1: none yet)
+  double fog_visibility_ = -1, fog_rain_ = -1, fog_snow_ = -1;  // the weather of the device tables (-1: none yet)
   std::unique_ptr<DeviceState> device_;
 };
 

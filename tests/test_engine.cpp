@@ -631,10 +631,11 @@ void append_bytes(std::vector<uint8_t>& out, const Frame& f) {
 std::vector<uint8_t> rig_output(size_t devices, uint64_t seed) {
   Scene scene;
   build_reference_scene(scene, 3);
-  // Fog and rain: the lidar's soft returns, the camera's airlight, the radar's loss.
+  // Fog and snow: the lidar's soft returns and its flakes (random draws per
+  // beam), the camera's airlight. (Rain's radar loss draws nothing.)
   Atmosphere weather;
   weather.fog_visibility = 80;
-  weather.rain_rate = 5;
+  weather.snow_rate = 1;
   scene.set_atmosphere(weather);
   World world;
   Pose start;

@@ -1,10 +1,14 @@
 // The scene's atmosphere against analytic answers: lidar extinction in fog
 // and rain, the fog's soft returns against their table as visibility falls,
+// snow's extinction and its flakes' false returns and shadows against the
+// Poisson law of sensors/lidar.hpp,
 // Koschmieder's law on camera pixels, and radar rain loss against ITU-R
 // P.838-3.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/sensor_manager.hpp"
@@ -210,4 +214,142 @@ TEST_CASE("weather: radar SNR in rain falls by twice the P.838-3 attenuation ove
   MESSAGE("25 mm/h at 76.5 GHz: " << rain_attenuation_db_per_km(p.frequency, 25.0) << " dB/km; SNR " << snr[0]
                                   << " -> " << snr[1] << " dB at " << d << " m");
   CHECK(snr[0] - snr[1] == doctest::Approx(expected).epsilon(2e-3));
+}
+
+namespace {
+
+Atmosphere snow(double rate) {
+  Atmosphere a;
+  a.snow_rate = rate;
+  return a;
+}
+
+// C(R) of sensors/lidar.hpp by Simpson's rule on 20000 intervals, from the
+// published distributions written out here (not Atmosphere::particles()).
+double expected_particles(const LidarParams& p, double snow_rate, double range) {
+  const double flake = std::cbrt(10.0), n0 = 3800 * std::pow(snow_rate, -0.87) / flake;
+  const double lambda = 2.55 * std::pow(snow_rate, -0.48) / flake;
+  const double alpha = M_PI * n0 / std::pow(lambda, 3) * 1e-6;
+  const auto rate = [&](double r) {
+    const double overlap = std::clamp((r - 0.9) / 0.1, 0.0, 1.0);
+    const double full = 0.8 * overlap * std::exp(-2 * alpha * r);
+    if (full < p.fog_threshold) return 0.0;
+    const double area = M_PI / 4 * std::pow(p.beam_diameter + p.h_divergence * r, 2);
+    const double d_min_mm = 1e3 * std::sqrt(4 * area * p.fog_threshold / (M_PI * full));
+    return area * n0 / lambda * std::exp(-lambda * d_min_mm);
+  };
+  const int n = 20000;
+  const double h = range / n;
+  double s = rate(0) + rate(range);
+  for (int i = 1; i < n; ++i) s += (i % 2 ? 4 : 2) * rate(i * h);
+  return s * h / 3;
+}
+
+}  // namespace
+
+TEST_CASE("weather: snow's extinction is twice its flakes' cross-section; the particle table sums the rate") {
+  // Gunn and Marshall at 1 mm/h, flakes 10^(1/3) times the melted diameter.
+  const double flake = std::cbrt(10.0), n0 = 3800 / flake, lambda = 2.55 / flake;
+  CHECK(snow(1).snow_extinction() == doctest::Approx(2 * n0 * M_PI / 4 * 2 / std::pow(lambda, 3) * 1e-6));
+  CHECK(snow(1).lidar_extinction() == doctest::Approx(snow(1).snow_extinction()));
+  // Its visibility (3 / alpha) lies in the 0.5 to 2 km that 1 mm/h of snow gives.
+  CHECK(3 / snow(1).snow_extinction() > 500);
+  CHECK(3 / snow(1).snow_extinction() < 2000);
+  CHECK(snow(5).snow_extinction() > snow(1).snow_extinction());
+  Atmosphere sleet = snow(1);
+  sleet.rain_rate = 1;
+  Scene scene;
+  CHECK_THROWS_AS(scene.set_atmosphere(sleet), Error);
+  CHECK_THROWS_AS(scene.set_atmosphere(snow(-1)), Error);
+
+  LidarParams p = one_sample(8, {0});
+  p.h_divergence = p.v_divergence = 3e-3;
+  const auto table = lidar_precipitation_table(p, snow(2), 0.05);
+  REQUIRE(table.size() == size_t(std::ceil(p.max_range / 0.05)) + 1);
+  CHECK(table[0].count == 0);
+  for (double r : {2.0, 5.0, 10.0, 40.0}) {
+    CAPTURE(r);
+    CHECK(table[size_t(std::lround(r / 0.05))].count == doctest::Approx(expected_particles(p, 2, r)).epsilon(2e-3));
+  }
+  CHECK(lidar_precipitation_table(p, fog(100), 0.05).empty());
+  // Rain's drops hardly clear the default threshold: under 1 % of beams see one within 20 m at 10 mm/h.
+  CHECK(lidar_precipitation_table(p, fog(0, 10), 0.05)[400].count < 0.01);
+}
+
+TEST_CASE("weather: snowflakes give false returns and shadow the wall behind, as often as 1 - e^(-C(R)) says") {
+  // A wall 10.5 m ahead, a fan of single-ray beams with 3 mrad divergence in 2 mm/h of snow.
+  Scene scene;
+  Mesh wall = make_box(Eigen::Vector3f(0.5f, 200, 200));
+  wall.materials[0].lidar_reflectance = 0.8f;
+  scene.add_instance(scene.add_mesh(wall, "wall"), Eigen::Affine3f(Eigen::Translation3f(11.0f, 0, 0)));
+  LidarParams p = one_sample(2000, {-2, -1, 0, 1, 2});
+  p.hfov = 0.2;
+  p.h_divergence = p.v_divergence = 3e-3;
+  const double beams = p.columns * p.channels;
+  const double expected = 1 - std::exp(-expected_particles(p, 2, 10.5));
+  const double tolerance = 4 * std::sqrt(expected * (1 - expected) / beams);
+  CAPTURE(expected);
+  REQUIRE(expected > 0.1);
+
+  SUBCASE("first return: every beam that meets a flake reports it, nearer than the wall, without ids") {
+    p.return_mode = ReturnMode::First;
+    const Frame f = lidar_frame(scene, p, snow(2), 0);
+    const Channel& range = f.channel("range");
+    const Channel& instance = f.channel("instance");
+    int flakes = 0;
+    for (uint32_t i = 0; i < p.columns * p.channels; ++i) {
+      const float r = range.floats()[i];
+      REQUIRE(!std::isnan(r));
+      if (instance.values<uint32_t>()[i] != kNoId) continue;
+      ++flakes;
+      CHECK(r > 0.9f);
+      CHECK(r < 10.51f);
+    }
+    CHECK(flakes / beams == doctest::Approx(expected).epsilon(tolerance / expected));
+    MESSAGE("2 mm/h of snow, wall at 10.5 m: flake returns on " << 100 * flakes / beams << " % of beams, expected "
+                                                                << 100 * expected << " %");
+  }
+  SUBCASE("last return: the wall, its echo kept at 1 - f behind a flake; a threshold drops some") {
+    p.return_mode = ReturnMode::Last;
+    const double clear_share_floor = std::exp(-2 * snow(2).lidar_extinction() * 10.6) * 0.8;
+    for (double threshold : {0.0, 0.5}) {
+      CAPTURE(threshold);
+      p.intensity_threshold = threshold;
+      const Frame f = lidar_frame(scene, p, snow(2), 0);
+      const Channel& range = f.channel("range");
+      const Channel& intensity = f.channel("intensity");
+      const Channel& instance = f.channel("instance");
+      int shadowed = 0, dropped = 0;
+      for (uint32_t c = 0; c < p.columns; ++c)
+        for (uint32_t ch = 0; ch < p.channels; ++ch) {
+          const size_t i = size_t(ch) * p.columns + c;
+          if (std::isnan(range.floats()[i])) {
+            ++dropped;
+            continue;
+          }
+          CHECK(instance.values<uint32_t>()[i] != kNoId);
+          const double r = range.floats()[i], cosine = 10.5 / r;
+          const double clear = 0.8 * cosine * std::exp(-2 * snow(2).lidar_extinction() * r);
+          CHECK(intensity.floats()[i] <= clear * (1 + 1e-5));
+          shadowed += intensity.floats()[i] < clear * (1 - 1e-4);
+        }
+      if (threshold == 0) {
+        CHECK(dropped == 0);
+        CHECK(shadowed / beams == doctest::Approx(expected).epsilon(tolerance / expected));
+      } else {
+        // A flake filling more than about 40 % of the beam drops the wall.
+        CHECK(clear_share_floor > threshold);
+        CHECK(dropped > 0);
+        CHECK(dropped / beams < expected);
+        MESSAGE("last return, threshold 0.5: " << 100 * dropped / beams << " % of beams drop out");
+      }
+    }
+  }
+  SUBCASE("the same seed gives the same flakes, byte for byte") {
+    p.return_mode = ReturnMode::First;
+    const Frame a = lidar_frame(scene, p, snow(2), 0), b = lidar_frame(scene, p, snow(2), 0);
+    const auto ra = a.channel("range").floats(), rb = b.channel("range").floats();
+    REQUIRE(ra.size() == rb.size());
+    CHECK(std::memcmp(ra.data(), rb.data(), ra.size_bytes()) == 0);
+  }
 }

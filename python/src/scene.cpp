@@ -262,20 +262,22 @@ void bind_scene_class(nb::module_& m) {
           nb::arg("name") = "mesh", "add_mesh and add_instance in one; returns the instance id.")
       .def(
           "set_atmosphere",
-          [](Scene& s, double fog_mor_m, const Vec3& fog_color, double rain_mm_per_h) {
+          [](Scene& s, double fog_mor_m, const Vec3& fog_color, double rain_mm_per_h, double snow_mm_per_h) {
             Atmosphere a;
             a.fog_visibility = fog_mor_m;
             a.fog_color = vecf(fog_color);
             a.rain_rate = rain_mm_per_h;
+            a.snow_rate = snow_mm_per_h;
             s.set_atmosphere(a);
           },
           nb::arg("fog_mor_m") = 0.0, nb::arg("fog_color") = Vec3{0.8, 0.8, 0.8},
-          nb::arg("rain_mm_per_h") = 0.0,
+          nb::arg("rain_mm_per_h") = 0.0, nb::arg("snow_mm_per_h") = 0.0,
           "The weather every sensor reads: fog by its visibility (MOR, m; 0: none) and airlight colour, rain "
-          "in mm/h (scene/atmosphere.hpp). Set it before the manager's first update().")
+          "or snow (melted) in mm/h (scene/atmosphere.hpp). Set it before the manager's first update().")
       .def_prop_ro(
           "fog_mor_m", [](const Scene& s) { return s.atmosphere().fog_visibility; })
       .def_prop_ro("rain_mm_per_h", [](const Scene& s) { return s.atmosphere().rain_rate; })
+      .def_prop_ro("snow_mm_per_h", [](const Scene& s) { return s.atmosphere().snow_rate; })
       .def(
           "add_asset",
           [](Scene& s, const Asset& asset, const Pose& pose, uint32_t user_id) {

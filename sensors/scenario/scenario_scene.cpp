@@ -209,6 +209,9 @@ GroundHeight read_scene(JsonObject o, Scenario& scenario, const std::filesystem:
     a->read("fog_color_rgb", fog, Bounds::non_negative());
     atmosphere.fog_color = fog.cast<float>();
     a->read("rain_mm_per_h", atmosphere.rain_rate, Bounds::between(0, 500));
+    a->read("snow_mm_per_h", atmosphere.snow_rate, Bounds::between(0, 100));
+    if (atmosphere.rain_rate > 0 && atmosphere.snow_rate > 0)
+      a->fail("snow_mm_per_h", "rain and snow at once (sleet) are not modelled: set one of them");
     a->finish();
     scenario.scene.set_atmosphere(atmosphere);
   }
