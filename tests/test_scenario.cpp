@@ -40,7 +40,8 @@ const char* kAllKeys = R"({
   "sensorcl": 1, "description": "every key",
   "scene": {
     "reference": {"seed": 3},
-    "atmosphere": {"fog_mor_m": 500, "fog_color_rgb": [0.7, 0.7, 0.75], "rain_mm_per_h": 2},
+    "atmosphere": {"fog_mor_m": 500, "fog_color_rgb": [0.7, 0.7, 0.75], "rain_mm_per_h": 2,
+                   "snow_mm_per_h": 0},
     "materials": [{"name": "red", "albedo": [0.8, 0.1, 0.1], "lidar_reflectance": 0.6, "radar_reflectivity": 4,
                    "radar_exponent": 2}],
     "objects": [
@@ -70,7 +71,7 @@ const char* kAllKeys = R"({
                 "vfov_max_deg": 10, "elevations_deg": [-10, -3, 3, 10], "min_range_m": 0.5, "max_range_m": 80,
                 "beam_shape": "elliptical", "sample_radius": 2, "h_divergence_mrad": 3, "v_divergence_mrad": 2,
                 "beam_sigma": 0.5, "return_mode": "dual", "range_resolution_m": 0.2, "intensity_threshold": 0.01,
-                "falloff_range_m": 50, "pulse_width_ns": 10, "fog_threshold": 0.02},
+                "falloff_range_m": 50, "pulse_width_ns": 10, "fog_threshold": 0.02, "beam_diameter_mm": 12},
      "noise": {"range_m": 0.02, "intensity": 0.01, "azimuth_deg": 0.01, "elevation_deg": 0.01},
      "outputs": {"files": true, "mcap": true, "preview_every": 0}},
     {"name": "cam", "type": "camera", "mount": {"body": "car", "xyz_m": [1, 0, 1.5], "quaternion_wxyz": [1, 0, 0, 0]},
@@ -108,7 +109,8 @@ const char* kAllKeys = R"({
                 "max_range_m": 80, "beamwidth_azimuth_deg": 50, "beamwidth_elevation_deg": 12,
                 "reference_rcs_dbsm": 10, "reference_range_m": 80, "snr_threshold_db": 10, "max_detections": 4,
                 "raw_returns": true},
-     "noise": {"range_m": 0.1, "azimuth_deg": 0.2, "elevation_deg": 0.5, "velocity_mps": 0.05, "rcs_db": 1}}
+     "noise": {"range_m": 0.1, "azimuth_deg": 0.2, "elevation_deg": 0.5, "velocity_mps": 0.05, "rcs_db": 1},
+     "filters": [{"type": "radar_clusters", "eps_m": 2.5, "min_points": 2, "velocity_weight_s": 0.5}]}
   ]},
   "run": {"duration_s": 1, "step_s": 0.01, "seed": 7, "devices": 0, "out": "out", "formats": ["files", "mcap"],
           "mcap_compression": "zstd", "mcap_images": "png"}
@@ -331,6 +333,14 @@ TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason"
       {"missing rig file", R"({"sensorcl": 1, "rig": "rigs/none.json"})", "bad.json: /rig", "rig file not found"},
       {"unknown filter", small_scenario("[{\"name\": \"c\", \"type\": \"camera\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"blur\"}]}]"),
        "bad.json: /rig/sensors/0/filters/0/type", "unknown filter type \"blur\""},
+      {"radar filter on a camera", small_scenario("[{\"name\": \"c\", \"type\": \"camera\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"radar_clusters\"}]}]"),
+       "bad.json: /rig/sensors/0/filters/0/type", "a \"radar_clusters\" filter is for radar sensors, not image ones"},
+      {"image filter on a radar", small_scenario("[{\"name\": \"r\", \"type\": \"radar\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"jpeg\"}]}]"),
+       "bad.json: /rig/sensors/0/filters/0/type", "a \"jpeg\" filter is for image sensors, not radar ones"},
+      {"filter on a lidar", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"jpeg\"}]}]"),
+       "bad.json: /rig/sensors/0/filters", "a lidar takes no filters"},
+      {"bad eps", small_scenario("[{\"name\": \"r\", \"type\": \"radar\", \"mount\": {\"body\": \"car\"}, \"filters\": [{\"type\": \"radar_clusters\", \"eps_m\": 0}]}]"),
+       "bad.json: /rig/sensors/0/filters/0/eps_m", ""},
   };
   for (const Case& c : cases) {
     CAPTURE(c.what);

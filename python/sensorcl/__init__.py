@@ -204,6 +204,25 @@ def radar_detections(frame: Frame) -> _np.ndarray:
     return out
 
 
+_OBJECT_FIELDS = ["x", "y", "z", "range", "azimuth", "radial_velocity", "rcs_dbsm", "extent"]
+
+
+def radar_objects(frame: Frame) -> _np.ndarray:
+    """The objects a "radar_clusters" filter found in a radar frame, as one
+    structured array (a copy): x, y, z (members' mean, sensor frame), range,
+    azimuth, mean radial_velocity, rcs_dbsm (summed), extent, members, and
+    the instance most members came from (sensors/radar_clusters.hpp)."""
+    o = frame["objects"]
+    valid = o[:, 9] > 0
+    out = _np.empty(int(valid.sum()), dtype=[(f, "<f4") for f in _OBJECT_FIELDS] +
+                    [("members", "<u4"), ("instance", "<u4")])
+    for i, field in enumerate(_OBJECT_FIELDS):
+        out[field] = o[valid, i]
+    out["members"] = o[valid, 8].astype("<u4")
+    out["instance"] = frame["object_instance"].reshape(-1)[valid]
+    return out
+
+
 class Simulation:
     """A scenario file, loaded as ``sensorcl run`` loads it (load_scenario)."""
 

@@ -235,6 +235,36 @@ def test_radar_driving_at_a_wall_sees_its_range_and_closing_speed(devices):
     assert frame["detections"].shape == (8, 10)  # one bin x max_detections, 10 values each
 
 
+def test_radar_clusters_filter_gives_one_object_per_car(devices):
+    # Two 4.5 m cars side-on 25 m ahead, 8 m either side: DBSCAN over the
+    # detections (eps 1.5 m) gives two objects, each on its car.
+    scene = sensorcl.Scene()
+    left = scene.add(sensorcl.make_box((0.9, 2.25, 0.75)), sensorcl.Pose((25.9, 8, 0)), class_id=3)
+    right = scene.add(sensorcl.make_box((0.9, 2.25, 0.75)), sensorcl.Pose((25.9, -8, 0)), class_id=3)
+    world = sensorcl.World()
+    body = world.add_fixed(sensorcl.Pose((0, 0, 0)))
+    radar = sensorcl.radar("front", body, rate_hz=10, hfov_deg=60, azimuth_resolution_deg=2, vfov_deg=10,
+                           reference_range_m=200)
+    sensorcl.add_filter(radar, "radar_clusters", eps_m=1.5, min_points=2)
+    with pytest.raises(sensorcl.Error, match="eps"):
+        sensorcl.add_filter(radar, "radar_clusters", eps_m=0)
+    manager = sensorcl.SensorManager(scene, world, devices, seed=3)
+    manager.add_sensor(radar)
+    for _ in range(2):
+        world.step(0.005)
+        manager.update()
+    manager.flush()
+    frame = radar.output.pop()
+    objects = sensorcl.radar_objects(frame)
+    assert len(objects) == 2
+    assert sorted(objects["instance"].tolist()) == sorted([left, right])
+    for o in objects:
+        assert abs(o["x"] - 25) < 0.75 and abs(abs(o["y"]) - 8) < 1.2
+        assert o["instance"] == (left if o["y"] > 0 else right)
+    labels = frame["cluster"].reshape(-1)
+    assert int((labels != 0xFFFFFFFF).sum()) == int(objects["members"].sum())
+
+
 def test_fog_turns_far_lidar_returns_into_fog_returns(devices):
     # In 15 m fog the ground 57 m out (2 deg down from 2 m) is lost behind the
     # fog's own return a few metres out, which has no surface ids.

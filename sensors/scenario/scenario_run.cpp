@@ -15,7 +15,9 @@
 #include "sensorcl/sensors/depth_camera.hpp"
 #include "sensorcl/sensors/gps.hpp"
 #include "sensorcl/sensors/lidar.hpp"
+#include "sensorcl/kernels/radar_types.h"
 #include "sensorcl/sensors/radar.hpp"
+#include "sensorcl/sensors/radar_clusters.hpp"
 #include "sensorcl/sensors/mcap_recorder.hpp"
 #include "sensorcl/sensors/pointcloud_io.hpp"
 
@@ -91,7 +93,8 @@ public:
       if (s.type == "imu") csv->write("t,accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z\n");
       if (s.type == "magnetometer") csv->write("t,field_x_T,field_y_T,field_z_T\n");
       if (s.type == "radar")
-        csv->write("frame,t,range_m,azimuth_deg,elevation_deg,radial_velocity_mps,rcs_dbsm,snr_db,instance,class\n");
+        csv->write(
+            "frame,t,range_m,azimuth_deg,elevation_deg,radial_velocity_mps,rcs_dbsm,snr_db,instance,class,object\n");
       return;
     }
     prepare_sensor_dir(dir_ / name);
@@ -156,19 +159,47 @@ private:
                        gps_value(f, "time"), gps_value(f, "latitude"), gps_value(f, "longitude"),
                        gps_value(f, "altitude"), enu[0], enu[1], enu[2]));
     } else if (s.type == "radar") {
-      // One row per detection (sensors/radar.hpp); ids -1 where unknown.
-      constexpr double kDeg = 180.0 / M_PI;
-      for (const RadarDetection& d : radar_detections(f))
-        csv.write(format("%llu,%.6f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%lld,%lld\n",
-                         static_cast<unsigned long long>(f.sequence), f.start, d.range, d.azimuth * kDeg,
-                         d.elevation * kDeg, d.radial_velocity, d.rcs_dbsm, d.snr_db,
-                         d.instance == kNoId ? -1LL : static_cast<long long>(d.instance),
-                         d.class_id == kNoId ? -1LL : static_cast<long long>(d.class_id)));
+      write_radar_rows(csv, s.sensor->name(), f);
     } else if (s.type == "imu") {
       csv.write(format("%.6f,%s,%s\n", f.start, vec3(f.channel("accel").floats()).c_str(),
                        vec3(f.channel("gyro").floats()).c_str()));
     } else {
       csv.write(format("%.6f,%s\n", f.start, vec3(f.channel("field").floats()).c_str()));
+    }
+  }
+
+  // One row per detection (sensors/radar.hpp), ids and object -1 where
+  // unknown; with a radar_clusters filter, <name>_objects.csv one row per
+  // object (sensors/radar_clusters.hpp), opened at its first frame.
+  void write_radar_rows(TextFile& csv, const std::string& name, const Frame& f) {
+    constexpr double kDeg = 180.0 / M_PI;
+    const auto id = [](uint32_t v) { return v == kNoId ? -1LL : static_cast<long long>(v); };
+    const Channel* cluster = f.find("cluster");
+    const Channel* det = f.find("detections");
+    size_t next = 0;
+    for (const RadarDetection& d : radar_detections(f)) {
+      // radar_detections() keeps element order: this detection's element, for its object label.
+      while (det && next < det->width && det->floats()[next * SCL_RADAR_DETECTION_FLOATS + 9] != 1.0f) ++next;
+      const size_t element = next++;
+      const uint32_t object = cluster && cluster->size() == det->width ? cluster->values<uint32_t>()[element] : kNoId;
+      csv.write(format("%llu,%.6f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%lld,%lld,%lld\n",
+                       static_cast<unsigned long long>(f.sequence), f.start, d.range, d.azimuth * kDeg,
+                       d.elevation * kDeg, d.radial_velocity, d.rcs_dbsm, d.snr_db, id(d.instance), id(d.class_id),
+                       id(object)));
+    }
+    if (!f.find("objects")) return;
+    auto& objects = csv_[name + "_objects"];
+    if (!objects) {
+      objects = std::make_unique<TextFile>(dir_ / (name + "_objects.csv"));
+      objects->write("frame,t,object,x_m,y_m,z_m,range_m,azimuth_deg,radial_velocity_mps,rcs_dbsm,extent_m,members,"
+                     "instance\n");
+    }
+    const auto list = radar_objects(f);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const RadarObject& o = list[i];
+      objects->write(format("%llu,%.6f,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%u,%lld\n",
+                            static_cast<unsigned long long>(f.sequence), f.start, i, o.x, o.y, o.z, o.range,
+                            o.azimuth * kDeg, o.radial_velocity, o.rcs_dbsm, o.extent, o.members, id(o.instance)));
     }
   }
 

@@ -13,6 +13,7 @@
 #include "sensorcl/sensors/magnetometer.hpp"
 #include "sensorcl/kernels/radar_types.h"
 #include "sensorcl/sensors/radar.hpp"
+#include "sensorcl/sensors/radar_clusters.hpp"
 #include "sensorcl/sensors/scenario/scenario_readers.hpp"
 
 namespace sensorcl::scenario {
@@ -154,6 +155,9 @@ std::shared_ptr<Sensor> make_lidar(EntryParts& e) {
   o.read("pulse_width_ns", pulse_ns, Bounds::positive());
   p.pulse_width = pulse_ns * 1e-9;
   o.read("fog_threshold", p.fog_threshold, Bounds::non_negative());
+  double beam_mm = p.beam_diameter * 1e3;
+  o.read("beam_diameter_mm", beam_mm, Bounds::non_negative());
+  p.beam_diameter = beam_mm * 1e-3;
   JsonObject& n = e.noise;
   n.read("range_m", p.noise.range, Bounds::non_negative());
   n.read("intensity", p.noise.intensity, Bounds::non_negative());
@@ -261,15 +265,15 @@ std::shared_ptr<Sensor> make_radar(EntryParts& e) {
 struct SensorType {
   const char* name;
   std::shared_ptr<Sensor> (*make)(EntryParts&);
-  bool filters;  // takes image filters
+  const char* filters;  // the filter family it takes ("image", "radar"), or none
 };
 
 // The one registry of sensor types the files know.
 const SensorType kSensorTypes[] = {
-    {"lidar", make_lidar, false},          {"camera", make_camera, true},
-    {"depth_camera", make_depth_camera, true}, {"gps", make_gps, false},
-    {"imu", make_imu, false},              {"magnetometer", make_magnetometer, false},
-    {"radar", make_radar, false},
+    {"lidar", make_lidar, nullptr},          {"camera", make_camera, "image"},
+    {"depth_camera", make_depth_camera, "image"}, {"gps", make_gps, nullptr},
+    {"imu", make_imu, nullptr},              {"magnetometer", make_magnetometer, nullptr},
+    {"radar", make_radar, "radar"},
 };
 
 const SensorType& sensor_type(JsonObject& entry, const std::string& type) {
@@ -283,11 +287,16 @@ const SensorType& sensor_type(JsonObject& entry, const std::string& type) {
 
 // --- filters ---------------------------------------------------------------------
 
-std::shared_ptr<Filter> read_filter(const Json& value, const std::string& file, const std::string& pointer) {
+// `family`: the sensor's filter family ("image", "radar"); null: any.
+std::shared_ptr<Filter> read_filter(const Json& value, const std::string& file, const std::string& pointer,
+                                    const char* family) {
   if (!value.is_object() || !value.contains("type") || !value["type"].is_string())
     throw Error("a filter is an object with a \"type\"", file + ": " + pointer);
   const std::string type = value["type"].get<std::string>();
   JsonObject o(value, file, pointer, "filter_" + type);
+  const std::string filter_family = type == "radar_clusters" ? "radar" : "image";
+  if (family && filter_family != family)
+    o.fail("type", "a \"" + type + "\" filter is for " + filter_family + " sensors, not " + family + " ones");
   std::string ignored;
   o.read("type", ignored);
   std::string channel = "color";
@@ -339,9 +348,16 @@ std::shared_ptr<Filter> read_filter(const Json& value, const std::string& file, 
     o.read("channel", channel);
     o.read("output", output);
     filter = std::make_shared<ToRgba8>(channel, output);
+  } else if (type == "radar_clusters") {
+    RadarClusterParams p;
+    o.read("eps_m", p.eps, Bounds::positive());
+    o.read("min_points", p.min_points, 1, 1u << 20);
+    o.read("velocity_weight_s", p.velocity_weight, Bounds::non_negative());
+    filter = std::make_shared<RadarClusters>(p);
   } else {
     o.fail("type", "unknown filter type \"" + type +
-                       "\" (box_downsample, resize, gaussian_noise, pixel_noise, gamma, srgb, grayscale, jpeg, to_rgba8)");
+                       "\" (box_downsample, resize, gaussian_noise, pixel_noise, gamma, srgb, grayscale, jpeg, to_rgba8, "
+                       "radar_clusters)");
   }
   o.finish();
   return filter;
@@ -421,11 +437,11 @@ ScenarioSensor read_sensor(JsonObject raw_entry, const BodyLookup& bodies) {
   const Json* filters = entry.raw("filters");
   if (filters) {
     if (!filters->is_array()) entry.fail("filters", "expected an array of filters");
-    if (!type.filters && !filters->empty()) entry.fail("filters", "a " + out.type + " takes no image filters");
+    if (!type.filters && !filters->empty()) entry.fail("filters", "a " + out.type + " takes no filters");
     for (size_t i = 0; i < filters->size(); ++i) {
       const std::string pointer = entry.pointer() + "/filters/" + std::to_string(i);
       try {
-        out.sensor->add_filter(read_filter((*filters)[i], entry.file(), pointer));
+        out.sensor->add_filter(read_filter((*filters)[i], entry.file(), pointer, type.filters));
       } catch (const Error& e) {
         if (e.where().rfind(entry.file(), 0) == 0) throw;
         throw Error(e.reason(), entry.file() + ": " + pointer);
@@ -480,7 +496,7 @@ ScenarioSensor sensor_from_json(const std::string& entry, BodyId body, const std
 }
 
 std::shared_ptr<Filter> filter_from_json(const std::string& entry, const std::string& where) {
-  return scenario::read_filter(scenario::parse_json(entry, where), where, "");
+  return scenario::read_filter(scenario::parse_json(entry, where), where, "", nullptr);
 }
 
 }  // namespace sensorcl

@@ -33,6 +33,7 @@
 #include "sensorcl/scene/asset.hpp"
 #include "sensorcl/scene/mesh.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/scene/atmosphere.hpp"
 #include "sensorcl/scene/procedural.hpp"
 #include "sensorcl/scene/scene.hpp"
 #include "sensorcl/sensors/camera.hpp"
@@ -44,3 +45,5 @@
 #include "sensorcl/sensors/lidar.hpp"
 #include "sensorcl/sensors/magnetometer.hpp"
 #include "sensorcl/sensors/pointcloud_io.hpp"
+#include "sensorcl/sensors/radar.hpp"
+#include "sensorcl/sensors/radar_clusters.hpp"
