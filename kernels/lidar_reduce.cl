@@ -46,13 +46,13 @@ inline void pick_returns(uint mode, const Echo* e, int n, int* first, int* secon
   } else *first = strongest; /* strongest; mean has a single echo */
 }
 
-/* The first detectable precipitation particle before `target`: the first
+/* The first detectable precipitation particle before table entry `last`
+ * (the first hard target's): the first
  * arrival of the Poisson process whose cumulative count the table holds
  * (inverted by bisection), its diameter from the size distribution's tail.
  * Returns its range (INFINITY: none) and sets its beam fill and intensity. */
-inline float precipitation_particle(const LidarDeviceParams* p, global const LidarPrecipEntry* table, float target,
+inline float precipitation_particle(const LidarDeviceParams* p, global const LidarPrecipEntry* table, uint last,
                                     SclU32x4 u, float* fill, float* intensity) {
-  const uint last = min(p->precip_entries - 1, (uint)(target / p->fog_step));
   const float arrival = -log(scl_u32_to_unit_float(u.v[0])); /* unit-rate exponential, > 0 */
   if (!(arrival < table[last].count)) return INFINITY;
   uint lo = 1, hi = last; /* the first entry past the arrival; entry 0 counts 0 */
@@ -140,9 +140,12 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     const LidarFogPeak f = fog[min(p->fog_entries - 1, (uint)(target / p->fog_step))];
     if (f.intensity >= p->fog_threshold) atmosphere_range = f.range, atmosphere_power = f.intensity;
   }
-  if (p->precip_entries > 0) {
+  /* A beam expecting fewer than 2^-24 particles (the uniform's resolution)
+   * draws none: light rain's drops then cost nothing. */
+  const uint precip_last = p->precip_entries > 0 ? min(p->precip_entries - 1, (uint)(target / p->fog_step)) : 0u;
+  if (p->precip_entries > 0 && precipitation[precip_last].count >= 0x1.0p-24f) {
     float fill = 0.0f, intensity = 0.0f;
-    const float at = precipitation_particle(p, precipitation, target,
+    const float at = precipitation_particle(p, precipitation, precip_last,
                                             scl_philox4x32_10(scl_philox_counter(frame, beam, 2u), key), &fill,
                                             &intensity);
     if (at < INFINITY) {

@@ -52,7 +52,8 @@
  * (lidar_precipitation_table()). The kernel draws the first such particle
  * from the counter-based RNG (element: the beam, draw 2): its range by
  * inverting C, its diameter D_min + an exponential of scale 1 / lambda (the
- * distribution's tail). Then
+ * distribution's tail). A beam expecting fewer than 2^-24 particles (the
+ * uniform's resolution) draws none. Then
  * - it is a false return, with no ids, competing like the fog's soft return
  *   (the stronger of the two is the beam's atmospheric return);
  * - it shadows what lies behind it: surface echoes beyond it keep 1 - f of
