@@ -393,7 +393,7 @@ TEST_CASE("tools: every executable's command line: --help, and bad numbers and o
       {"raycast", ""},        {"quickstart", ""},     {"camera_lens", ""},     {"camera_noise", ""},
       {"custom_sensor", ""},  {"imu_stationary", ""}, {"lidar_walls", ""},     {"reference_scene", ""},
       {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"asset_compare", "m.obj "},
-      {"sensorcl", "run scenario.json "}};
+      {"sensorcl", "run scenario.json "}, {"sensorcl", "sweep scenario.json --seeds 1..2 "}};
   for (const auto& entry : programs) {
     const std::string& name = entry.first;  // not a structured binding: CAPTURE (clang < 16)
     const std::string& prefix = entry.second;
