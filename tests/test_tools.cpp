@@ -392,7 +392,7 @@ TEST_CASE("tools: every executable's command line: --help, and bad numbers and o
   const std::vector<std::pair<std::string, std::string>> programs = {
       {"raycast", ""},        {"quickstart", ""},     {"camera_lens", ""},     {"camera_noise", ""},
       {"custom_sensor", ""},  {"imu_stationary", ""}, {"lidar_walls", ""},     {"reference_scene", ""},
-      {"track_navigation", ""},
+      {"track_navigation", ""},  {"street_scene", ""},
       {"sensorcl-bench", ""}, {"mcap_record_sample", ""}, {"asset_compare", "m.obj "},
       {"sensorcl", "run scenario.json "}, {"sensorcl", "sweep scenario.json --seeds 1..2 "}};
   for (const auto& entry : programs) {
