@@ -45,6 +45,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -92,14 +93,16 @@ const ClassInfo* class_info(uint32_t id) {
   return nullptr;
 }
 
-// ---- the street's layout (m; x along the street, y left of the ego's lane) --
+// ---- the street's layout (m; x along the street, y left of its centre line) --
 
-constexpr double kLength = 160, kLane = 3.5, kParking = 2.2, kKerb = 0.2, kKerbHeight = 0.15, kSidewalk = 3.5;
+constexpr double kLength = 160, kLane = 3.5, kParking = 2.25, kKerb = 0.2, kKerbHeight = 0.15, kSidewalk = 3.5;
 constexpr double kRoadHalf = kLane + kParking;                         // 5.7: the kerb's inner edge
 constexpr double kSidewalkInner = kRoadHalf + kKerb;                  // 5.9
 constexpr double kBuildingFront = kSidewalkInner + kSidewalk;          // 9.4
 constexpr double kTexel = 0.125;                                       // road texture, m per texel
 constexpr double kSpeed = 8, kPedestrianSpeed = 1.4;
+constexpr double kCrossing = -8;  // where a pedestrian crosses: behind the ego's start, no car passes it then
+constexpr double kMaxSeconds = 10;  // the layout keeps every mover on its road or sidewalk this long
 
 // Uniform [0, 1) numbers of one named stream of the seed, element by element.
 struct Draws {
@@ -192,8 +195,8 @@ void write_road_texture(const fs::path& file, uint64_t seed) {
   for (double& n : noise) n = grain();
   write_rgb(file, w, h, [&](int x, int row, uint8_t* px) {
     const double along = (x + 0.5) * kTexel, across = kRoadHalf - (row + 0.5) * kTexel;  // rows top down
-    const bool centre = std::abs(across) < 0.08 + kTexel / 2 && along < 3;
-    const bool edge = std::abs(std::abs(across) - kLane) < 0.08 + kTexel / 2;
+    const bool centre = std::abs(across) < 0.1 && along < 3;  // 2 texels, 0.25 m
+    const bool edge = std::abs(std::abs(across) - kLane) < 0.1;
     const double g = 60 + 25 * noise[size_t(row) * w + x];
     const uint8_t v = centre || edge ? 235 : uint8_t(g);
     px[0] = v, px[1] = v, px[2] = centre || edge ? v : uint8_t(g + 4);
@@ -241,8 +244,8 @@ void write_building_obj(const fs::path& file, double w, double d, double h, cons
     const double* a = corners[i];
     const double* b = corners[(i + 1) % 4];
     const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
-    // Outward winding: counter-clockwise seen from outside (the walls go
-    // round clockwise seen from above when y points away from the street).
+    // Outward winding: counter-clockwise seen from outside (the corners go
+    // round counter-clockwise seen from above).
     for (const double* c : {a, b})
       for (double z : {0.0, h}) obj += "v " + fixed(c[0]) + " " + fixed(c[1]) + " " + fixed(z) + "\n";
     for (double u : {along, along + len})
@@ -373,14 +376,15 @@ Street make_street(uint64_t seed, const fs::path& assets) {
     }
     // Between the lights, every 8 m: a tree (half), a pole, a sign, or nothing.
     for (double x = x0 + 4; x < x1; x += 8) {
-      if (std::fmod(x - x0 - (side < 0 ? 10 : 22) + 240, 24.0) < 4.5) continue;  // a light is there
+      const double from_light = std::fmod(x - x0 - (side < 0 ? 10 : 22) + 240, 24.0);
+      if (from_light < 4.5 || from_light > 24 - 4.5 || std::abs(x - kCrossing) < 1.5) continue;  // a light, the crossing
       const double r = u();
       const std::string name = tag + "_" + std::to_string(int(x));
       const double y = side * (kSidewalkInner + 0.6);
       if (r < 0.5) {
-        const double crown = u.between(1.3, 1.9);
-        s.cylinder("tree_" + name + "_trunk", 0.16, 2.6, "bark", kTreeClass, x, side * (kSidewalkInner + 2.4), kKerbHeight);
-        s.sphere("tree_" + name + "_crown", crown, "leaves", kTreeClass, x, side * (kSidewalkInner + 2.4),
+        const double crown = u.between(0.9, 1.2);  // clear of the facades 3.5 m from the kerb
+        s.cylinder("tree_" + name + "_trunk", 0.16, 2.6, "bark", kTreeClass, x, side * (kSidewalkInner + 2.2), kKerbHeight);
+        s.sphere("tree_" + name + "_crown", crown, "leaves", kTreeClass, x, side * (kSidewalkInner + 2.2),
                  kKerbHeight + 2.4 + crown * 0.8);
       } else if (r < 0.65) {
         s.cylinder("pole_" + name, 0.14, 9, "metal", kPoleClass, x, y, kKerbHeight);
@@ -391,16 +395,15 @@ Street make_street(uint64_t seed, const fs::path& assets) {
     }
   }
   // Every kind placed at least once within the first 40 m the ego drives.
-  s.cylinder("pole_fixed", 0.14, 9, "metal", kPoleClass, 14, -(kSidewalkInner + 0.6), kKerbHeight);
+  s.cylinder("pole_fixed", 0.14, 9, "metal", kPoleClass, 18, -(kSidewalkInner + 0.6), kKerbHeight);
   s.cylinder("sign_fixed_post", 0.04, 2.3, "metal", kSignClass, 26, -(kSidewalkInner + 0.6), kKerbHeight);
   s.box("sign_fixed_plate", 0.04, 0.7, 0.7, "sign_face", kSignClass, 26, -(kSidewalkInner + 0.6), kKerbHeight + 2.2);
-  s.cylinder("tree_fixed_trunk", 0.16, 2.6, "bark", kTreeClass, 34, kSidewalkInner + 2.4, kKerbHeight);
-  s.sphere("tree_fixed_crown", 1.6, "leaves", kTreeClass, 34, kSidewalkInner + 2.4, kKerbHeight + 3.7);
+  s.cylinder("tree_fixed_trunk", 0.16, 2.6, "bark", kTreeClass, 34, kSidewalkInner + 2.2, kKerbHeight);
+  s.sphere("tree_fixed_crown", 1.1, "leaves", kTreeClass, 34, kSidewalkInner + 2.2, kKerbHeight + 3.3);
 
   // Parked cars: slots of 7 m in both parking strips, two in three taken,
   // the crossing's slot kept free.
   const char* paints[4] = {"paint_red", "paint_blue", "paint_white", "paint_grey"};
-  constexpr double kCrossing = -8;  // behind the ego's start: no car passes it while it crosses
   for (double side : {-1.0, 1.0})
     for (double x = x0 + 6; x < x1 - 4; x += 7) {
       const double r = u(), paint = u();
@@ -408,22 +411,29 @@ Street make_street(uint64_t seed, const fs::path& assets) {
       s.car("parked_" + std::string(side < 0 ? "right_" : "left_") + std::to_string(int(x + 20)), x + u.between(-0.6, 0.6),
             side * (kLane + kParking / 2), side < 0 ? 0 : 180, paints[int(paint * 4)], kParkedClass);
     }
-  // Moving cars: one ahead of the ego in its lane, two oncoming.
+  // Moving cars: one ahead of the ego in its lane at its speed, two oncoming
+  // (on the road for kMaxSeconds).
   const struct {
     const char* name;
     double x, y, v;
-  } traffic[3] = {{"lead", 24, -kLane / 2, 6}, {"oncoming_0", 60, kLane / 2, -10}, {"oncoming_1", 115, kLane / 2, -9}};
+  } traffic[3] = {{"lead", 30, -kLane / 2, kSpeed}, {"oncoming_0", 80, kLane / 2, -10}, {"oncoming_1", 115, kLane / 2, -9}};
   for (const auto& t : traffic) {
     s.actor(t.name, t.x, t.y, t.v, 0);
     s.car(t.name, 0, 0, t.v < 0 ? 180 : 0, paints[int(u() * 4)], kMovingClass, t.name);
   }
-  // Pedestrians: six walking along the sidewalks, one crossing the road.
-  for (int k = 0; k < 7; ++k) {
-    const bool crossing = k == 6;
-    const double side = crossing ? -1 : (k % 2 ? 1 : -1);
-    // Walkers start 5-30 m ahead, within the lidar's reach while the ego passes them.
-    const double x = crossing ? kCrossing : u.between(5, 30), y = crossing ? kRoadHalf + 0.5 : side * (kSidewalkInner + u.between(0.9, 1.8));
-    const double speed = kPedestrianSpeed * u.between(0.85, 1.15), heading = crossing ? -M_PI / 2 : (u() < 0.5 ? 0 : M_PI);
+  // Pedestrians: two walking along each sidewalk, each in a lane of its own
+  // (clear of the posts and the trees), starting 10-30 m ahead, within the
+  // lidar's reach while the ego passes; one crossing the road at 1.3 m/s
+  // from the left sidewalk, on the right one by kMaxSeconds (it walks at road
+  // level throughout, 15 cm into the sidewalks).
+  for (int k = 0; k < 5; ++k) {
+    const bool crossing = k == 4;
+    const double side = crossing ? 1 : (k % 2 ? 1 : -1);
+    const int lane = k / 2;
+    const double x = crossing ? kCrossing : u.between(10 + 12 * lane, 18 + 12 * lane);
+    const double y = crossing ? kRoadHalf + 0.5 : side * (kSidewalkInner + 1.0 + 0.6 * lane);
+    const double speed = crossing ? 1.3 : kPedestrianSpeed * u.between(0.85, 1.15);
+    const double heading = crossing ? -M_PI / 2 : (u() < 0.5 ? 0 : M_PI);
     const Eigen::Vector2d v(mm(speed * std::cos(heading)), mm(speed * std::sin(heading)));
     const std::string name = "pedestrian_" + std::to_string(k);
     const double z = crossing ? 0 : kKerbHeight;
@@ -490,7 +500,8 @@ std::vector<uint8_t> cloud_image(const std::vector<LidarPoint>& points, int widt
     const double ahead = d.x() * std::cos(pitch) - d.z() * std::sin(pitch);  // camera frame: x ahead, z up
     const double up = d.x() * std::sin(pitch) + d.z() * std::cos(pitch);
     if (ahead < 0.5) continue;
-    const int col = int(0.5 * width - focal * d.y() / ahead), row = int(0.5 * height - focal * up / ahead);
+    const int col = int(std::floor(0.5 * width - focal * d.y() / ahead));
+    const int row = int(std::floor(0.5 * height - focal * up / ahead));
     if (col < 0 || row < 0 || col >= width || row >= height || ahead >= nearest[size_t(row) * width + col]) continue;
     nearest[size_t(row) * width + col] = float(ahead);
     const double h = std::clamp(value(p), 0.0, 1.0);
@@ -695,9 +706,9 @@ int main(int argc, char** argv) {
                        "clouds, MCAP, real-time factor");
   cmd.option("--out", "DIR", "output folder (default out/street_scene)", &o.out);
   cmd.option("--seed", "N", "the street's layout and every sensor's noise (default 1)", &o.seed, cli::kAnySeed);
-  cmd.option("--seconds", "S", "simulated seconds (default 4)", &o.seconds, cli::Range{0.1, 18.0});
+  cmd.option("--seconds", "S", "simulated seconds (default 4)", &o.seconds, cli::Range{0.1, kMaxSeconds});
   cmd.flag("--scenario-only", "write DIR/street.json and its assets, run nothing", &o.scenario_only);
-  cmd.flag("--cost", "also time each sensor alone (1 simulated second each)", &o.cost);
+  cmd.flag("--cost", "also time each sensor alone (min(S, 1) simulated seconds each)", &o.cost);
   cmd.parse(argc, argv);
   return cmd.run([&] { return run(o); });
 }

@@ -1,15 +1,17 @@
 // samples/street_scene: the report's street demonstration. The generator is
 // deterministic (scenarios/street.json and its assets are seed 1's output,
-// byte for byte), and a short run must show every class it placed in the
+// byte for byte; the textures pixel for pixel), and a short run must show every class it placed in the
 // cameras' segmentation and every pedestrian moving in the lidar, at the
 // speed it walks.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "sensorcl/engine/base/image_io.hpp"
 #include "tests/process.hpp"
 
 namespace fs = std::filesystem;
@@ -35,7 +37,14 @@ TEST_CASE("street scene: scenarios/street.json is the generator's seed 1, byte f
   size_t assets = 0;
   for (const auto& e : fs::directory_iterator(dir / "gen/street")) {
     CAPTURE(e.path().filename());
-    CHECK(bytes(e.path()) == bytes(root / "street" / e.path().filename()));
+    if (e.path().extension() == ".png") {  // pixels: zlib builds differ in their bytes
+      const sensorcl::Channel made = sensorcl::read_png(e.path()), kept = sensorcl::read_png(root / "street" / e.path().filename());
+      CHECK(made.width == kept.width);
+      CHECK(made.height == kept.height);
+      CHECK(std::ranges::equal(made.values<uint8_t>(), kept.values<uint8_t>()));
+    } else {
+      CHECK(bytes(e.path()) == bytes(root / "street" / e.path().filename()));
+    }
     ++assets;
   }
   size_t checked_in = 0;
@@ -58,7 +67,7 @@ TEST_CASE("street scene: the segmentation shows every class placed and the lidar
   CHECK(r.out.find("classes the cameras saw: 12 (all)") != std::string::npos);
   size_t walkers = 0;
   for (size_t at = r.out.find("seen moving"); at != std::string::npos; at = r.out.find("seen moving", at + 1)) ++walkers;
-  CHECK(walkers == 7);
+  CHECK(walkers == 5);  // four on the sidewalks, one crossing
   CHECK(r.out.find("NOT seen moving") == std::string::npos);
   CHECK(r.out.find("real-time factor ") != std::string::npos);
   for (const char* f : {"run/street.json", "run/manifest.csv", "run/run.mcap", "run/plan.txt", "run/camera_front/000000.png",
