@@ -96,6 +96,24 @@ endif()
 # (target sensorcl-cli: `sensorcl` names the library; the program is bin/sensorcl).
 sensorcl_executable(sensorcl-cli ${PROJECT_SOURCE_DIR}/sensors/scenario/cli/main.cpp)
 set_target_properties(sensorcl-cli PROPERTIES OUTPUT_NAME sensorcl)
+# Its MPI mode (sensors/scenario/cli/mpi_ranks.hpp): `mpirun -np N sensorcl run ...`.
+# AUTO: with MPI where Open MPI's headers are installed (libopenmpi-dev).
+set(SENSORCL_MPI AUTO CACHE STRING "MPI mode of sensorcl run: ON, OFF or AUTO")
+set_property(CACHE SENSORCL_MPI PROPERTY STRINGS ON OFF AUTO)
+if(NOT SENSORCL_MPI STREQUAL "OFF")
+  if(SENSORCL_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS CXX)
+  else()
+    find_package(MPI QUIET COMPONENTS CXX)
+  endif()
+endif()
+if(MPI_CXX_FOUND)
+  target_sources(sensorcl-cli PRIVATE ${PROJECT_SOURCE_DIR}/sensors/scenario/cli/mpi_ranks.cpp)
+  target_link_libraries(sensorcl-cli PRIVATE MPI::MPI_CXX)
+  # The C API only: the deprecated C++ bindings are not used.
+  target_compile_definitions(sensorcl-cli PRIVATE SENSORCL_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
+message(STATUS "SensorCL: MPI mode of sensorcl run: ${MPI_CXX_FOUND}")
 
 # The model importer (scene/importer/main.cpp): import_asset runs it as a child process for
 # the formats read through Assimp. Part of the library's runtime, so installed with it.

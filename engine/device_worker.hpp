@@ -59,16 +59,27 @@ struct RenderTask {
   std::promise<FrameOutput> result;
 };
 
-class DeviceWorker {
+// Where the manager sends a device's frames: a DeviceWorker, or a transport's
+// queue to a device of another process (engine/remote_render.hpp). Futures
+// are fulfilled in submission order; a failure is a FrameOutput::failure.
+class RenderQueue {
+public:
+  virtual ~RenderQueue() = default;
+  virtual std::future<FrameOutput> submit(RenderTask task) = 0;
+  virtual uint64_t top_level_uploads() const = 0;
+  virtual uint64_t frames_rendered() const = 0;
+};
+
+class DeviceWorker : public RenderQueue {
 public:
   DeviceWorker(Device& device, const Scene& scene);
-  ~DeviceWorker();  // unfinished tasks fail with an Error; the thread is joined
+  ~DeviceWorker() override;  // unfinished tasks fail with an Error; the thread is joined
   DeviceWorker(const DeviceWorker&) = delete;
   DeviceWorker& operator=(const DeviceWorker&) = delete;
 
-  std::future<FrameOutput> submit(RenderTask task);
-  uint64_t top_level_uploads() const;
-  uint64_t frames_rendered() const;
+  std::future<FrameOutput> submit(RenderTask task) override;
+  uint64_t top_level_uploads() const override;
+  uint64_t frames_rendered() const override;
   Device& device() const { return device_; }
 
 private:

@@ -1,6 +1,7 @@
 #include "sensorcl/engine/sensor_manager.hpp"
 
 #include "sensorcl/engine/device_worker.hpp"
+#include "sensorcl/engine/remote_render.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -44,7 +45,7 @@ struct SensorManager::Pending {
 SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
     : scene_(scene), world_(world), devices_(devices), options_(options),
       pending_(std::make_unique<std::deque<Pending>>()), last_time_(world.time()) {
-  if (devices.size() == 0) throw Error("the device set is empty", "SensorManager");
+  if (device_count() == 0) throw Error("the device set is empty", "SensorManager");
   if (options.max_frames_per_update == 0) throw Error("max_frames_per_update must be at least 1", "SensorManager");
   if (!(options.progress_interval >= 0) || !std::isfinite(options.progress_interval))
     throw Error("progress_interval must be finite and >= 0 (seconds)", "SensorManager");
@@ -107,7 +108,7 @@ const Plan& SensorManager::plan() {
     for (const auto& s : sensors_)
       if (auto* rt = dynamic_cast<RayTracedSensor*>(s.get()))
         loads.push_back({s->id(), s->timing().rate, s->timing().offset, double(rt->rays_per_frame())});
-    plan_ = make_plan(loads, devices_.size());
+    plan_ = make_plan(loads, device_count());
     plan_ready_ = true;
   }
   return plan_;
@@ -128,8 +129,11 @@ void SensorManager::start() {
   if (log_enabled(LogLevel::Info)) log_plan();
   std::set<size_t> used;
   for (const auto& g : plan_.groups) used.insert(g.device);
-  workers_.resize(devices_.size());
-  for (size_t d : used) workers_[d] = std::make_unique<DeviceWorker>(devices_[d], scene_);
+  workers_.resize(device_count());
+  for (size_t d : used) {
+    if (d < devices_.size()) workers_[d] = std::make_unique<DeviceWorker>(devices_[d], scene_);
+    else workers_[d] = options_.remote_devices->open(d - devices_.size());
+  }
   // The first frame of each sensor is the first that starts at or after the
   // manager's creation.
   next_frame_.assign(sensors_.size(), 0);
@@ -358,7 +362,7 @@ void SensorManager::log_plan() const {
   std::string sensors;
   for (const auto& s : sensors_) sensors += (sensors.empty() ? "" : ", ") + std::to_string(s->id()) + " " + s->name();
   log_info("SensorManager", options_.name.empty() ? "" : " '" + options_.name + "'", ": sensors ", sensors, " on ",
-           devices_.size(), " device(s), plan:\n", plan_.describe());
+           device_count(), " device(s), plan:\n", plan_.describe());
 }
 
 void SensorManager::report_progress(bool final) {
@@ -370,10 +374,18 @@ void SensorManager::report_progress(bool final) {
   options_.progress(p);
 }
 
+size_t SensorManager::device_count() const {
+  return devices_.size() + (options_.remote_devices ? options_.remote_devices->labels().size() : 0);
+}
+
+std::string SensorManager::device_label(size_t d) const {
+  return d < devices_.size() ? devices_[d].label() : options_.remote_devices->labels().at(d - devices_.size());
+}
+
 std::vector<DeviceReport> SensorManager::report() const {
   std::vector<DeviceReport> out;
-  for (size_t d = 0; d < devices_.size(); ++d) {
-    DeviceReport r{devices_[d].label(), 0, 0};
+  for (size_t d = 0; d < device_count(); ++d) {
+    DeviceReport r{device_label(d), 0, 0};
     if (d < workers_.size() && workers_[d]) {
       r.frames_rendered = workers_[d]->frames_rendered();
       r.scene_updates = workers_[d]->top_level_uploads();

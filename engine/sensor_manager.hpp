@@ -30,7 +30,8 @@
 namespace sensorcl {
 
 class DeviceSet;
-class DeviceWorker;   // engine/device_worker.hpp: internal
+class RenderQueue;    // engine/device_worker.hpp: internal
+class RemoteDevices;  // engine/remote_render.hpp: devices of other processes
 struct FrameOutput;
 struct SceneSnapshot;
 
@@ -51,6 +52,9 @@ struct SENSORCL_API ManagerOptions {
   // on the caller's thread (engine/progress.hpp). Empty: never.
   ProgressCallback progress = {};
   double progress_interval = 1.0;  // s of wall time, finite and >= 0
+  // Devices of other processes (the MPI mode of `sensorcl run`): planned
+  // after the DeviceSet's, as if they were local. Null: local devices only.
+  std::shared_ptr<RemoteDevices> remote_devices = {};
 };
 
 struct SENSORCL_API DeviceReport {
@@ -132,7 +136,9 @@ private:
   double last_time_ = 0;
   Plan plan_;
   ProgressClock progress_clock_;
-  std::vector<std::unique_ptr<DeviceWorker>> workers_;  // last: destroyed first
+  size_t device_count() const;  // local and remote
+  std::string device_label(size_t d) const;
+  std::vector<std::unique_ptr<RenderQueue>> workers_;  // per planned device; last: destroyed first
 };
 
 }  // namespace sensorcl

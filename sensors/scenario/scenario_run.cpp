@@ -320,6 +320,7 @@ struct ScenarioRun::Impl {
       mcap = std::make_unique<McapRecorder>(run.out / "run.mcap", mcap_options);
     }
     ManagerOptions manager_options{.seed = run.seed};
+    manager_options.remote_devices = options.remote_devices;
     if (options.progress) manager_options.progress = progress_printer(duration());
     manager = std::make_unique<SensorManager>(scenario.scene, scenario.world, devices, manager_options);
     for (const ScenarioAttachment& a : scenario.attachments) manager->attach_instance(a.instance, a.body, a.offset);

@@ -48,6 +48,8 @@ struct SENSORCL_API ScenarioRunOptions {
   std::function<void(const Frame&)> on_frame;
   // The same, with the shared frame (kept without a copy: the Python module).
   std::function<void(const std::shared_ptr<const Frame>&)> on_shared_frame;
+  // Devices of other processes, planned after this one's (ManagerOptions).
+  std::shared_ptr<RemoteDevices> remote_devices;
 };
 
 struct SENSORCL_API SensorRunSummary {

@@ -22,6 +22,7 @@
 // naming the file and JSON path); 1 a failure while running (one line; for
 // sweep, any variant's run failed).
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +41,9 @@
 #include "sensorcl/sensors/scenario/scenario.hpp"
 #include "sensorcl/sensors/scenario/scenario_run.hpp"
 #include "sensorcl/sensors/scenario/scenario_sweep.hpp"
+#ifdef SENSORCL_HAVE_MPI
+#include "sensors/scenario/cli/mpi_ranks.hpp"
+#endif
 
 extern char** environ;
 
@@ -54,10 +58,50 @@ struct RunArgs {
   double seconds = 0;
   uint64_t seed = 0;
   unsigned devices = 0;
+  double rank_timeout = 30;
   bool progress = false, no_progress = false;
   CLI::App* command = nullptr;
   bool given(const char* name) const { return command->count(name) > 0; }
 };
+
+// The size of the MPI job this process belongs to (its environment, set by
+// Open MPI's mpirun or any PMIx launcher); 0 when it was not launched so.
+int mpirun_world_size() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
+    if (const char* v = std::getenv(name)) return std::atoi(v);
+  return 0;
+}
+
+// `mpirun -np N sensorcl run ...` (sensors/scenario/cli/mpi_ranks.hpp).
+int run_ranks(const RunArgs& a, Scenario& scenario, ScenarioRunOptions options) {
+#ifdef SENSORCL_HAVE_MPI
+  mpi::Session session;
+  if (session.rank() != 0) {
+    try {
+      mpi::serve(session, scenario, options, a.rank_timeout);
+      return 0;
+    } catch (const Error& e) {
+      std::fprintf(stderr, "sensorcl: %s\n", e.what());
+      session.abort(1);
+    }
+  }
+  options.progress = options.progress && session.size() == 1;
+  try {
+    std::shared_ptr<mpi::Ranks> ranks = mpi::connect_ranks(session, scenario, a.rank_timeout);
+    options.remote_devices = mpi::remote_devices(ranks);
+    const ScenarioRunSummary summary = run_scenario(scenario, options);
+    const mpi::Traffic traffic = mpi::stop_ranks(*ranks);
+    std::fputs((summary.describe() + traffic.describe()).c_str(), stdout);
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "sensorcl: %s\n", e.what());
+    session.abort(1);  // other ranks may wait on this one
+  }
+#else
+  (void)a, (void)scenario, (void)options;
+  cli::usage_error("sensorcl", "started by mpirun, but this sensorcl was built without MPI (SENSORCL_MPI)");
+#endif
+}
 
 int run_command(const RunArgs& a) {
   ScenarioRunOptions options;
@@ -82,6 +126,7 @@ int run_command(const RunArgs& a) {
   } catch (const Error& e) {
     cli::usage_error("sensorcl", e.what());
   }
+  if (mpirun_world_size() > 0) return run_ranks(a, *scenario, options);
   try {
     const ScenarioRunSummary summary = run_scenario(*scenario, options);
     std::fputs(summary.describe().c_str(), stdout);
@@ -276,6 +321,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--rig", run.rig, "a rig file that replaces the scenario's rig")->type_name("FILE");
   run_cmd->add_flag("--progress", run.progress, "report progress on stderr (default on a terminal)");
   run_cmd->add_flag("--no-progress", run.no_progress, "no progress report");
+  cli::add_number(*run_cmd, "--rank-timeout", "S",
+                  "under mpirun: a rank silent this long fails the run (default 30)", &run.rank_timeout,
+                  cli::Range{0.5, 3600.0});
 
   SweepArgs sweep;
   CLI::App* sweep_cmd =
