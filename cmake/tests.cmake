@@ -57,3 +57,17 @@ set_tests_properties(assimp_models PROPERTIES LABELS "assets" SKIP_RETURN_CODE 7
 add_test(NAME python_package COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python_test.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_package PROPERTIES LABELS "python" SKIP_RETURN_CODE 77 TIMEOUT 1800)
+
+# The MPI mode of sensorcl run (tests/mpi_test.sh, label mpi): byte identity
+# on 1, 2 and 3 ranks, and a killed or stopped rank failing the run. Exit 77
+# (skipped, with the reason) without mpirun or without MPI in this build.
+if(MPI_CXX_FOUND)
+  foreach(part identity faults)
+    add_test(NAME mpi_${part} COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi_test.sh
+             ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/mpi-test-${part} ${part})
+    set_tests_properties(mpi_${part} PROPERTIES LABELS "mpi" SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endforeach()
+else()
+  add_test(NAME mpi_identity COMMAND bash -c "echo 'mpi_test: skipped: sensorcl was built without MPI (SENSORCL_MPI)'; exit 77")
+  set_tests_properties(mpi_identity PROPERTIES LABELS "mpi" SKIP_RETURN_CODE 77)
+endif()

@@ -9,7 +9,7 @@
 # grows across runs. libFuzzer's seed is SENSORCL_FUZZ_SEED (default 1).
 #
 # Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]
-#   harnesses: obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario
+#   harnesses: obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario remote
 # JOBS=N sets build parallelism (default 2).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,7 +19,7 @@ seed=${SENSORCL_FUZZ_SEED:-1}  # fixed, so a run that fails can be repeated
 shift || true
 harnesses=("$@")
 bash "$root/scripts/deps.sh" clang llvm libclang-rt-dev assimp-testmodels
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(obj ply stl off gltf glb dae fbx 3ds assetwire texture pcd plypoints exr scenario remote)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSENSORCL_FUZZ=ON \

@@ -14,6 +14,8 @@
 #include "sensorcl/engine/base/image_io.hpp"
 #include "sensorcl/sensors/pointcloud_io.hpp"
 #include "sensorcl/scene/mesh_io.hpp"
+#include "sensorcl/engine/remote_render.hpp"
+#include "tests/fuzz/remote_fuzz_sensor.hpp"
 #include "tests/jpeg_encode.hpp"
 
 namespace fs = std::filesystem;
@@ -86,7 +88,35 @@ std::string jpeg(uint32_t width, uint32_t height, int components) {
   return test::encode_jpeg(pixels, width, height, components);
 }
 
+// One render message of each kind, behind the byte that picks its decoder.
+void write_remote_seeds(const fs::path& dir) {
+  const auto seed = [&](const char* name, uint8_t kind, const std::vector<uint8_t>& bytes) {
+    std::string s(1, char(kind));
+    s.append(bytes.begin(), bytes.end());
+    put(dir / "remote" / name, s);
+  };
+  Scene scene;
+  scene.add_instance(scene.add_mesh(tetrahedron(), "tetra"));
+  auto snapshot = std::make_shared<SceneSnapshot>();
+  snapshot->key = 1;
+  snapshot->top = scene.build_top_level(scene.transforms());
+  seed("snapshot.bin", 0, encode_snapshot(*snapshot));
+  RenderTask task;
+  task.sensor = &remote_fuzz_sensor();
+  task.scene_start = task.scene_end = snapshot;
+  seed("request.bin", 1, encode_request(task));
+  FrameOutput out;
+  out.frame.sensor_name = "fuzz";
+  out.frame.channels.emplace_back("range", ElementType::Float32, 2, 2, 1, "m");
+  out.frame.channels.emplace_back("instance", ElementType::UInt32, 2, 2, 1, "1");
+  out.taps.emplace_back(std::dynamic_pointer_cast<Tap>(remote_fuzz_sensor().host_filters()[0])->point(), out.frame);
+  seed("output.bin", 2, encode_output(out, remote_fuzz_sensor()));
+  out.failure = FrameFailure{"device lost", "rank 1"};
+  seed("failure.bin", 2, encode_output(out, remote_fuzz_sensor()));
+}
+
 void write_corpus(const fs::path& dir) {
+  write_remote_seeds(dir);
   put(dir / "obj/tetra.obj", kTetraObj);
   put(dir / "obj/quad.obj", kQuadObj);
   for (size_t i = 0; i < std::size(kOffs); ++i) put(dir / ("off/" + std::to_string(i) + ".off"), kOffs[i]);
