@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libopenmesh-dev libopenexr-dev libgeographiclib-dev doctest-dev
   libembree-dev libpng-dev libjpeg62-turbo-dev libzstd-dev gnuplot-nox
   nlohmann-json3-dev libcli11-dev libassimp-dev
+  openmpi-bin libopenmpi-dev
   "$@"
 )
 missing=()

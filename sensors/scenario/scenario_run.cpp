@@ -236,7 +236,7 @@ std::string body_name(const Scenario& s, BodyId id) {
 }  // namespace
 
 std::string ScenarioRunSummary::describe() const {
-  std::string s = format("sensorcl: %.2f s simulated in %.2f s wall, real-time factor %.2f, seed %llu\n",
+  std::string s = format("sensorcl: %.2f s simulated in %.2f s wall, real-time factor %.3g, seed %llu\n",
                          simulated_s, wall_s, real_time_factor, static_cast<unsigned long long>(seed));
   s += "frames per sensor:\n";
   for (const SensorRunSummary& r : sensors)

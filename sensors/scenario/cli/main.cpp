@@ -321,9 +321,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--rig", run.rig, "a rig file that replaces the scenario's rig")->type_name("FILE");
   run_cmd->add_flag("--progress", run.progress, "report progress on stderr (default on a terminal)");
   run_cmd->add_flag("--no-progress", run.no_progress, "no progress report");
+#ifdef SENSORCL_HAVE_MPI
   cli::add_number(*run_cmd, "--rank-timeout", "S",
                   "under mpirun: a rank silent this long fails the run (default 30)", &run.rank_timeout,
                   cli::Range{0.5, 3600.0});
+#endif
 
   SweepArgs sweep;
   CLI::App* sweep_cmd =
