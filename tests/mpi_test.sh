@@ -9,6 +9,8 @@
 #   hang      rank 1 stopped with SIGSTOP: rank 0 fails the run with an error
 #             naming rank 1 after --rank-timeout, and the frames delivered
 #             before are in the manifest.
+#   idle      ranks the plan gives nothing (one sensor, three ranks) stay in
+#             touch by heartbeats: a run ten times --rank-timeout long succeeds.
 # Usage: mpi_test.sh BIN_DIR SOURCE_DIR WORK_DIR [identity|faults]
 # Exit 77 (skipped) without mpirun.
 set -euo pipefail
@@ -19,6 +21,11 @@ if ! command -v mpirun >/dev/null; then
 fi
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1  # CI containers run as root
 export OMPI_MCA_rmaps_base_oversubscribe=1 POCL_DEVICES=pthread POCL_MAX_PTHREAD_COUNT=1
+# Under AddressSanitizer (scripts/sanitize.sh): Open MPI's plugins, unloaded at
+# MPI_Finalize, leave allocations LeakSanitizer cannot name to suppress them.
+# Memory errors and undefined behaviour are still checked; leaks are checked
+# by every other test.
+[ -n "${ASAN_OPTIONS:-}" ] && export ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0"
 rm -rf "$work" && mkdir -p "$work"
 fail() { echo "mpi_test: $*" >&2; exit 1; }
 
@@ -72,6 +79,16 @@ expect_failure_within() {
 }
 
 faults() {
+  local rig="$work/one-lidar.json"
+  printf '%s\n' '{"sensorcl": 1, "sensors": [{"name": "lidar", "preset": "VLP-16", "mount": {"body": "car", "xyz_m": [0, 0, 1.9]}}]}' >"$rig"
+  local start=$SECONDS
+  mpirun -np 3 "$bin/sensorcl" run "$src/scenarios/quickstart.json" --rig "$rig" --seconds 60 --format files \
+    --out "$work/idle" --no-progress --rank-timeout 2 >"$work/idle.txt" 2>&1 ||
+    { cat "$work/idle.txt" >&2; fail "idle ranks: the run failed"; }
+  local wall=$((SECONDS - start))
+  [ "$wall" -ge 6 ] || fail "idle ranks: the run took $wall s, less than 3 x --rank-timeout: make it longer"
+  grep -q "^  rank 2 device 0.*: 0 frames rendered" "$work/idle.txt" || { cat "$work/idle.txt" >&2; fail "idle ranks: rank 2 had work"; }
+  echo "mpi_test: idle ranks: a $wall s run with --rank-timeout 2 and two idle ranks succeeded"
   start_long_run "$work/kill"
   kill -9 "$(rank1_pid "$work/kill")"
   expect_failure_within 20 "rank 1 killed"

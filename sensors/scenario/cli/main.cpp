@@ -85,7 +85,6 @@ int run_ranks(const RunArgs& a, Scenario& scenario, ScenarioRunOptions options) 
       session.abort(1);
     }
   }
-  options.progress = options.progress && session.size() == 1;
   try {
     std::shared_ptr<mpi::Ranks> ranks = mpi::connect_ranks(session, scenario, a.rank_timeout);
     options.remote_devices = mpi::remote_devices(ranks);
@@ -323,8 +322,8 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--no-progress", run.no_progress, "no progress report");
 #ifdef SENSORCL_HAVE_MPI
   cli::add_number(*run_cmd, "--rank-timeout", "S",
-                  "under mpirun: a rank silent this long fails the run (default 30)", &run.rank_timeout,
-                  cli::Range{0.5, 3600.0});
+                  "under mpirun: a rank silent this long fails the run (default 30; heartbeats are 1 s apart)",
+                  &run.rank_timeout, cli::Range{2.0, 3600.0});
 #endif
 
   SweepArgs sweep;

@@ -96,6 +96,11 @@ public:
     }
   }
   bool idle() const { return in_flight_.empty(); }
+  // For a job about to be aborted: sends to a rank that hangs may never
+  // complete, and MPI may still read their buffers, so they are left alive.
+  void abandon() {
+    if (!in_flight_.empty()) static_cast<void>(new std::deque<Posted>(std::move(in_flight_)));
+  }
 
 private:
   struct Posted {
@@ -135,6 +140,12 @@ private:
 };
 
 std::string rank_name(int r) { return "rank " + std::to_string(r); }
+
+std::string silent_for(double timeout_s) {
+  char text[64];
+  std::snprintf(text, sizeof text, "sent nothing for %g s (--rank-timeout)", timeout_s);
+  return text;
+}
 
 }  // namespace
 
@@ -215,6 +226,7 @@ private:
   uint64_t next_task_ = 0;
   Traffic traffic_;
   bool stopping_ = false;
+  bool abandoning_ = false;  // stopping after a failure: no waiting for sends
   std::thread thread_;
 };
 
@@ -255,8 +267,7 @@ Ranks::Ranks(int size, const Scenario& scenario, double timeout_s) : timeout_s_(
     Backoff backoff;
     while (!try_receive(r, m)) {
       if (seconds_since(start) > timeout_s_)
-        throw Error("sent no hello within " + std::to_string(timeout_s_) + " s of rank 0 (--rank-timeout)",
-                    rank_name(r));
+        throw Error(silent_for(timeout_s_) + " since rank 0 started: no hello", rank_name(r));
       backoff.idle();
     }
     if (m.tag == kFatal) throw Error(as_text(m.bytes), rank_name(r));
@@ -281,7 +292,7 @@ Ranks::Ranks(int size, const Scenario& scenario, double timeout_s) : timeout_s_(
 Ranks::~Ranks() {
   {
     std::lock_guard lock(mutex_);
-    stopping_ = true;
+    stopping_ = abandoning_ = true;
     for (int r = 1; r < int(peers_.size()); ++r)
       if (peers_[size_t(r)].lost.empty()) lose(r, "the run ended before its frames came back");
   }
@@ -397,12 +408,13 @@ void Ranks::loop() {
         Peer& peer = peers_[size_t(r)];
         if (!peer.lost.empty()) continue;
         if (seconds_since(peer.last_heard) > timeout_s_)
-          lose(r, "sent nothing for " + std::to_string(int(timeout_s_)) +
-                      " s (--rank-timeout): it died or hangs");
-        else if (seconds_since(peer.last_sent) > kHeartbeatS || (stopping_ && !stop_sent))
-          posting.push_back({r, stopping_ ? kStop : kHeartbeat, {}});
-        if (peer.lost.empty()) peer.last_sent = now;
+          lose(r, silent_for(timeout_s_) + ": it died or hangs");
+        else if (stopping_ && !stop_sent)
+          posting.push_back({r, kStop, {}});
+        else if (seconds_since(peer.last_sent) > kHeartbeatS)
+          posting.push_back({r, kHeartbeat, {}});
       }
+      for (const Message& m : posting) peers_[size_t(m.peer)].last_sent = now;
       if (stopping_) stop_sent = true;
     }
     for (Message& m : posting) {
@@ -416,6 +428,10 @@ void Ranks::loop() {
       handle(in);
     }
     if (stop_sent && sender.idle()) return;
+    if (stop_sent) {
+      std::lock_guard lock(mutex_);
+      if (abandoning_) return sender.abandon();
+    }
     if (busy) backoff.busy();
     else backoff.idle();
   }
@@ -474,8 +490,7 @@ public:
       sender_.progress();
       if (seconds_since(last_sent_) > kHeartbeatS) send({0, kHeartbeat, {}});
       if (!stopped && seconds_since(last_heard_) > timeout_s_)
-        throw Error("rank 0 sent nothing for " + std::to_string(int(timeout_s_)) + " s (--rank-timeout)",
-                    rank_name(rank_));
+        throw Error("rank 0 " + silent_for(timeout_s_), rank_name(rank_));
       if (busy) backoff.busy();
       else backoff.idle();
     }
