@@ -10,7 +10,7 @@ include(CMakePackageConfigHelpers)
 # installed (tests/test_install_layout.cpp checks that no installed header
 # includes one of these).
 set(SENSORCL_INTERNAL_HEADERS
-  engine/device_worker.hpp engine/channel_transfer.hpp engine/kernel_sources.hpp scene/pose_window.hpp
+  engine/device_worker.hpp engine/remote_render.hpp engine/channel_transfer.hpp engine/kernel_sources.hpp scene/pose_window.hpp
   engine/base/text_encoding.hpp engine/base/cli.hpp engine/base/plot.hpp scene/bvh.hpp scene/mesh_io_detail.hpp scene/asset_detail.hpp scene/asset_wire.hpp
   sensors/scenario/json_reader.hpp sensors/scenario/scenario_readers.hpp)
 foreach(dir engine engine/base scene sensors sensors/scenario kernels)

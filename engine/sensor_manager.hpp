@@ -54,6 +54,7 @@ struct SENSORCL_API ManagerOptions {
   double progress_interval = 1.0;  // s of wall time, finite and >= 0
   // Devices of other processes (the MPI mode of `sensorcl run`): planned
   // after the DeviceSet's, as if they were local. Null: local devices only.
+  // The interface is internal (engine/remote_render.hpp, not installed).
   std::shared_ptr<RemoteDevices> remote_devices = {};
 };
 
