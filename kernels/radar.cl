@@ -263,16 +263,16 @@ kernel void radar_detect(RadarDeviceParams params, global const RadarRayReturn* 
     }
     const uint o = bin * p->max_detections + slot;
     global float* d = detections + (size_t)o * SCL_RADAR_DETECTION_FLOATS;
-    d[0] = range * cos(elevation) * cos(azimuth);
-    d[1] = range * cos(elevation) * sin(azimuth);
-    d[2] = range * sin(elevation);
-    d[3] = range;
-    d[4] = azimuth;
-    d[5] = elevation;
-    d[6] = velocity;
-    d[7] = rcs_db;
-    d[8] = snr_db;
-    d[9] = 1.0f;
+    d[SCL_RADAR_DET_X] = range * cos(elevation) * cos(azimuth);
+    d[SCL_RADAR_DET_Y] = range * cos(elevation) * sin(azimuth);
+    d[SCL_RADAR_DET_Z] = range * sin(elevation);
+    d[SCL_RADAR_DET_RANGE] = range;
+    d[SCL_RADAR_DET_AZIMUTH] = azimuth;
+    d[SCL_RADAR_DET_ELEVATION] = elevation;
+    d[SCL_RADAR_DET_VELOCITY] = velocity;
+    d[SCL_RADAR_DET_RCS] = rcs_db;
+    d[SCL_RADAR_DET_SNR] = snr_db;
+    d[SCL_RADAR_DET_VALID] = 1.0f;
     out_instance[o] = (float)returns[best_ray].instance;
     out_class[o] = (float)returns[best_ray].class_id;
     ++slot;
@@ -280,8 +280,7 @@ kernel void radar_detect(RadarDeviceParams params, global const RadarRayReturn* 
   for (; slot < p->max_detections; ++slot) {
     const uint o = bin * p->max_detections + slot;
     global float* d = detections + (size_t)o * SCL_RADAR_DETECTION_FLOATS;
-    for (int k = 0; k < SCL_RADAR_DETECTION_FLOATS - 1; ++k) d[k] = NAN;
-    d[SCL_RADAR_DETECTION_FLOATS - 1] = 0.0f;
+    for (int k = 0; k < SCL_RADAR_DETECTION_FLOATS; ++k) d[k] = k == SCL_RADAR_DET_VALID ? 0.0f : NAN;
     out_instance[o] = -1.0f;
     out_class[o] = -1.0f;
   }

@@ -65,8 +65,20 @@ typedef struct RadarRayReturn {
 
 SCL_NAMESPACE_END
 
-/* Floats per detection of the "detections" channel: x, y, z (sensor frame),
- * range, azimuth, elevation, radial velocity, RCS (dBsm), SNR (dB), valid. */
+/* Floats per detection of the "detections" channel, and where each lies:
+ * x, y, z (sensor frame), range, azimuth, elevation, radial velocity, RCS
+ * (dBsm), SNR (dB), valid (1; an empty slot holds 0 there, NaN elsewhere).
+ * The kernel writes by these names and every host reader reads by them. */
+#define SCL_RADAR_DET_X 0
+#define SCL_RADAR_DET_Y 1
+#define SCL_RADAR_DET_Z 2
+#define SCL_RADAR_DET_RANGE 3
+#define SCL_RADAR_DET_AZIMUTH 4
+#define SCL_RADAR_DET_ELEVATION 5
+#define SCL_RADAR_DET_VELOCITY 6
+#define SCL_RADAR_DET_RCS 7
+#define SCL_RADAR_DET_SNR 8
+#define SCL_RADAR_DET_VALID 9
 #define SCL_RADAR_DETECTION_FLOATS 10
 /* Floats per ray of the optional "returns" channel (Chrono's layout): range,
  * azimuth, elevation, radial velocity, RCS contribution (m^2), instance. */

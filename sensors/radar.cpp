@@ -65,10 +65,11 @@ std::vector<RadarDetection> radar_detections(const Frame& frame) {
   std::vector<RadarDetection> out;
   for (uint32_t i = 0; i < d->width; ++i) {
     const float* v = &d->floats()[size_t(i) * SCL_RADAR_DETECTION_FLOATS];
-    if (v[9] != 1.0f) continue;
-    out.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8],
-                   instance ? instance->values<uint32_t>()[i] : kNoId,
-                   class_id ? class_id->values<uint32_t>()[i] : kNoId});
+    if (v[SCL_RADAR_DET_VALID] != 1.0f) continue;
+    out.push_back({v[SCL_RADAR_DET_X], v[SCL_RADAR_DET_Y], v[SCL_RADAR_DET_Z], v[SCL_RADAR_DET_RANGE],
+                   v[SCL_RADAR_DET_AZIMUTH], v[SCL_RADAR_DET_ELEVATION], v[SCL_RADAR_DET_VELOCITY],
+                   v[SCL_RADAR_DET_RCS], v[SCL_RADAR_DET_SNR], instance ? instance->values<uint32_t>()[i] : kNoId,
+                   class_id ? class_id->values<uint32_t>()[i] : kNoId, i});
   }
   return out;
 }

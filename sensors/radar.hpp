@@ -126,6 +126,7 @@ struct SENSORCL_API RadarDetection {
   float radial_velocity;  // m/s, negative approaching
   float rcs_dbsm, snr_db;
   uint32_t instance = kNoId, class_id = kNoId;
+  uint32_t element = 0;  // its index in the frame's "detections" (and "cluster") channel
 };
 // The frame's valid detections, bin by bin. Throws sensorcl::Error for a
 // frame without a "detections" channel of 10 floats per element.

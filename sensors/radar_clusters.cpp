@@ -83,7 +83,9 @@ void RadarClusters::apply(Frame& frame, const FilterContext&) {
   std::vector<Detection> valid;
   for (uint32_t i = 0; i < n; ++i) {
     const float* v = &det->floats()[size_t(i) * SCL_RADAR_DETECTION_FLOATS];
-    if (v[9] == 1.0f) valid.push_back({i, v[0], v[1], v[2], v[6], v[7]});
+    if (v[SCL_RADAR_DET_VALID] == 1.0f)
+      valid.push_back({i, v[SCL_RADAR_DET_X], v[SCL_RADAR_DET_Y], v[SCL_RADAR_DET_Z], v[SCL_RADAR_DET_VELOCITY],
+                       v[SCL_RADAR_DET_RCS]});
   }
   const std::vector<int> label = dbscan(valid, params_);
   const int clusters = label.empty() ? 0 : std::max(0, *std::max_element(label.begin(), label.end()) + 1);
@@ -113,10 +115,14 @@ void RadarClusters::apply(Frame& frame, const FilterContext&) {
     for (size_t i = 0; i < valid.size(); ++i)
       if (label[i] == c) extent = std::max(extent, std::hypot(valid[i].x - mx, valid[i].y - my, valid[i].z - mz));
     float* o = &objects.floats()[size_t(c) * kRadarObjectFloats];
-    const float out[kRadarObjectFloats] = {float(mx), float(my), float(mz), float(std::hypot(mx, my, mz)),
-                                           float(std::atan2(my, mx)), float(sv / members),
-                                           float(10 * std::log10(rcs)), float(extent), float(members), 1.0f};
-    std::copy(out, out + kRadarObjectFloats, o);
+    o[kObjectX] = float(mx), o[kObjectY] = float(my), o[kObjectZ] = float(mz);
+    o[kObjectRange] = float(std::hypot(mx, my, mz));
+    o[kObjectAzimuth] = float(std::atan2(my, mx));
+    o[kObjectVelocity] = float(sv / members);
+    o[kObjectRcs] = float(10 * std::log10(rcs));
+    o[kObjectExtent] = float(extent);
+    o[kObjectMembers] = float(members);
+    o[kObjectValid] = 1.0f;
     uint32_t best = kNoId, best_votes = 0;
     for (auto [id, count] : votes)  // ascending ids: a tie keeps the lowest
       if (count > best_votes) best = id, best_votes = count;
@@ -138,8 +144,9 @@ std::vector<RadarObject> radar_objects(const Frame& frame) {
   std::vector<RadarObject> out;
   for (uint32_t i = 0; i < o->width; ++i) {
     const float* v = &o->floats()[size_t(i) * kRadarObjectFloats];
-    if (v[9] != 1.0f) break;  // valid objects come first
-    out.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], uint32_t(v[8]),
+    if (v[kObjectValid] != 1.0f) break;  // valid objects come first
+    out.push_back({v[kObjectX], v[kObjectY], v[kObjectZ], v[kObjectRange], v[kObjectAzimuth], v[kObjectVelocity],
+                   v[kObjectRcs], v[kObjectExtent], uint32_t(v[kObjectMembers]),
                    instance ? instance->values<uint32_t>()[i] : kNoId});
   }
   return out;

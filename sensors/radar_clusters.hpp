@@ -41,7 +41,11 @@
 
 namespace sensorcl {
 
-constexpr uint32_t kRadarObjectFloats = 10;
+// An object's floats in the "objects" channel, in this order.
+enum RadarObjectField : uint32_t {
+  kObjectX, kObjectY, kObjectZ, kObjectRange, kObjectAzimuth, kObjectVelocity, kObjectRcs, kObjectExtent,
+  kObjectMembers, kObjectValid, kRadarObjectFloats
+};
 
 struct SENSORCL_API RadarClusterParams {
   double eps = 2.0;

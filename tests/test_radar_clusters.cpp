@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/sensor_manager.hpp"
@@ -141,6 +142,37 @@ TEST_CASE("radar clusters: a radar's frames give one object per car, where the c
   const auto objects = radar_objects(*frame);
   MESSAGE(detections.size() << " detections, " << objects.size() << " objects");
   REQUIRE(objects.size() == 2);
+  // The named offsets (kernels/radar_types.h, RadarObjectField) agree with
+  // the units each channel declares, component by component.
+  const auto unit_of = [](const Channel& c, uint32_t k) {
+    std::vector<std::string> units;
+    std::stringstream list(c.unit);
+    for (std::string u; std::getline(list, u, ',');) units.push_back(u);
+    REQUIRE(units.size() == c.components);
+    return units.at(k);
+  };
+  const Channel& det = frame->channel("detections");
+  CHECK(unit_of(det, SCL_RADAR_DET_Z) == "m");
+  CHECK(unit_of(det, SCL_RADAR_DET_RANGE) == "m");
+  CHECK(unit_of(det, SCL_RADAR_DET_ELEVATION) == "rad");
+  CHECK(unit_of(det, SCL_RADAR_DET_VELOCITY) == "m/s");
+  CHECK(unit_of(det, SCL_RADAR_DET_RCS) == "dBsm");
+  CHECK(unit_of(det, SCL_RADAR_DET_SNR) == "dB");
+  CHECK(unit_of(det, SCL_RADAR_DET_VALID) == "1");
+  const Channel& obj = frame->channel("objects");
+  CHECK(unit_of(obj, kObjectAzimuth) == "rad");
+  CHECK(unit_of(obj, kObjectVelocity) == "m/s");
+  CHECK(unit_of(obj, kObjectRcs) == "dBsm");
+  CHECK(unit_of(obj, kObjectExtent) == "m");
+  CHECK(unit_of(obj, kObjectMembers) == "1");
+  // Each detection names its element: the range stored there is its own,
+  // and the cluster label there is that of an object found.
+  const Channel& cluster = frame->channel("cluster");
+  for (const RadarDetection& d : detections) {
+    CHECK(det.floats()[size_t(d.element) * SCL_RADAR_DETECTION_FLOATS + SCL_RADAR_DET_RANGE] == d.range);
+    const uint32_t label = cluster.values<uint32_t>()[d.element];
+    CHECK((label == kNoId || label < objects.size()));
+  }
   for (const RadarObject& o : objects) {
     const InstanceId expect = o.y > 0 ? left : right;
     CHECK(o.instance == expect);

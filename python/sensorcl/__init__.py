@@ -185,7 +185,9 @@ def lidar_points(frame: Frame) -> _np.ndarray:
     return out
 
 
+# In the order of the "detections" floats (SCL_RADAR_DET_* in kernels/radar_types.h); "valid" follows.
 _DETECTION_FIELDS = ["x", "y", "z", "range", "azimuth", "elevation", "radial_velocity", "rcs_dbsm", "snr_db"]
+_DETECTION_VALID = len(_DETECTION_FIELDS)
 
 
 def radar_detections(frame: Frame) -> _np.ndarray:
@@ -194,7 +196,7 @@ def radar_detections(frame: Frame) -> _np.ndarray:
     (negative approaching), rcs_dbsm, snr_db, and the instance and class ids
     of the strongest contributor (sensors/radar.hpp)."""
     d = frame["detections"]
-    valid = d[:, 9] > 0
+    valid = d[:, _DETECTION_VALID] > 0
     out = _np.empty(int(valid.sum()), dtype=[(f, "<f4") for f in _DETECTION_FIELDS] +
                     [("instance", "<u4"), ("class", "<u4")])
     for i, field in enumerate(_DETECTION_FIELDS):
@@ -204,7 +206,10 @@ def radar_detections(frame: Frame) -> _np.ndarray:
     return out
 
 
+# In the order of the "objects" floats (RadarObjectField in sensors/radar_clusters.hpp); "members" and
+# "valid" follow.
 _OBJECT_FIELDS = ["x", "y", "z", "range", "azimuth", "radial_velocity", "rcs_dbsm", "extent"]
+_OBJECT_MEMBERS, _OBJECT_VALID = len(_OBJECT_FIELDS), len(_OBJECT_FIELDS) + 1
 
 
 def radar_objects(frame: Frame) -> _np.ndarray:
@@ -213,12 +218,12 @@ def radar_objects(frame: Frame) -> _np.ndarray:
     azimuth, mean radial_velocity, rcs_dbsm (summed), extent, members, and
     the instance most members came from (sensors/radar_clusters.hpp)."""
     o = frame["objects"]
-    valid = o[:, 9] > 0
+    valid = o[:, _OBJECT_VALID] > 0
     out = _np.empty(int(valid.sum()), dtype=[(f, "<f4") for f in _OBJECT_FIELDS] +
                     [("members", "<u4"), ("instance", "<u4")])
     for i, field in enumerate(_OBJECT_FIELDS):
         out[field] = o[valid, i]
-    out["members"] = o[valid, 8].astype("<u4")
+    out["members"] = o[valid, _OBJECT_MEMBERS].astype("<u4")
     out["instance"] = frame["object_instance"].reshape(-1)[valid]
     return out
 

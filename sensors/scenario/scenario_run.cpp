@@ -15,7 +15,6 @@
 #include "sensorcl/sensors/depth_camera.hpp"
 #include "sensorcl/sensors/gps.hpp"
 #include "sensorcl/sensors/lidar.hpp"
-#include "sensorcl/kernels/radar_types.h"
 #include "sensorcl/sensors/radar.hpp"
 #include "sensorcl/sensors/radar_clusters.hpp"
 #include "sensorcl/sensors/mcap_recorder.hpp"
@@ -175,13 +174,8 @@ private:
     constexpr double kDeg = 180.0 / M_PI;
     const auto id = [](uint32_t v) { return v == kNoId ? -1LL : static_cast<long long>(v); };
     const Channel* cluster = f.find("cluster");
-    const Channel* det = f.find("detections");
-    size_t next = 0;
     for (const RadarDetection& d : radar_detections(f)) {
-      // radar_detections() keeps element order: this detection's element, for its object label.
-      while (det && next < det->width && det->floats()[next * SCL_RADAR_DETECTION_FLOATS + 9] != 1.0f) ++next;
-      const size_t element = next++;
-      const uint32_t object = cluster && cluster->size() == det->width ? cluster->values<uint32_t>()[element] : kNoId;
+      const uint32_t object = cluster && d.element < cluster->size() ? cluster->values<uint32_t>()[d.element] : kNoId;
       csv.write(format("%llu,%.6f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%lld,%lld,%lld\n",
                        static_cast<unsigned long long>(f.sequence), f.start, d.range, d.azimuth * kDeg,
                        d.elevation * kDeg, d.radial_velocity, d.rcs_dbsm, d.snr_db, id(d.instance), id(d.class_id),
