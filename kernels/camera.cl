@@ -26,8 +26,23 @@
 #include "camera_rays.h"
 #include "surface.h"
 
+/* The sensor-frame lens direction of every sample of the (s width) x
+ * (s height) grid, 3 floats each: a camera's parameters are fixed, so it
+ * fills this once per device and `camera` reads it instead of evaluating
+ * the lens for every sample of every frame. */
+kernel void camera_lens_table(CameraKernelParams params, global float* table) {
+  const uint s = params.supersample, sw = params.width * s, sh = params.height * s;
+  const size_t i = get_global_id(0);
+  if (i >= (size_t)sw * sh) return;
+  const LensDir d = scl_lens_direction(&params.lens, ((float)(i % sw) + 0.5f) * (1.0f / (float)s),
+                                       ((float)(i / sw) + 0.5f) * (1.0f / (float)s));
+  table[3 * i] = d.x, table[3 * i + 1] = d.y, table[3 * i + 2] = d.z;
+}
+
+/* lens_table: camera_lens_table's, or 0 (the lens is then evaluated per sample). */
 kernel void camera(CameraKernelParams params, global float* color, global float* depth, global float* normal,
-                   global float* instance, global float* class_id, SCL_SCENE_PARAMS) {
+                   global float* instance, global float* class_id, global const float* lens_table,
+                   SCL_SCENE_PARAMS) {
   const CameraKernelParams* p = &params;
   const uint s = p->supersample;
   const uint sw = p->width * s, sh = p->height * s;
@@ -60,10 +75,10 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       const float f = ((float)k + 0.5f) * inv_n + scl_u32_to_unit_float(x.v[0]);
       when[l] = f >= 1.0f ? f - 1.0f : f;
     }
-    r = scl_camera_rays_timed(&p->pose, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, when, ox, oy, oz, dx, dy,
-                              dz, t1);
+    r = scl_camera_rays_timed(&p->pose, &p->lens, lens_table, tx, ty, sw, sh, inv_s, p->max_range, when, ox, oy, oz,
+                              dx, dy, dz, t1);
   } else {
-    r = scl_camera_rays(m, &p->lens, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
+    r = scl_camera_rays(m, &p->lens, lens_table, tx, ty, sw, sh, inv_s, p->max_range, dx, dy, dz, t1);
     for (int l = 0; l < SCL_PACKET; ++l) ox[l] = m[3], oy[l] = m[7], oz[l] = m[11], when[l] = 0.0f;
   }
   HitPacket h = scl_no_hit(SCL_LOADN(t1));

@@ -16,7 +16,8 @@ kernel void depth_camera(DepthCameraLaunch params, global float* range, SCL_SCEN
   if (ty >= hgt) return;
 
   float dx[SCL_PACKET], dy[SCL_PACKET], dz[SCL_PACKET], t1[SCL_PACKET];
-  const RayPacket r = scl_camera_rays(p->sensor_to_world, &p->lens, tx, ty, w, hgt, 1.0f, p->max_range, dx, dy, dz, t1);
+  const RayPacket r = scl_camera_rays(p->sensor_to_world, &p->lens, 0, tx, ty, w, hgt, 1.0f, p->max_range, dx, dy, dz,
+                                      t1);
   HitPacket h = scl_no_hit(SCL_LOADN(t1));
   const SceneView s = SCL_SCENE_VIEW();
   scl_trace(&s, &r, &h, 0);

@@ -22,9 +22,15 @@ bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
 
+// Samples up to which a camera keeps its lens directions in a table on the
+// device (12 bytes each: 100 MB here); larger grids evaluate the lens per sample.
+constexpr uint64_t kMaxLensTableSamples = uint64_t(1) << 23;
+
 struct Camera::DeviceState {
   Device* device = nullptr;
   cl::Kernel kernel;
+  cl::Buffer lens_table;  // null: the lens is evaluated per sample
+  void prepare(Device& dev, const CameraKernelParams& k);
 };
 
 Camera::~Camera() = default;
@@ -74,14 +80,25 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
   return sensorcl::project(intrinsics_, point_in_sensor);
 }
 
+// The kernels on `dev`, and the lens table: filled once, by the device, ahead
+// of the first frame in the same in-order queue.
+void Camera::DeviceState::prepare(Device& dev, const CameraKernelParams& k) {
+  const std::string options = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
+  kernel = dev.kernel("camera.cl", "camera", options);
+  lens_table = cl::Buffer();
+  const uint64_t samples = uint64_t(k.width) * k.supersample * k.height * k.supersample;
+  if (samples <= kMaxLensTableSamples) {
+    lens_table = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, samples * 3 * sizeof(float));
+    cl::Kernel fill = dev.kernel("camera.cl", "camera_lens_table", options);
+    set_kernel_args(fill, 0, k, lens_table);
+    dev.launch("camera lens table", fill, cl::NDRange(size_t(samples)));
+  }
+  device = &dev;
+}
+
 void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   Device& dev = *ctx.device;
   if (!device_) device_ = std::make_unique<DeviceState>();
-  if (device_->device != &dev) {
-    device_->kernel = dev.kernel("camera.cl", "camera", "-DSCL_PACKET=" + std::to_string(dev.packet_width()));
-    device_->device = &dev;
-  }
-  cl::Kernel& kernel = device_->kernel;
   CameraKernelParams k{};
   write_pose_matrix(ctx.pose_start, k.sensor_to_world);
   k.lens = lens_;
@@ -114,6 +131,8 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);
 
   const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;
+  if (device_->device != &dev) device_->prepare(dev, k);
+  cl::Kernel& kernel = device_->kernel;
   const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps, ElementType type, const char* unit) {
     DeviceChannel c{nm, w, h, comps, {}, type, unit};
     c.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c.size() * sizeof(float));
@@ -126,7 +145,9 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   DeviceChannel instance = make("instance", w, h, 1, ElementType::UInt32, "1");
   DeviceChannel class_id = make("class", w, h, 1, ElementType::UInt32, "1");
   set_kernel_args(kernel, 0, k, color.buffer, depth.buffer, normal.buffer, instance.buffer, class_id.buffer);
-  ctx.scene->set_args(kernel, 6);
+  if (device_->lens_table()) kernel.setArg(6, device_->lens_table);
+  else kernel.setArg(6, sizeof(cl_mem), nullptr);
+  ctx.scene->set_args(kernel, 7);
   const PacketTile tile = packet_tile(dev.packet_width());
   const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);
   dev.launch("camera", kernel, packet_global_range(tiles, dev.packet_width()),
