@@ -17,6 +17,22 @@
 #include "lidar_types.h"
 #include "philox.h"
 
+/* Specialised per lidar (sensors/lidar.cpp builds it with -D): the samples
+ * per beam size the private arrays and bound the loops, and the return mode
+ * is a constant, so a 1-sample "strongest" beam carries no 121-entry arrays
+ * and no branches of the other modes. Unspecialised, both come from params. */
+#ifdef SCL_LIDAR_BEAM_SAMPLES
+#define SCL_SAMPLES(p) ((uint)SCL_LIDAR_BEAM_SAMPLES)
+#else
+#define SCL_LIDAR_BEAM_SAMPLES SCL_LIDAR_MAX_SAMPLES
+#define SCL_SAMPLES(p) ((p)->samples)
+#endif
+#ifdef SCL_LIDAR_RETURN_MODE
+#define SCL_MODE(p) ((uint)SCL_LIDAR_RETURN_MODE)
+#else
+#define SCL_MODE(p) ((p)->return_mode)
+#endif
+
 typedef struct Echo {
   float range;
   float power;
@@ -87,16 +103,17 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
   const uint beam = (uint)get_global_id(0);
   if (beam >= p->columns * p->channels) return;
   const uint c = beam % p->columns, ch = beam / p->columns;
-  const uint returns = p->return_mode == SCL_RETURN_DUAL ? 2 : 1;
+  const uint mode = SCL_MODE(p), samples = SCL_SAMPLES(p);
+  const uint returns = mode == SCL_RETURN_DUAL ? 2 : 1;
 
   /* Samples that hit, sorted by range (insertion sort: at most 121). */
-  float r[SCL_LIDAR_MAX_SAMPLES], w[SCL_LIDAR_MAX_SAMPLES];
-  uint idx[SCL_LIDAR_MAX_SAMPLES];
+  float r[SCL_LIDAR_BEAM_SAMPLES], w[SCL_LIDAR_BEAM_SAMPLES];
+  uint idx[SCL_LIDAR_BEAM_SAMPLES];
   int n = 0;
-  for (uint s = 0; s < p->samples; ++s) {
-    const float range = sample_range[beam * p->samples + s];
+  for (uint s = 0; s < samples; ++s) {
+    const float range = sample_range[beam * samples + s];
     if (!(range < INFINITY)) continue;
-    const float power = sample_power[beam * p->samples + s];
+    const float power = sample_power[beam * samples + s];
     int i = n++;
     for (; i > 0 && r[i - 1] > range; --i) {
       r[i] = r[i - 1];
@@ -107,11 +124,11 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     w[i] = power;
     idx[i] = s;
   }
-  Echo echoes[SCL_LIDAR_MAX_SAMPLES];
+  Echo echoes[SCL_LIDAR_BEAM_SAMPLES];
   int ne = 0;
   float weighted = 0.0f;
   for (int i = 0; i < n; ++i) {
-    const int joins = ne > 0 && (p->return_mode == SCL_RETURN_MEAN || r[i] - r[i - 1] <= p->range_resolution);
+    const int joins = ne > 0 && (mode == SCL_RETURN_MEAN || r[i] - r[i - 1] <= p->range_resolution);
     if (!joins) {
       if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[i - 1];
       echoes[ne].power = 0.0f;
@@ -156,7 +173,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
   }
 
   int pick[2];
-  pick_returns(p->return_mode, echoes, ne, &pick[0], &pick[1]);
+  pick_returns(mode, echoes, ne, &pick[0], &pick[1]);
   const int noisy = p->sigma_range > 0.0f || p->sigma_intensity > 0.0f || p->sigma_azimuth > 0.0f ||
                     p->sigma_elevation > 0.0f;
   const float az_sign = p->clockwise ? -1.0f : 1.0f; /* as the host's column table (sensors/lidar.cpp) */
@@ -174,7 +191,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
      * has no surface, hence no ids. */
     int from_atmosphere = 0;
     if (k == 0 && atmosphere_power > 0.0f &&
-        atmosphere_replaces(p->return_mode, atmosphere_power, e >= 0, echo_power))
+        atmosphere_replaces(mode, atmosphere_power, e >= 0, echo_power))
       from_atmosphere = 1, echo_range = atmosphere_range, echo_power = atmosphere_power;
     int valid = (e >= 0 || from_atmosphere) && echo_power >= p->intensity_threshold;
     /* The draw costs more than the rest of the reduction: only with noise on. */
@@ -192,7 +209,7 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
     out_range[o] = valid ? range : NAN;
     out_intensity[o] = valid ? intensity : 0.0f;
     const int surface = valid && !from_atmosphere;
-    const global uint* ids = sample_ids + ((size_t)beam * p->samples + (surface ? echoes[e].best : 0)) * SCL_LIDAR_SAMPLE_IDS;
+    const global uint* ids = sample_ids + ((size_t)beam * samples + (surface ? echoes[e].best : 0)) * SCL_LIDAR_SAMPLE_IDS;
     out_instance[o] = surface ? (float)ids[0] : -1.0f;
     out_class[o] = surface ? (float)ids[1] : -1.0f;
     pt[0] = valid ? range * ce * ca : NAN;

@@ -283,7 +283,11 @@ Lidar::DeviceState::DeviceState(Device& dev, const Lidar& lidar) : device(&dev) 
   const LidarParams& p = lidar.params_;
   const std::string packet = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
   samples_kernel = dev.kernel("lidar_beams.cl", "lidar_samples", packet);
-  reduce_kernel = dev.kernel("lidar_reduce.cl", "lidar_reduce");
+  // The reduction specialised for this lidar's samples per beam and return
+  // mode (kernels/lidar_reduce.cl): both are fixed at construction.
+  reduce_kernel = dev.kernel("lidar_reduce.cl", "lidar_reduce",
+                             "-DSCL_LIDAR_BEAM_SAMPLES=" + std::to_string(lidar.table_.size()) +
+                                 " -DSCL_LIDAR_RETURN_MODE=" + std::to_string(mode_code(p.return_mode)));
   std::vector<float> elev;
   std::vector<CosSin> channel_cs, column_cs;
   for (double e : lidar.channel_elevations()) {
