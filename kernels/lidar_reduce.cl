@@ -128,7 +128,9 @@ kernel void lidar_reduce(LidarDeviceParams params, global const LidarFogPeak* fo
   int ne = 0;
   float weighted = 0.0f;
   for (int i = 0; i < n; ++i) {
-    const int joins = ne > 0 && (mode == SCL_RETURN_MEAN || r[i] - r[i - 1] <= p->range_resolution);
+    /* Not one && expression: with the mode a constant, clang warns of a constant operand. */
+    int joins = 0;
+    if (ne > 0) joins = mode == SCL_RETURN_MEAN || r[i] - r[i - 1] <= p->range_resolution;
     if (!joins) {
       if (ne > 0) echoes[ne - 1].range = echoes[ne - 1].power > 0.0f ? weighted / echoes[ne - 1].power : r[i - 1];
       echoes[ne].power = 0.0f;

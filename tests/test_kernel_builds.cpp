@@ -85,3 +85,20 @@ TEST_CASE("kernels: the packet width follows the device's native float width") {
   forced.packet_width = 3;
   CHECK_THROWS_AS(DeviceSet::open(forced), Error);
 }
+
+TEST_CASE("kernels: the lidar reduction builds warning-free in its specialisations") {
+  // sensors/lidar.cpp builds lidar_reduce per lidar with its samples per
+  // beam and return mode as constants: every mode, at 1 and at 121 samples.
+  for (int mode = 0; mode <= 4; ++mode)
+    for (int samples : {1, 121}) {
+      CAPTURE(samples);
+      CAPTURE(mode);
+      try {
+        test::device().kernel("lidar_reduce.cl", "lidar_reduce",
+                              "-DSCL_LIDAR_BEAM_SAMPLES=" + std::to_string(samples) +
+                                  " -DSCL_LIDAR_RETURN_MODE=" + std::to_string(mode) + " -Werror");
+      } catch (const Error& e) {
+        FAIL_CHECK(std::string(e.what()));
+      }
+    }
+}
