@@ -53,5 +53,6 @@ int run_camera_count(const StudyOptions&);
 int run_radar(const StudyOptions&);
 int run_weather(const StudyOptions&);
 int run_ranks(const StudyOptions&);
+int run_camera_budget(const StudyOptions&);
 
 }  // namespace sensorcl::bench
