@@ -75,12 +75,8 @@ EmbreeFrame embree_frame(const EmbreeScene& es, const std::vector<Ray>& rays, co
       alignas(64) RTCRayHit16 rh;
       alignas(64) int valid[16];
       for (int l = 0; l < 16; ++l) {
-        const Ray& r = rays[std::min(p + l, e - 1)];
         valid[l] = p + l < e ? -1 : 0;
-        rh.ray.org_x[l] = r.org[0], rh.ray.org_y[l] = r.org[1], rh.ray.org_z[l] = r.org[2];
-        rh.ray.dir_x[l] = r.dir[0], rh.ray.dir_y[l] = r.dir[1], rh.ray.dir_z[l] = r.dir[2];
-        rh.ray.tnear[l] = r.tmin, rh.ray.tfar[l] = r.tmax, rh.ray.mask[l] = ~0u;
-        rh.ray.time[l] = 0, rh.ray.id[l] = 0, rh.ray.flags[l] = 0;
+        put_lane(rh.ray, l, rays[std::min(p + l, e - 1)]);
         rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
       }
@@ -113,12 +109,9 @@ EmbreeFrame embree_frame(const EmbreeScene& es, const std::vector<Ray>& rays, co
       bool any = false;
       for (int l = 0; l < 16; ++l) {
         const size_t i = std::min(p + l, e - 1);
-        const Ray& r = shadows[i];
         valid[l] = p + l < e && lit[i] == 1 ? -1 : 0;
         any |= valid[l] != 0;
-        ray.org_x[l] = r.org[0], ray.org_y[l] = r.org[1], ray.org_z[l] = r.org[2];
-        ray.dir_x[l] = r.dir[0], ray.dir_y[l] = r.dir[1], ray.dir_z[l] = r.dir[2];
-        ray.tnear[l] = 0, ray.tfar[l] = r.tmax, ray.mask[l] = ~0u, ray.time[l] = 0, ray.id[l] = 0, ray.flags[l] = 0;
+        put_lane(ray, l, shadows[i]);
       }
       if (any) rtcOccluded16(valid, es.top, &ctx, &ray);
     }

@@ -85,6 +85,14 @@ inline void parallel_chunks(size_t n, size_t chunk, Fn fn) {
   for (auto& th : pool) th.join();
 }
 
+// Lane l of a 16-wide packet: one of our rays, at time 0, every mask bit.
+inline void put_lane(RTCRay16& packet, int l, const Ray& r) {
+  packet.org_x[l] = r.org[0], packet.org_y[l] = r.org[1], packet.org_z[l] = r.org[2];
+  packet.dir_x[l] = r.dir[0], packet.dir_y[l] = r.dir[1], packet.dir_z[l] = r.dir[2];
+  packet.tnear[l] = r.tmin, packet.tfar[l] = r.tmax, packet.mask[l] = ~0u;
+  packet.time[l] = 0, packet.id[l] = 0, packet.flags[l] = 0;
+}
+
 inline void embree_single(const EmbreeScene& es, const std::vector<Ray>& rays, std::vector<float>& t) {
   parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
     RTCIntersectContext ctx;
@@ -114,11 +122,7 @@ inline void embree_packet16(const EmbreeScene& es, const std::vector<Ray>& rays,
       for (int l = 0; l < 16; ++l) {
         const size_t i = p + l;
         valid[l] = i < e ? -1 : 0;
-        const Ray& r = rays[std::min(i, e - 1)];
-        rh.ray.org_x[l] = r.org[0], rh.ray.org_y[l] = r.org[1], rh.ray.org_z[l] = r.org[2];
-        rh.ray.dir_x[l] = r.dir[0], rh.ray.dir_y[l] = r.dir[1], rh.ray.dir_z[l] = r.dir[2];
-        rh.ray.tnear[l] = r.tmin, rh.ray.tfar[l] = r.tmax, rh.ray.mask[l] = ~0u;
-        rh.ray.time[l] = 0, rh.ray.id[l] = 0, rh.ray.flags[l] = 0;
+        put_lane(rh.ray, l, rays[std::min(i, e - 1)]);
         rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
       }
