@@ -15,6 +15,7 @@
 // only the one-process row is measured, and the summary says why.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <regex>
@@ -97,8 +98,12 @@ double planned_rays(const std::string& text) {
 
 RunResult run_ranks(const std::string& sensorcl, const std::string& scenario, const std::string& out, int ranks,
                     bool files, double sim, bool with_mpirun) {
+  // Under AddressSanitizer (scripts/sanitize.sh runs this study's quick run)
+  // Open MPI's unloaded plugins leave leaks LeakSanitizer cannot name, as in
+  // tests/mpi_test.sh: leak checks off for these runs only.
   std::string env = "env POCL_DEVICES=pthread POCL_MAX_PTHREAD_COUNT=1 POCL_CPU_MAX_CU_NUM=1 "
                     "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
+  if (const char* asan = std::getenv("ASAN_OPTIONS")) env += "ASAN_OPTIONS=" + shell_quote(std::string(asan) + ":detect_leaks=0") + " ";
   std::string launcher;
   if (with_mpirun) {
     launcher = "mpirun -np " + std::to_string(ranks) + " --bind-to core --map-by core";
