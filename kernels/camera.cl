@@ -26,16 +26,26 @@
 #include "camera_rays.h"
 #include "surface.h"
 
+/* The supersampling factor s: SCL_CAMERA_SUPERSAMPLE where the program is
+ * built for one (Camera builds one per factor), so every division and
+ * remainder by s below is by a constant (at s = 1, none is left: they cost
+ * the 1280x720 frame about a sixth of its time as run-time divisions);
+ * else the parameter's. Both come from the same CameraParams. */
+#ifdef SCL_CAMERA_SUPERSAMPLE
+#define SCL_CAMERA_S(p) ((uint)(SCL_CAMERA_SUPERSAMPLE))
+#else
+#define SCL_CAMERA_S(p) ((p)->supersample)
+#endif
+
 /* The sensor-frame lens direction of every sample of the (s width) x
  * (s height) grid, 3 floats each: a camera's parameters are fixed, so it
  * fills this once per device and `camera` reads it instead of evaluating
  * the lens for every sample of every frame. */
 kernel void camera_lens_table(CameraKernelParams params, global float* table) {
-  const uint s = params.supersample, sw = params.width * s, sh = params.height * s;
+  const uint s = SCL_CAMERA_S(&params), sw = params.width * s, sh = params.height * s;
   const size_t i = get_global_id(0);
   if (i >= (size_t)sw * sh) return;
-  const LensDir d = scl_lens_direction(&params.lens, ((float)(i % sw) + 0.5f) * (1.0f / (float)s),
-                                       ((float)(i / sw) + 0.5f) * (1.0f / (float)s));
+  const LensDir d = scl_camera_lens_dir(&params.lens, 0, (uint)(i % sw), (uint)(i / sw), sw, 1.0f / (float)s);
   table[3 * i] = d.x, table[3 * i + 1] = d.y, table[3 * i + 2] = d.z;
 }
 
@@ -44,7 +54,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
                    global float* instance, global float* class_id, global const float* lens_table,
                    SCL_SCENE_PARAMS) {
   const CameraKernelParams* p = &params;
-  const uint s = p->supersample;
+  const uint s = SCL_CAMERA_S(p);
   const uint sw = p->width * s, sh = p->height * s;
   const uint tiles_x = (sw + SCL_TILE_W - 1) / SCL_TILE_W;
   const uint tile = (uint)get_global_id(0);

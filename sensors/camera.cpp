@@ -83,7 +83,9 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
 // The kernels on `dev`, and the lens table: filled once, by the device, ahead
 // of the first frame in the same in-order queue.
 void Camera::DeviceState::prepare(Device& dev, const CameraKernelParams& k) {
-  const std::string options = "-DSCL_PACKET=" + std::to_string(dev.packet_width());
+  // The factor as a constant: the kernel's divisions by it fold (kernels/camera.cl).
+  const std::string options = "-DSCL_PACKET=" + std::to_string(dev.packet_width()) +
+                              " -DSCL_CAMERA_SUPERSAMPLE=" + std::to_string(k.supersample);
   kernel = dev.kernel("camera.cl", "camera", options);
   lens_table = cl::Buffer();
   const uint64_t samples = uint64_t(k.width) * k.supersample * k.height * k.supersample;

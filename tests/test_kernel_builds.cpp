@@ -11,6 +11,7 @@
 #include "sensorcl/engine/device_set.hpp"
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/kernel_sources.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "tests/support.hpp"
 
 using namespace sensorcl;
@@ -101,4 +102,21 @@ TEST_CASE("kernels: the lidar reduction builds warning-free in its specialisatio
         FAIL_CHECK(std::string(e.what()));
       }
     }
+}
+
+TEST_CASE("kernels: the camera builds warning-free with its supersampling factor as a constant") {
+  // sensors/camera.cpp builds camera.cl per factor (-DSCL_CAMERA_SUPERSAMPLE):
+  // the smallest, an even and the largest (camera_types.h's limit).
+  for (int s : {1, 2, int(kCameraMaxSupersample)}) {
+    CAPTURE(s);
+    const std::string options = "-DSCL_PACKET=" + std::to_string(test::device().packet_width()) +
+                                " -DSCL_CAMERA_SUPERSAMPLE=" + std::to_string(s) + " -Werror";
+    for (const char* kernel : {"camera", "camera_lens_table"}) {
+      try {
+        test::device().kernel("camera.cl", kernel, options);
+      } catch (const Error& e) {
+        FAIL_CHECK(std::string(e.what()));
+      }
+    }
+  }
 }
