@@ -19,7 +19,8 @@
  *
  * Outputs: color[(sv * s w + su) * 3 + c]: the sample image (BoxDownsample(s)
  * on the host side reduces it). depth / normal / instance / class: OUTPUT
- * size, from the sample (s/2, s/2) of each pixel (the centre for odd s). */
+ * size, from the sample (s/2, s/2) of each pixel (the centre for odd s).
+ * Each only where SCL_CAMERA_OUTPUTS has its bit (below). */
 #include "raycast.h"
 #include "camera_types.h"
 #include "philox.h"
@@ -36,6 +37,16 @@
 #else
 #define SCL_CAMERA_S(p) ((p)->supersample)
 #endif
+
+/* The channels this build writes (SCL_CAMERA_OUT_* bits, camera_types.h);
+ * the other outputs' buffers may be null. Without colour the kernel casts
+ * no shadow rays and reads no albedo; with neither colour nor normal it
+ * computes no normals. Writing all five channels is about 36 bytes a
+ * pixel, a sixth of a 1280x720 frame's kernel time. */
+#ifndef SCL_CAMERA_OUTPUTS
+#define SCL_CAMERA_OUTPUTS SCL_CAMERA_OUT_ALL
+#endif
+#define SCL_CAMERA_WRITES(bits) ((SCL_CAMERA_OUTPUTS & (bits)) != 0)
 
 /* The sensor-frame lens direction of every sample of the (s width) x
  * (s height) grid, 3 floats each: a camera's parameters are fixed, so it
@@ -118,12 +129,18 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
       hx[l] = ox[l] + dx[l] * t[l];
       hy[l] = oy[l] + dy[l] * t[l];
       hz[l] = oz[l] + dz[l] * t[l];
-      float n[3];
-      scl_surface_normal(&sc, tri[l], slot[l], bu[l], bv[l], dx[l], dy[l], dz[l], timed, when[l], n);
-      nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
-      float a[3];
-      scl_surface_albedo(&sc, tri[l], slot[l], bu[l], bv[l], a);
-      ar[l] = a[0], ag[l] = a[1], ab[l] = a[2];
+      nx[l] = ny[l] = 0.0f, nz[l] = 1.0f;
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_COLOR | SCL_CAMERA_OUT_NORMAL)) {
+        float n[3];
+        scl_surface_normal(&sc, tri[l], slot[l], bu[l], bv[l], dx[l], dy[l], dz[l], timed, when[l], n);
+        nx[l] = n[0], ny[l] = n[1], nz[l] = n[2];
+      }
+      ar[l] = ag[l] = ab[l] = 0.0f;
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_COLOR)) {
+        float a[3];
+        scl_surface_albedo(&sc, tri[l], slot[l], bu[l], bv[l], a);
+        ar[l] = a[0], ag[l] = a[1], ab[l] = a[2];
+      }
     } else {
       hx[l] = hy[l] = hz[l] = 0.0f;
       nx[l] = ny[l] = 0.0f, nz[l] = 1.0f;
@@ -131,7 +148,7 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
     }
   }
 
-  if (any_hit) {
+  if (any_hit && SCL_CAMERA_WRITES(SCL_CAMERA_OUT_COLOR)) {
     for (uint li = 0; li < p->light_count && li < SCL_CAMERA_MAX_LIGHTS; ++li) {
       const CameraLight* L = &p->lights[li];
       float ox[SCL_PACKET], oy[SCL_PACKET], oz[SCL_PACKET];
@@ -193,22 +210,27 @@ kernel void camera(CameraKernelParams params, global float* color, global float*
     const uint su = tx + (uint)(l % SCL_TILE_W), sv = ty + (uint)(l / SCL_TILE_W);
     if (su >= sw || sv >= sh) continue;
     const int hit = tri[l] >= 0;
-    global float* c = color + ((size_t)sv * sw + su) * 3;
-    c[0] = hit ? ar[l] * er[l] : p->sky[0];
-    c[1] = hit ? ag[l] * eg[l] : p->sky[1];
-    c[2] = hit ? ab[l] * eb[l] : p->sky[2];
-    if (p->fog_extinction > 0.0f) { /* Koschmieder: transmitted colour plus airlight */
-      const float transmit = hit ? exp(-p->fog_extinction * t[l]) : 0.0f;
-      for (int k = 0; k < 3; ++k) c[k] = c[k] * transmit + p->fog_rgb[k] * (1.0f - transmit);
+    if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_COLOR)) {
+      global float* c = color + ((size_t)sv * sw + su) * 3;
+      c[0] = hit ? ar[l] * er[l] : p->sky[0];
+      c[1] = hit ? ag[l] * eg[l] : p->sky[1];
+      c[2] = hit ? ab[l] * eb[l] : p->sky[2];
+      if (p->fog_extinction > 0.0f) { /* Koschmieder: transmitted colour plus airlight */
+        const float transmit = hit ? exp(-p->fog_extinction * t[l]) : 0.0f;
+        for (int k = 0; k < 3; ++k) c[k] = c[k] * transmit + p->fog_rgb[k] * (1.0f - transmit);
+      }
     }
-    if (su % s == mid && sv % s == mid) {
+    if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_ALL & ~SCL_CAMERA_OUT_COLOR) && su % s == mid && sv % s == mid) {
       const size_t o = (size_t)(sv / s) * p->width + su / s;
-      depth[o] = hit ? t[l] : INFINITY;
-      normal[o * 3 + 0] = hit ? nx[l] : 0.0f;
-      normal[o * 3 + 1] = hit ? ny[l] : 0.0f;
-      normal[o * 3 + 2] = hit ? nz[l] : 0.0f;
-      instance[o] = hit ? (float)sc.instances[slot[l]].instance : -1.0f;
-      class_id[o] = hit ? (float)sc.shading[slot[l]].class_id : -1.0f;
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_DEPTH)) depth[o] = hit ? t[l] : INFINITY;
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_NORMAL)) {
+        normal[o * 3 + 0] = hit ? nx[l] : 0.0f;
+        normal[o * 3 + 1] = hit ? ny[l] : 0.0f;
+        normal[o * 3 + 2] = hit ? nz[l] : 0.0f;
+      }
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_INSTANCE))
+        instance[o] = hit ? (float)sc.instances[slot[l]].instance : -1.0f;
+      if (SCL_CAMERA_WRITES(SCL_CAMERA_OUT_CLASS)) class_id[o] = hit ? (float)sc.shading[slot[l]].class_id : -1.0f;
     }
   }
 }

@@ -18,6 +18,10 @@ namespace {
 
 constexpr uint32_t kMaxSide = 32768;
 
+static_assert(kCameraColor == SCL_CAMERA_OUT_COLOR && kCameraDepth == SCL_CAMERA_OUT_DEPTH &&
+              kCameraNormal == SCL_CAMERA_OUT_NORMAL && kCameraInstance == SCL_CAMERA_OUT_INSTANCE &&
+              kCameraClass == SCL_CAMERA_OUT_CLASS && kCameraAllChannels == SCL_CAMERA_OUT_ALL);
+
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
@@ -30,7 +34,7 @@ struct Camera::DeviceState {
   Device* device = nullptr;
   cl::Kernel kernel;
   cl::Buffer lens_table;  // null: the lens is evaluated per sample
-  void prepare(Device& dev, const CameraKernelParams& k);
+  void prepare(Device& dev, const CameraKernelParams& k, uint32_t outputs);
 };
 
 Camera::~Camera() = default;
@@ -40,7 +44,7 @@ Camera::Camera(std::string name, Mount mount, SensorTiming timing, CameraParams 
   check();
   lens_ = make_lens(params_.lens, params_.width, params_.height);
   intrinsics_ = sensorcl::intrinsics(params_.lens, params_.width, params_.height);
-  if (params_.supersample > 1) add_filter(std::make_shared<BoxDownsample>(params_.supersample, "color"));
+  if (params_.supersample > 1 && (params_.channels & kCameraColor)) add_filter(std::make_shared<BoxDownsample>(params_.supersample, "color"));
 }
 
 void Camera::check() const {
@@ -63,6 +67,8 @@ void Camera::check() const {
   if (!finite3(p.sky)) throw Error("sky colour must be finite", where);
   if (!(p.max_range > 0) || !std::isfinite(p.max_range)) throw Error("max range must be finite and > 0 m", where);
   if (!(p.shadow_eps >= 0) || !std::isfinite(p.shadow_eps)) throw Error("shadow epsilon must be >= 0", where);
+  if (p.channels == 0 || (p.channels & ~kCameraAllChannels))
+    throw Error("channels must be a non-empty set of CameraChannel bits, got " + std::to_string(p.channels), where);
 }
 
 void Camera::validate() const {
@@ -73,7 +79,8 @@ void Camera::validate() const {
 
 uint64_t Camera::rays_per_frame() const {
   const uint64_t s2 = uint64_t(params_.supersample) * params_.supersample;
-  return uint64_t(params_.width) * params_.height * s2 * (1 + params_.lights.size());
+  const uint64_t lights = (params_.channels & kCameraColor) ? params_.lights.size() : 0;
+  return uint64_t(params_.width) * params_.height * s2 * (1 + lights);
 }
 
 Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
@@ -82,10 +89,12 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_sensor) const {
 
 // The kernels on `dev`, and the lens table: filled once, by the device, ahead
 // of the first frame in the same in-order queue.
-void Camera::DeviceState::prepare(Device& dev, const CameraKernelParams& k) {
-  // The factor as a constant: the kernel's divisions by it fold (kernels/camera.cl).
+void Camera::DeviceState::prepare(Device& dev, const CameraKernelParams& k, uint32_t outputs) {
+  // The factor and the output set as constants: the kernel's divisions by
+  // the factor fold, and it writes only those channels (kernels/camera.cl).
   const std::string options = "-DSCL_PACKET=" + std::to_string(dev.packet_width()) +
-                              " -DSCL_CAMERA_SUPERSAMPLE=" + std::to_string(k.supersample);
+                              " -DSCL_CAMERA_SUPERSAMPLE=" + std::to_string(k.supersample) +
+                              " -DSCL_CAMERA_OUTPUTS=" + std::to_string(outputs);
   kernel = dev.kernel("camera.cl", "camera", options);
   lens_table = cl::Buffer();
   const uint64_t samples = uint64_t(k.width) * k.supersample * k.height * k.supersample;
@@ -133,20 +142,27 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   k.frame_lo = uint32_t(ctx.frame), k.frame_hi = uint32_t(ctx.frame >> 32);
 
   const uint32_t s = params_.supersample, sw = params_.width * s, sh = params_.height * s;
-  if (device_->device != &dev) device_->prepare(dev, k);
+  if (device_->device != &dev) device_->prepare(dev, k, params_.channels);
   cl::Kernel& kernel = device_->kernel;
-  const auto make = [&](const char* nm, uint32_t w, uint32_t h, uint32_t comps, ElementType type, const char* unit) {
-    DeviceChannel c{nm, w, h, comps, {}, type, unit};
-    c.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c.size() * sizeof(float));
-    return c;
-  };
+  // Output channels in kernel-argument order (1 .. 5); those not in
+  // params_.channels get a null buffer argument and stay out of the frame.
   const uint32_t w = params_.width, h = params_.height;
-  DeviceChannel color = make("color", sw, sh, 3, ElementType::Float32, "1");
-  DeviceChannel depth = make("depth", w, h, 1, ElementType::Float32, "m");
-  DeviceChannel normal = make("normal", w, h, 3, ElementType::Float32, "1");
-  DeviceChannel instance = make("instance", w, h, 1, ElementType::UInt32, "1");
-  DeviceChannel class_id = make("class", w, h, 1, ElementType::UInt32, "1");
-  set_kernel_args(kernel, 0, k, color.buffer, depth.buffer, normal.buffer, instance.buffer, class_id.buffer);
+  const DeviceChannel channels[] = {{"color", sw, sh, 3, {}, ElementType::Float32, "1"},
+                                    {"depth", w, h, 1, {}, ElementType::Float32, "m"},
+                                    {"normal", w, h, 3, {}, ElementType::Float32, "1"},
+                                    {"instance", w, h, 1, {}, ElementType::UInt32, "1"},
+                                    {"class", w, h, 1, {}, ElementType::UInt32, "1"}};
+  kernel.setArg(0, k);
+  for (cl_uint i = 0; i < 5; ++i) {
+    if (!(params_.channels & (1u << i))) {
+      kernel.setArg(1 + i, sizeof(cl_mem), nullptr);
+      continue;
+    }
+    DeviceChannel c = channels[i];
+    c.buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c.size() * sizeof(float));
+    kernel.setArg(1 + i, c.buffer);
+    out.channels.push_back(std::move(c));
+  }
   if (device_->lens_table()) kernel.setArg(6, device_->lens_table);
   else kernel.setArg(6, sizeof(cl_mem), nullptr);
   ctx.scene->set_args(kernel, 7);
@@ -154,11 +170,6 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   const size_t tiles = size_t((sw + tile.w - 1) / tile.w) * ((sh + tile.h - 1) / tile.h);
   dev.launch("camera", kernel, packet_global_range(tiles, dev.packet_width()),
              packet_local_range(dev.packet_width()));
-  out.channels.push_back(std::move(color));
-  out.channels.push_back(std::move(depth));
-  out.channels.push_back(std::move(normal));
-  out.channels.push_back(std::move(instance));
-  out.channels.push_back(std::move(class_id));
 }
 
 }  // namespace sensorcl

@@ -13,6 +13,7 @@
  * | sky         | linear RGB  | (0.5,0.7,1.0)  | radiance of rays that hit nothing within max_range   |
  * | max_range   | m           | 1000           | farther surfaces are misses (> 0)                    |
  * | shadow_eps  | -           | 1e-4           | shadow-ray origin offset along the normal, times (1 + t) m |
+ * | channels    | CameraChannel bits | all five | the channels written (below); any non-empty set |
  *
  * Lights (world frame):
  *   Light::directional(direction, irradiance)  direction = where the light
@@ -83,6 +84,10 @@
  *   "instance" 1 comp, uint32, "1": Scene instance index; kNoId for a miss
  *   "class"    1 comp, uint32, "1": that instance's Scene::instance(i).class_id
  *              (exact up to 2^24: the kernel writes floats); kNoId for a miss
+ * Only the channels in `channels` are made: the frame lacks the others, and
+ * the kernel neither writes them nor computes what only they need (without
+ * "color": no shadow rays, no albedo; without "color" and "normal": no
+ * normals). The channels written are the same values either way.
  * depth / normal / instance / class are NOT averaged: they come from one
  * sample per pixel (the same one for all four), sub-sample (s/2, s/2), i.e.
  * the point (u + (s/2 + 0.5)/s, v + (s/2 + 0.5)/s): the pixel centre for odd
@@ -96,11 +101,13 @@
  *   auto cam = std::make_shared<Camera>("front", Mount{car, pose}, SensorTiming{.rate = 30, .window = 0.005}, p);
  *
  * Work estimate (rays_per_frame): (s w) (s h) primary rays plus one shadow
- * ray each per light, an upper bound (misses and unlit lanes cast none);
+ * ray each per light (with "color" among the channels), an upper bound
+ * (misses and unlit lanes cast none);
  * exposure, colours and textures add none.
  *
  * Bad parameters (sizes, supersample 0 or too large, a lens make_lens
- * rejects, more than 4 lights, non-finite values, max_range <= 0) throw
+ * rejects, more than 4 lights, non-finite values, max_range <= 0, channels
+ * empty or with unknown bits) throw
  * sensorcl::Error from the constructor and validate().
  */
 #include <memory>
@@ -129,6 +136,18 @@ struct SENSORCL_API Light {
   }
 };
 
+// The channels a camera writes (CameraParams::channels: a bit set, any
+// non-empty one). The kernel is built for the set and writes nothing else,
+// so a camera that only needs "color" spends nothing on the other four.
+enum CameraChannel : uint32_t {
+  kCameraColor = 1u << 0,
+  kCameraDepth = 1u << 1,
+  kCameraNormal = 1u << 2,
+  kCameraInstance = 1u << 3,
+  kCameraClass = 1u << 4,
+};
+constexpr uint32_t kCameraAllChannels = kCameraColor | kCameraDepth | kCameraNormal | kCameraInstance | kCameraClass;
+
 struct SENSORCL_API CameraParams {
   uint32_t width = 640;
   uint32_t height = 360;
@@ -139,6 +158,7 @@ struct SENSORCL_API CameraParams {
   Eigen::Vector3d sky{0.5, 0.7, 1.0};
   double max_range = 1000.0;
   double shadow_eps = 1e-4;
+  uint32_t channels = kCameraAllChannels;  // CameraChannel bits: the channels written
 };
 
 constexpr uint32_t kCameraMaxLights = 4;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -598,4 +599,55 @@ TEST_CASE("camera: on a mesh with vertex normals shading and the normal channel 
       ++checked;
     }
   CHECK(checked > 200);
+}
+
+TEST_CASE("camera: channels - a camera writes only the channels asked for, each the same bytes as with all five") {
+  Scene scene;
+  scene.add_instance(scene.add_mesh(coloured(make_plane(100, 100), {0.6f, 0.4f, 0.2f}), "ground"));
+  scene.add_instance(scene.add_mesh(make_box({0.3f, 0.3f, 0.05f}), "box"), at(0, 0, 1));
+  const char* names[] = {"color", "depth", "normal", "instance", "class"};
+  for (uint32_t s : {1u, 2u}) {
+    CAPTURE(s);
+    CameraParams p;
+    p.width = 40;
+    p.height = 30;
+    p.supersample = s;
+    p.lights.push_back(Light::directional({0.4, 0.1, -1}, {2, 2, 2}));
+    p.ambient = {0.1, 0.1, 0.1};
+    const Frame all = render(scene, p, looking_down(2.0));
+    for (uint32_t outputs : {uint32_t(kCameraColor), uint32_t(kCameraDepth | kCameraInstance),
+                             uint32_t(kCameraNormal), uint32_t(kCameraClass | kCameraColor)}) {
+      CAPTURE(outputs);
+      p.channels = outputs;
+      const Frame some = render(scene, p, looking_down(2.0));
+      size_t expected = 0;
+      for (uint32_t i = 0; i < 5; ++i) {
+        CAPTURE(names[i]);
+        const Channel* c = some.find(names[i]);
+        if (!(outputs & (1u << i))) {
+          CHECK(c == nullptr);
+          continue;
+        }
+        ++expected;
+        REQUIRE(c != nullptr);
+        const Channel& ref = channel(all, names[i]);
+        CHECK(c->width == ref.width);
+        CHECK(c->height == ref.height);
+        CHECK(c->type() == ref.type());
+        REQUIRE(c->byte_size() == ref.byte_size());
+        CHECK(std::memcmp(c->data(), ref.data(), ref.byte_size()) == 0);
+      }
+      CHECK(some.channels.size() == expected);
+    }
+  }
+  // Without colour no shadow rays are counted; an empty or unknown set is refused.
+  CameraParams p;
+  p.lights.push_back(Light::directional({0, 0, -1}, {1, 1, 1}));
+  CHECK(Camera("c", Mount{}, SensorTiming{}, p).rays_per_frame() == 2ull * 640 * 360);
+  p.channels = kCameraDepth;
+  CHECK(Camera("c", Mount{}, SensorTiming{}, p).rays_per_frame() == 640ull * 360);
+  p.channels = 0;
+  CHECK_THROWS_WITH_AS(Camera("c", Mount{}, SensorTiming{}, p), doctest::Contains("channels"), Error);
+  p.channels = 64;
+  CHECK_THROWS_WITH_AS(Camera("c", Mount{}, SensorTiming{}, p), doctest::Contains("channels"), Error);
 }

@@ -76,6 +76,7 @@ const char* kAllKeys = R"({
      "outputs": {"files": true, "mcap": true, "preview_every": 0}},
     {"name": "cam", "type": "camera", "mount": {"body": "car", "xyz_m": [1, 0, 1.5], "quaternion_wxyz": [1, 0, 0, 0]},
      "params": {"width_px": 64, "height_px": 32, "supersample": 2, "max_range_m": 500, "shadow_eps": 1e-4,
+                "channels": ["color", "depth", "normal", "instance"],
                 "ambient_rgb": [0.1, 0.1, 0.1], "sky_rgb": [0.5, 0.6, 0.7],
                 "lens": {"model": "brown_conrady", "hfov_deg": 70, "k1": -0.1, "k2": 0.01, "k3": 0, "k4": 0, "p1": 0, "p2": 0},
                 "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance_rgb": [2, 2, 2]},
@@ -213,6 +214,8 @@ TEST_CASE("scenario: values reach the C++ structs, and absent keys keep the C++ 
   CHECK(gps.params().latitude == 43);
   CHECK(gps.params().noise.markov_time == 30);
   CHECK(s->run.seed == 7);
+  const auto& cam = dynamic_cast<const Camera&>(*s->sensors[1].sensor);
+  CHECK(cam.params().channels == (kCameraColor | kCameraDepth | kCameraNormal | kCameraInstance));
   CHECK(s->run.mcap_compression == McapCompression::Zstd);
   CHECK(s->run.mcap_images == ros2::ImageFormat::Png);
   CHECK(s->bodies.size() == 5);
@@ -237,6 +240,7 @@ TEST_CASE("scenario: values reach the C++ structs, and absent keys keep the C++ 
   CHECK(cp.width == cd.width);
   CHECK(cp.lens.hfov == doctest::Approx(cd.lens.hfov));
   CHECK(cp.sky == cd.sky);
+  CHECK(cp.channels == kCameraAllChannels);
   CHECK(d->sensors[0].sensor->timing().rate == SensorTiming{}.rate);
   CHECK(d->run.duration_s == ScenarioRunSettings{}.duration_s);
 }
@@ -322,6 +326,10 @@ TEST_CASE("scenario: bad files fail with the file, the JSON path and the reason"
        "bad.json: /scene/objects/0", "broken.obj: line 1: face refers to vertex 3"},
       {"missing mesh", R"({"sensorcl": 1, "scene": {"objects": [{"mesh": {"file": "nope.obj"}}]}, "rig": {"sensors": []}})",
        "bad.json: /scene/objects/0/mesh/file", "file not found"},
+      {"an unknown camera channel", small_scenario("[{\"name\": \"c\", \"type\": \"camera\", \"mount\": {\"body\": \"car\"}, \"params\": {\"channels\": [\"color\", \"albedo\"]}}]"),
+       "bad.json: /rig/sensors/0/params/channels", "unknown channel \"albedo\""},
+      {"a camera channel named twice", small_scenario("[{\"name\": \"c\", \"type\": \"camera\", \"mount\": {\"body\": \"car\"}, \"params\": {\"channels\": [\"depth\", \"depth\"]}}]"),
+       "bad.json: /rig/sensors/0/params/channels", "named twice"},
       {"unknown body", small_scenario("[{\"name\": \"l\", \"type\": \"lidar\", \"mount\": {\"body\": \"truck\"}}]"),
        "bad.json: /rig/sensors/0/mount/body", "no body named \"truck\""},
       {"unknown preset", small_scenario("[{\"name\": \"l\", \"preset\": \"HDL-99\", \"mount\": {\"body\": \"car\"}}]"),

@@ -166,6 +166,29 @@ std::shared_ptr<Sensor> make_lidar(EntryParts& e) {
   return std::make_shared<Lidar>(e.name, e.mount, e.timing, p);
 }
 
+// "channels": a non-empty list of the camera's channel names, each once.
+uint32_t read_camera_channels(JsonObject& o) {
+  static const std::pair<const char*, uint32_t> kNames[] = {{"color", kCameraColor},
+                                                            {"depth", kCameraDepth},
+                                                            {"normal", kCameraNormal},
+                                                            {"instance", kCameraInstance},
+                                                            {"class", kCameraClass}};
+  const char* known = " (color, depth, normal, instance, class)";
+  const Json* list = o.raw("channels");
+  if (!list) return kCameraAllChannels;
+  if (!list->is_array() || list->empty()) o.fail("channels", std::string("expected a non-empty list of channels").append(known));
+  uint32_t bits = 0;
+  for (const Json& v : *list) {
+    uint32_t bit = 0;
+    for (const auto& [name, b] : kNames)
+      if (v.is_string() && v.get<std::string>() == name) bit = b;
+    if (!bit) o.fail("channels", std::string("unknown channel ").append(v.dump()).append(known));
+    if (bits & bit) o.fail("channels", std::string("channel ").append(v.dump()).append(" named twice"));
+    bits |= bit;
+  }
+  return bits;
+}
+
 std::shared_ptr<Sensor> make_camera(EntryParts& e) {
   CameraParams p;
   JsonObject& o = e.params;
@@ -178,6 +201,7 @@ std::shared_ptr<Sensor> make_camera(EntryParts& e) {
   o.read("sky_rgb", p.sky, Bounds::non_negative());
   o.read("max_range_m", p.max_range, Bounds::positive());
   o.read("shadow_eps", p.shadow_eps, Bounds::non_negative());
+  p.channels = read_camera_channels(o);
   return std::make_shared<Camera>(e.name, e.mount, e.timing, p);
 }
 
