@@ -15,8 +15,10 @@
 //             shadow ray towards it (rtcOccluded16), from the hit point moved
 //             shadow_eps (1 + t) along the normal facing the ray, as the
 //             kernel does. Only traversal: no shading, no outputs.
-// Prints `ratio camera-budget <SensorCL / Embree>` (target <= 1.25) and the
-// hit fractions of both (a check that they trace the same scene).
+// Prints `ratio camera-budget <SensorCL / Embree>` (target <= 1.25) with all
+// five channels (the default), `ratio camera-budget-color` for a camera that
+// writes only "color" (CameraParams::channels), and the hit fractions of both
+// engines (a check that they trace the same scene).
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -125,7 +127,7 @@ EmbreeFrame embree_frame(const EmbreeScene& es, const std::vector<Ray>& rays, co
 #endif
 
 // SensorCL's camera kernel seconds per frame over `frames` frames, and the
-// fraction of pixels of the last frame that hit something.
+// fraction of pixels of the last frame that hit something (NaN without depth).
 std::pair<double, double> sensorcl_frames(const Scene& scene, DeviceSet& devices, const CameraParams& p,
                                           const Pose& pose, int frames) {
   World world;
@@ -147,9 +149,10 @@ std::pair<double, double> sensorcl_frames(const Scene& scene, DeviceSet& devices
     auto it = s.find("camera");
     return it == s.end() ? 0.0 : it->second.seconds;
   };
-  double hit = 0;
-  if (auto f = camera->output().newest()) {
+  double hit = NAN;
+  if (auto f = camera->output().newest(); f && f->find("depth")) {
     const auto depth = f->channel("depth").floats();
+    hit = 0;
     for (float d : depth) hit += std::isfinite(d) ? 1 : 0;
     hit /= double(depth.size());
   }
@@ -175,18 +178,22 @@ int run_camera_budget(const StudyOptions& opt) {
   const EmbreeScene flat(scene, true);
   findings = "Best frame of each engine over " + std::to_string(rounds) + " interleaved rounds of " +
              std::to_string(frames) + " frames:\n\n";
-  Progress progress("camera-budget", size_t(rounds) * sizes.size() * 2);
+  Progress progress("camera-budget", size_t(rounds) * sizes.size() * 3);
   for (auto [w, h] : sizes) {
     const CameraParams params = sunlit_camera(w, h);
+    CameraParams color_only = params;
+    color_only.channels = kCameraColor;
     const std::vector<Ray> rays = primary_rays(params, pose);
     const Eigen::Vector3f to_sun = -params.lights.at(0).vector.normalized().cast<float>();
-    double ours = INFINITY, ours_hit = 0;
+    double ours = INFINITY, ours_hit = 0, ours_color = INFINITY;
     EmbreeFrame best;
     best.seconds = INFINITY;
     for (int round = 0; round < rounds; ++round) {
       progress.step("sensorcl " + std::to_string(w) + "x" + std::to_string(h));
       const auto [s, hit] = sensorcl_frames(scene, devices, params, pose, frames);
       if (s < ours) ours = s, ours_hit = hit;
+      progress.step("sensorcl colour only " + std::to_string(w) + "x" + std::to_string(h));
+      ours_color = std::min(ours_color, sensorcl_frames(scene, devices, color_only, pose, frames).first);
       progress.step("embree " + std::to_string(w) + "x" + std::to_string(h));
       for (int i = 0; i < frames; ++i) {
         const EmbreeFrame f = embree_frame(flat, rays, to_sun, float(params.shadow_eps));
@@ -197,16 +204,22 @@ int run_camera_budget(const StudyOptions& opt) {
     report.add({"sensorcl", cell(uint64_t(w)), cell(uint64_t(h)), cell(ours * 1e3), cell(uint64_t(rays.size())), "",
                 cell(ours_hit)},
                Measurement{0, ours, double(rays.size() + best.shadow), 1});
+    report.add({"sensorcl-color", cell(uint64_t(w)), cell(uint64_t(h)), cell(ours_color * 1e3),
+                cell(uint64_t(rays.size())), "", ""},
+               Measurement{0, ours_color, double(rays.size() + best.shadow), 1});
     report.add({"embree16", cell(uint64_t(w)), cell(uint64_t(h)), cell(best.seconds * 1e3),
                 cell(uint64_t(best.primary)), cell(uint64_t(best.shadow)), cell(embree_hit)},
                Measurement{0, best.seconds, double(best.primary + best.shadow), 1});
     std::cout << "camera-budget " << w << "x" << h << ": sensorcl " << fixed(ours * 1e3, 2) << " ms per frame (hits "
               << fixed(ours_hit, 4) << "), embree16 " << fixed(best.seconds * 1e3, 2) << " ms for " << best.primary
               << " primary and " << best.shadow << " shadow rays (hits " << fixed(embree_hit, 4) << ")\n";
-    const std::string line = "ratio camera-budget" + (w == sizes.back().first ? std::string() : "-" + std::to_string(w)) +
-                             " " + fixed(ours / best.seconds, 3);
-    std::cout << line << "\n";
-    findings += "    " + line + "\n";
+    const std::string suffix = w == sizes.back().first ? std::string() : "-" + std::to_string(w);
+    for (const auto& [what, seconds] : {std::pair{std::string(), ours}, std::pair{std::string("-color"), ours_color}}) {
+      const std::string line = std::string("ratio camera-budget").append(what).append(suffix).append(" ") +
+                               fixed(seconds / best.seconds, 3);
+      std::cout << line << "\n";
+      findings += "    " + line + "\n";
+    }
   }
 #else
   for (auto [w, h] : sizes) {
@@ -223,7 +236,8 @@ int run_camera_budget(const StudyOptions& opt) {
       "The reference rig's shaded camera (FOV lens 80.7 deg, a sun with shadow rays) standing 2 m above the "
       "reference scene, against Embree 3's 16-wide packets tracing the same primary rays and the shadow rays of the "
       "hits that face the sun, on every hardware thread, the scene flattened. SensorCL's time is the camera "
-      "kernel's (rays, shading, outputs); Embree's is traversal only." +
+      "kernel's (rays, shading, outputs): `sensorcl` writes all five channels (the default), `sensorcl-color` "
+      "only \"color\" (CameraParams::channels); Embree's is traversal only." +
       std::string(opt.quick ? " Quick run." : "");
   report.write_csv(opt.out);
   report.plot(opt.out, PlotSpec{.x = "width", .y = "ms_per_frame", .series = "engine",
