@@ -45,6 +45,15 @@ class SENSORCL_API DeviceFilter : public Filter {
 public:
   // Runs on the device worker's thread; enqueue on ctx.device->queue().
   virtual void enqueue(DeviceFrame& frame, const FilterContext& ctx) = 0;
+  // One filter doing this one and then `next` in a single pass, with the
+  // same output, where this filter knows how (the camera's noise filters
+  // take an encoding after them: the image is read and written once); null
+  // otherwise. Sensor::add_filter asks the chain's last device filter, so a
+  // chain fuses as it is built; the fused filter's name() names both.
+  virtual std::shared_ptr<DeviceFilter> fused_with(const DeviceFilter& next) const {
+    (void)next;
+    return nullptr;
+  }
 };
 
 class SENSORCL_API HostFilter : public Filter {

@@ -37,6 +37,11 @@ Sensor& Sensor::add_filter(std::shared_ptr<Filter> filter) {
     if (!host_filters_.empty())
       throw Error("device filter '" + d->name() + "' added after a host filter: device filters come first",
                   "sensor '" + name_ + "'");
+    if (!device_filters_.empty())
+      if (auto fused = device_filters_.back()->fused_with(*d)) {
+        device_filters_.back() = std::move(fused);
+        return *this;
+      }
     device_filters_.push_back(std::move(d));
   } else if (auto h = std::dynamic_pointer_cast<HostFilter>(filter)) {
     host_filters_.push_back(std::move(h));

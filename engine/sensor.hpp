@@ -60,7 +60,10 @@ public:
   double frame_end(uint64_t k) const { return frame_start(k) + timing_.window; }
   double frame_available(uint64_t k) const { return frame_end(k) + timing_.lag; }
 
-  // Appends a stage. Device filters must all come before host filters.
+  // Appends a stage. Device filters must all come before host filters. A
+  // device filter that the chain's last one fuses with
+  // (DeviceFilter::fused_with) replaces that one by the fused filter, so
+  // device_filters() may hold fewer filters than were added.
   // The chain is fixed at its manager's first update() (device workers
   // read it from then on): later calls throw sensorcl::Error.
   Sensor& add_filter(std::shared_ptr<Filter> filter);

@@ -92,8 +92,38 @@ typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
 #define SCL_MULHI_P(a, b) mul_hi((a), (b))
 #define SCL_MUL_P(a, b) ((a) * (b))
 
+/* The display encodings of clamp(v, 0, 1) (image_gamma, image_srgb, and
+ * image_noise when a noise filter takes the encoding after it), for v of
+ * type T: float or floatP. One expression for every kernel that encodes. */
+#define SCL_ENCODE_NONE 0u
+#define SCL_ENCODE_GAMMA 1u /* v^inv_gamma */
+#define SCL_ENCODE_SRGB 2u  /* IEC 61966-2-1 */
+#define SCL_GAMMA_OF(T, v, inv_gamma) ((v) > 0.0f ? pow((v), (T)(inv_gamma)) : (T)(0.0f))
+#define SCL_SRGB_OF(T, v) ((v) <= 0.0031308f ? 12.92f * (v) : 1.055f * pow((v), (T)(1.0f / 2.4f)) - 0.055f)
+#define SCL_ENCODED(T, v, encoding, inv_gamma) \
+  ((encoding) == SCL_ENCODE_SRGB ? SCL_SRGB_OF(T, v) : SCL_GAMMA_OF(T, v, inv_gamma))
+
+/* image_noise's values i .. i + SCL_PACKET - 1 after the noise, encoded;
+ * values whose component (index % comps) is >= colour_comps (alpha) are
+ * only clamped, as image_srgb does. */
+inline floatP scl_encode_packet(floatP x, size_t i, uint encoding, float inv_gamma, uint comps, uint colour_comps) {
+  const floatP c = clamp(x, 0.0f, 1.0f);
+  const floatP e = SCL_ENCODED(floatP, c, encoding, inv_gamma);
+  if (colour_comps >= comps) return e;
+  const uintP component = ((uintP)((uint)(i % comps)) + SCL_LANES) % comps;
+  return select(e, c, component >= colour_comps);
+}
+
+inline float scl_encode_value(float x, size_t i, uint encoding, float inv_gamma, uint comps, uint colour_comps) {
+  const float c = clamp(x, 0.0f, 1.0f);
+  return i % comps >= colour_comps ? c : SCL_ENCODED(float, c, encoding, inv_gamma);
+}
+
+/* encoding: SCL_ENCODE_NONE, or the encoding that follows the noise in the
+ * chain, applied in the same pass (the values are read and written once);
+ * inv_gamma, comps and colour_comps as image_gamma and image_srgb take them. */
 kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong stream,
-                        ulong frame, uint draw_base) {
+                        ulong frame, uint draw_base, uint encoding, float inv_gamma, uint comps, uint colour_comps) {
   const uint e0 = (uint)get_global_id(0) * SCL_PACKET; /* first element */
   const uint block = e0 / 16, lane0 = e0 % 16;          /* its 64-value block, first lane in it */
   const size_t base = (size_t)block * 64 + lane0;       /* value of (e0, word 0) */
@@ -112,11 +142,15 @@ kernel void image_noise(global float* image, uint count, float sigma1_sq, float 
     global float* v = image + i;
     if (i + SCL_PACKET <= count) {
       const floatP x = SCL_LOADP(v);
-      SCL_STOREP(x + sqrt(sigma2_sq + sigma1_sq * fmax(x, 0.0f)) * z[k], v);
+      const floatP y = x + sqrt(sigma2_sq + sigma1_sq * fmax(x, 0.0f)) * z[k];
+      SCL_STOREP(encoding ? scl_encode_packet(y, i, encoding, inv_gamma, comps, colour_comps) : y, v);
     } else {
       float zs[SCL_PACKET];
       SCL_STOREP(z[k], zs);
-      for (uint l = 0; i + l < count; ++l) v[l] += sqrt(sigma2_sq + sigma1_sq * fmax(v[l], 0.0f)) * zs[l];
+      for (uint l = 0; i + l < count; ++l) {
+        const float y = v[l] + sqrt(sigma2_sq + sigma1_sq * fmax(v[l], 0.0f)) * zs[l];
+        v[l] = encoding ? scl_encode_value(y, i + l, encoding, inv_gamma, comps, colour_comps) : y;
+      }
     }
   }
 }
@@ -125,8 +159,7 @@ kernel void image_noise(global float* image, uint count, float sigma1_sq, float 
 kernel void image_gamma(global float* image, uint count, float inv_gamma) {
   const uint i = (uint)get_global_id(0);
   if (i >= count) return;
-  const float v = clamp(image[i], 0.0f, 1.0f);
-  image[i] = v > 0.0f ? pow(v, inv_gamma) : 0.0f;
+  image[i] = scl_encode_value(image[i], i, SCL_ENCODE_GAMMA, inv_gamma, 1, 1);
 }
 
 /* sRGB transfer function (IEC 61966-2-1) in place, on clamp(v, 0, 1);
@@ -134,12 +167,7 @@ kernel void image_gamma(global float* image, uint count, float inv_gamma) {
 kernel void image_srgb(global float* image, uint count, uint comps, uint colour_comps) {
   const uint i = (uint)get_global_id(0);
   if (i >= count) return;
-  const float v = clamp(image[i], 0.0f, 1.0f);
-  if (i % comps >= colour_comps) {
-    image[i] = v;
-    return;
-  }
-  image[i] = v <= 0.0031308f ? 12.92f * v : 1.055f * pow(v, 1.0f / 2.4f) - 0.055f;
+  image[i] = scl_encode_value(image[i], i, SCL_ENCODE_SRGB, 0.0f, comps, colour_comps);
 }
 
 /* Weighted sum of the first three components into one. */

@@ -144,15 +144,78 @@ void Resize::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
 // --- Noise -----------------------------------------------------------------------
 
 namespace {
-void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, float s1sq, float s2sq, const FilterContext& ctx,
-                   uint32_t draw_base, const char* label) {
+
+// A noise filter's draw: variance s2sq + s1sq max(v, 0), keyed by draw_base.
+struct NoisePass {
+  float s1sq = 0, s2sq = 0;
+  uint32_t draw_base = 0;
+  const char* label = "";
+};
+
+// The encoding a noise pass applies after the noise (kernels/image.cl
+// SCL_ENCODE_*): none, Gamma's or SrgbEncode's.
+enum class Encoding : cl_uint { None = 0, Gamma = 1, Srgb = 2 };
+struct EncodePass {
+  Encoding encoding = Encoding::None;
+  float inv_gamma = 1.0f;
+};
+
+void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, const NoisePass& noise, const EncodePass& encode,
+                   const FilterContext& ctx, const char* label) {
   const size_t count = c.size();
-  set_kernel_args(k, 0, c.buffer, cl_uint(count), s1sq, s2sq, cl_ulong(ctx.stream), cl_ulong(ctx.frame),
-                  cl_uint(draw_base));
+  // As image_gamma (every value) and image_srgb (a 4th component only clamped) take them.
+  const bool srgb = encode.encoding == Encoding::Srgb;
+  const cl_uint comps = srgb ? c.components : 1, colour_comps = srgb && c.components == 4 ? 3 : comps;
+  set_kernel_args(k, 0, c.buffer, cl_uint(count), noise.s1sq, noise.s2sq, cl_ulong(ctx.stream), cl_ulong(ctx.frame),
+                  cl_uint(noise.draw_base), cl_uint(encode.encoding), encode.inv_gamma, comps, colour_comps);
   // 16 Philox elements per 64 values (kernels/image.cl), packet_width of them per work-item.
   const size_t elements = (count + 63) / 64 * 16, width = dev.packet_width();
   dev.launch(label, k, global_for(elements / width), cl::NDRange(kGroup));
 }
+
+NoisePass gaussian_pass(float sigma, uint32_t stage) {
+  return {0.0f, sigma * sigma, noise_draw_base(kGaussianNoiseKind, stage), "gaussian noise"};
+}
+
+NoisePass pixel_dependent_pass(float sigma1, float sigma2, uint32_t stage) {
+  return {sigma1 * sigma1, sigma2 * sigma2, noise_draw_base(kPixelDependentNoiseKind, stage), "pixel-dependent noise"};
+}
+
+// A noise filter and the encoding after it in one pass (fused_with).
+class NoiseThenEncode final : public ImageDeviceFilter {
+public:
+  NoiseThenEncode(std::string channel, std::string name, NoisePass noise, EncodePass encode)
+      : ImageDeviceFilter(std::move(channel)), name_(std::move(name)), noise_(noise), encode_(encode) {
+    label_ = std::string(noise.label).append(encode.encoding == Encoding::Srgb ? " + srgb encode" : " + gamma");
+  }
+  std::string name() const override { return name_; }
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override {
+    DeviceChannel& c = target(frame);
+    if (c.components > 1024) fail("more than 1024 components");
+    std::lock_guard lock(mutex_);
+    enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, noise_, encode_, ctx, label_.c_str());
+  }
+
+private:
+  std::string name_, label_;
+  NoisePass noise_;
+  EncodePass encode_;
+};
+
+// The fused filter of a noise filter (`self`, pass `noise`) and `next`, or
+// null: only an encoding on the same channel fuses, and only real noise.
+std::shared_ptr<DeviceFilter> fuse_noise(const ImageDeviceFilter& self, const NoisePass& noise,
+                                         const DeviceFilter& next) {
+  if (noise.s1sq == 0.0f && noise.s2sq == 0.0f) return nullptr;
+  EncodePass encode;
+  const auto* image = dynamic_cast<const ImageDeviceFilter*>(&next);
+  if (!image || image->channel() != self.channel()) return nullptr;
+  if (dynamic_cast<const SrgbEncode*>(&next)) encode.encoding = Encoding::Srgb;
+  else if (const auto* g = dynamic_cast<const Gamma*>(&next)) encode = {Encoding::Gamma, 1.0f / g->gamma()};
+  else return nullptr;
+  return std::make_shared<NoiseThenEncode>(self.channel(), self.name() + " + " + next.name(), noise, encode);
+}
+
 }  // namespace
 
 GaussianNoise::GaussianNoise(double sigma, std::string channel, uint32_t stage)
@@ -167,8 +230,12 @@ void GaussianNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, 0.0f, sigma_ * sigma_, ctx,
-                noise_draw_base(kGaussianNoiseKind, stage_), "gaussian noise");
+  const NoisePass noise = gaussian_pass(sigma_, stage_);
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, noise, {}, ctx, noise.label);
+}
+
+std::shared_ptr<DeviceFilter> GaussianNoise::fused_with(const DeviceFilter& next) const {
+  return fuse_noise(*this, gaussian_pass(sigma_, stage_), next);
 }
 
 PixelDependentNoise::PixelDependentNoise(double sigma1, double sigma2, std::string channel, uint32_t stage)
@@ -186,8 +253,12 @@ void PixelDependentNoise::enqueue(DeviceFrame& frame, const FilterContext& ctx) 
   if (c.components > 1024) fail("more than 1024 components");
   if (sigma1_ == 0.0f && sigma2_ == 0.0f) return;
   std::lock_guard lock(mutex_);
-  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, sigma1_ * sigma1_, sigma2_ * sigma2_, ctx,
-                noise_draw_base(kPixelDependentNoiseKind, stage_), "pixel-dependent noise");
+  const NoisePass noise = pixel_dependent_pass(sigma1_, sigma2_, stage_);
+  enqueue_noise(*ctx.device, device_->kernel(*ctx.device, "image_noise"), c, noise, {}, ctx, noise.label);
+}
+
+std::shared_ptr<DeviceFilter> PixelDependentNoise::fused_with(const DeviceFilter& next) const {
+  return fuse_noise(*this, pixel_dependent_pass(sigma1_, sigma2_, stage_), next);
 }
 
 // --- Encodings -------------------------------------------------------------------

@@ -24,6 +24,12 @@
  * noise filters never clip (a pixel may leave [0, 1]); the encodings and the
  * 8-bit conversions clamp. Zero sigmas launch nothing and change nothing.
  *
+ * Fusion: a noise filter followed in the chain by Gamma or SrgbEncode on the
+ * same channel becomes one filter, "NOISE + ENCODING" (fused_with, applied
+ * by Sensor::add_filter): one kernel reads each value, adds the noise,
+ * encodes and writes it back, with the same bytes as the two passes. A
+ * noise filter with zero sigmas does not fuse (the encoding runs alone).
+ *
  * Randomness: the project's Philox keying (kernels/philox.h) with
  *   (stream, frame) = the FilterContext's, draw = (kind << 24) | (stage << 8),
  *   value i of the channel (pixel-major, component-minor) takes normal
@@ -113,6 +119,7 @@ public:
   explicit GaussianNoise(double sigma, std::string channel = "color", uint32_t stage = 0);
   std::string name() const override;
   void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+  std::shared_ptr<DeviceFilter> fused_with(const DeviceFilter& next) const override;
 
 private:
   float sigma_;
@@ -124,6 +131,7 @@ public:
   PixelDependentNoise(double sigma1, double sigma2, std::string channel = "color", uint32_t stage = 0);
   std::string name() const override;
   void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+  std::shared_ptr<DeviceFilter> fused_with(const DeviceFilter& next) const override;
 
 private:
   float sigma1_, sigma2_;
@@ -135,6 +143,7 @@ public:
   explicit Gamma(double gamma, std::string channel = "color");
   std::string name() const override;
   void enqueue(DeviceFrame& frame, const FilterContext& ctx) override;
+  float gamma() const { return gamma_; }
 
 private:
   float gamma_;

@@ -14,6 +14,7 @@
 #include "sensorcl/engine/sensor_manager.hpp"
 #include "sensorcl/kernels/philox.h"
 #include "sensorcl/scene/procedural.hpp"
+#include "sensorcl/sensors/camera.hpp"
 #include "sensorcl/sensors/camera_filters.hpp"
 #include "tests/support.hpp"
 
@@ -304,6 +305,49 @@ TEST_CASE("camera filters: gamma and sRGB encodings follow their formulas") {
   const Channel sa = run(rgba, {std::make_shared<SrgbEncode>()});
   for (uint32_t x = 0; x < 4; ++x) CHECK(sa.at(x, 0, 3) == 0.25f * float(x));
   CHECK(sa.at(2, 0, 0) == doctest::Approx(1.055 * std::pow(0.5, 1 / 2.4) - 0.055).epsilon(1e-5));
+}
+
+TEST_CASE("camera filters: a noise filter and the encoding after it fuse into one pass, with the two passes' bytes") {
+  // The chain fuses as add_filter builds it.
+  const auto chain = [](std::vector<std::shared_ptr<Filter>> filters) {
+    Camera cam("c", Mount{}, SensorTiming{.rate = 10}, CameraParams{});
+    for (auto& f : filters) cam.add_filter(f);
+    std::vector<std::string> names;
+    for (const auto& f : cam.device_filters()) names.push_back(f->name());
+    return names;
+  };
+  using Names = std::vector<std::string>;
+  CHECK(chain({std::make_shared<PixelDependentNoise>(0.03, 0.006), std::make_shared<SrgbEncode>(),
+               std::make_shared<GaussianNoise>(0.01, "color", 1), std::make_shared<Gamma>(2.5)}) ==
+        Names{"pixel-dependent noise sigma1=0.03 sigma2=0.006 + sRGB encode", "gaussian noise sigma=0.01 + gamma 2.5"});
+  // Not fused: another channel, no noise, the encoding first, a filter that is no encoding.
+  CHECK(chain({std::make_shared<GaussianNoise>(0.01), std::make_shared<SrgbEncode>("other")}).size() == 2);
+  CHECK(chain({std::make_shared<GaussianNoise>(0.0), std::make_shared<SrgbEncode>()}).size() == 2);
+  CHECK(chain({std::make_shared<SrgbEncode>(), std::make_shared<GaussianNoise>(0.01)}).size() == 2);
+  CHECK(chain({std::make_shared<GaussianNoise>(0.01), std::make_shared<Grayscale>()}).size() == 2);
+
+  // Bytes: 1, 3 and 4 components (alpha only clamped), a value count that
+  // is no multiple of the packet (the kernel's scalar tail), values below 0
+  // and above 1, each noise with each encoding.
+  for (uint32_t comps : {1u, 3u, 4u}) {
+    CAPTURE(comps);
+    const Frame in = image(37, 11, comps, [](uint32_t x, uint32_t y, uint32_t c) {
+      return -0.1f + 1.2f * float((x * 7 + y * 13 + c * 5) % 97) / 96.0f;
+    });
+    const std::shared_ptr<DeviceFilter> noises[] = {std::make_shared<GaussianNoise>(0.05),
+                                                    std::make_shared<PixelDependentNoise>(0.0325, 0.00627)};
+    const std::shared_ptr<DeviceFilter> encodings[] = {std::make_shared<SrgbEncode>(), std::make_shared<Gamma>(2.2)};
+    for (const auto& noise : noises)
+      for (const auto& encoding : encodings) {
+        CAPTURE(noise->name());
+        CAPTURE(encoding->name());
+        const std::shared_ptr<DeviceFilter> fused = noise->fused_with(*encoding);
+        REQUIRE(fused);
+        const Channel one = run(in, {fused}), two = run(in, {noise, encoding});
+        CHECK(std::memcmp(one.data(), two.data(), two.byte_size()) == 0);
+        CHECK(!std::ranges::equal(one.floats(), run(in, {encoding}).floats()));  // the noise is there
+      }
+  }
 }
 
 TEST_CASE("camera filters: grayscale uses the Rec. 709 weights and gives one component") {
