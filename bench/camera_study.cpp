@@ -387,6 +387,83 @@ int run_camera_size(const StudyOptions& opt) {
   return 0;
 }
 
+// ---- camera-chain (issue 17) ----------------------------------------------------
+
+namespace {
+// SrgbEncode behind a filter the noise cannot fuse with: the two-pass chain.
+class UnfusedSrgb final : public DeviceFilter {
+public:
+  std::string name() const override { return inner_->name(); }
+  void enqueue(DeviceFrame& frame, const FilterContext& ctx) override { inner_->enqueue(frame, ctx); }
+
+private:
+  std::shared_ptr<SrgbEncode> inner_ = std::make_shared<SrgbEncode>();
+};
+}  // namespace
+
+int run_camera_chain(const StudyOptions& opt) {
+  const Size size = opt.quick ? Size{320, 180} : Size{1280, 720};
+  const Reference ref(opt.seed);
+  DeviceSet devices = open_one_device(opt);
+  Device& dev = devices[0];
+  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
+  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  const int rounds = opt.quick ? 1 : 3;
+  const Pose mount = yawed(0, 5 * kPi / 180);
+  // best[fused]: the round with the least device time in the chain's kernels.
+  std::array<Timed, 2> best;
+  std::array<double, 2> best_chain{INFINITY, INFINITY};
+  Progress progress("camera-chain", size_t(rounds) * 2);
+  for (int round = 0; round < rounds; ++round)
+    for (int k = 0; k < 2; ++k) {
+      const int fused = (k + round) % 2;  // alternate which goes first
+      progress.step(std::string(fused ? "fused" : "passes") + " round " + std::to_string(round + 1));
+      Drive drive(ref.scene, devices, spec);
+      auto cam = std::make_shared<Camera>("camera", Mount{drive.vehicle(), mount}, SensorTiming{.rate = kRate},
+                                          shaded(size));
+      cam->add_filter(std::make_shared<PixelDependentNoise>(kSigma1, kSigma2));
+      if (fused) cam->add_filter(std::make_shared<SrgbEncode>());
+      else cam->add_filter(std::make_shared<UnfusedSrgb>());
+      cam->add_filter(std::make_shared<ToRgba8>());
+      if (cam->device_filters().size() != size_t(fused ? 1 : 2))
+        throw Error("the chain has " + std::to_string(cam->device_filters().size()) + " device filters", "camera-chain");
+      drive.add(cam);
+      Timed t = timed_run(drive, dev, spec);
+      const double chain = t.all_kernels() - t.kernel(kCameraKernel);
+      if (chain < best_chain[fused]) best[fused] = t, best_chain[fused] = chain;
+    }
+  StudyReport report("camera-chain", {"chain", "fused", "width", "height", "frames", "camera_kernel_seconds",
+                                      "chain_kernel_seconds", "chain_ms_per_frame", "chain_share", "cores_busy"});
+  std::string ratios;
+  for (int fused = 0; fused < 2; ++fused) {
+    const Timed& t = best[fused];
+    const double cam_s = t.kernel(kCameraKernel), chain_s = best_chain[fused];
+    const double share = chain_s / (cam_s + chain_s);
+    report.add({fused ? "noise+srgb, srgb fused" : "noise, srgb: two passes", fused ? "1" : "0", cell(uint64_t(size.w)),
+                cell(uint64_t(size.h)), cell(t.drive.frames), cell(cam_s), cell(chain_s),
+                cell(1e3 * chain_s / double(std::max<uint64_t>(t.drive.frames, 1))), cell(share), cell(t.cores_busy())},
+               t.drive.measurement);
+    print_ratio(ratios, std::string("ratio camera-chain-share-").append(fused ? "fused-" : "passes-") + size.label() +
+                            " " + fmt(share, 4),
+                "chain kernels / (camera + chain kernels)");
+  }
+  print_ratio(ratios, "ratio camera-chain-fused-vs-passes " + fmt(best_chain[1] / best_chain[0], 3),
+              "device time of the chain's kernels, fused / two passes");
+  report.write_csv(opt.out);
+  report.plot(opt.out, {"fused", "chain_ms_per_frame", "", false, false,
+                        "camera-chain: pixel noise and sRGB, two passes (0) and fused (1)", "fused",
+                        "chain device ms per frame"});
+  report.write_markdown(
+      opt.out,
+      "One 30 Hz " + size.label() + " shaded camera (as camera-size) on the vehicle in the reference scene, with "
+          "the quickstart's chain PixelDependentNoise(0.0325, 0.00627), SrgbEncode, ToRgba8: once as Sensor::"
+          "add_filter fuses it (the noise kernel encodes), once with the encoding as its own pass. " +
+          setup_line(opt, dev, spec.sim_seconds) + " Best of " + std::to_string(rounds) +
+          " interleaved rounds by the chain's device time (every kernel but `camera`).",
+      "Ratios:\n\n" + ratios);
+  return 0;
+}
+
 // ---- camera-supersample (Figure 3.9) ------------------------------------------
 
 int run_camera_supersample(const StudyOptions& opt) {

@@ -27,6 +27,7 @@ const bench::Study kStudies[] = {
     {"camera-count", "1 .. 256 cameras of 1280x720 at 30 Hz on the vehicle in the reference scene (Fig. 3.10)", bench::run_camera_count},
     {"radar", "a radar against a one-sample-per-beam lidar of the same rays (3k to 46k), back to back", bench::run_radar},
     {"weather", "a lidar's frame cost clear, in rain and in fog (1 and 9 samples per beam); fog returns", bench::run_weather},
+    {"camera-chain", "the 1280x720 camera's noise and sRGB encoding, fused into one pass and as two passes", bench::run_camera_chain},
     {"camera-budget", "the 1280x720 sunlit FOV camera's frame against Embree 16-wide packets on the same primary and shadow rays", bench::run_camera_budget},
     {"ranks", "mpirun -np 1..N sensorcl run, one core per rank, on four 9-sample lidars: speed-up, bytes per scene update", bench::run_ranks},
 };

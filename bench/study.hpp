@@ -48,6 +48,7 @@ int run_lidar_rays(const StudyOptions&);
 int run_lidar_count(const StudyOptions&);
 int run_camera_noise(const StudyOptions&);
 int run_camera_size(const StudyOptions&);
+int run_camera_chain(const StudyOptions&);
 int run_camera_supersample(const StudyOptions&);
 int run_camera_count(const StudyOptions&);
 int run_radar(const StudyOptions&);
