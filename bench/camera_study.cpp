@@ -439,7 +439,7 @@ int run_camera_chain(const StudyOptions& opt) {
     const Timed& t = best[fused];
     const double cam_s = t.kernel(kCameraKernel), chain_s = best_chain[fused];
     const double share = chain_s / (cam_s + chain_s);
-    report.add({fused ? "noise+srgb, srgb fused" : "noise, srgb: two passes", fused ? "1" : "0", cell(uint64_t(size.w)),
+    report.add({fused ? "fused" : "two-passes", fused ? "1" : "0", cell(uint64_t(size.w)),
                 cell(uint64_t(size.h)), cell(t.drive.frames), cell(cam_s), cell(chain_s),
                 cell(1e3 * chain_s / double(std::max<uint64_t>(t.drive.frames, 1))), cell(share), cell(t.cores_busy())},
                t.drive.measurement);

@@ -99,7 +99,10 @@ typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
 #define SCL_ENCODE_GAMMA 1u /* v^inv_gamma */
 #define SCL_ENCODE_SRGB 2u  /* IEC 61966-2-1 */
 #define SCL_GAMMA_OF(T, v, inv_gamma) ((v) > 0.0f ? pow((v), (T)(inv_gamma)) : (T)(0.0f))
-#define SCL_SRGB_OF(T, v) ((v) <= 0.0031308f ? 12.92f * (v) : 1.055f * pow((v), (T)(1.0f / 2.4f)) - 0.055f)
+/* sRGB's v^(1/2.4) as v^(1/4) v^(1/6) = sqrt(sqrt(v)) cbrt(sqrt(v)), a few
+ * ulps from pow: PoCL's pow costs five times the noise kernel per value. */
+#define SCL_SRGB_OF(T, v) \
+  ((v) <= 0.0031308f ? 12.92f * (v) : 1.055f * (sqrt(sqrt(v)) * cbrt(sqrt(v))) - 0.055f)
 #define SCL_ENCODED(T, v, encoding, inv_gamma) \
   ((encoding) == SCL_ENCODE_SRGB ? SCL_SRGB_OF(T, v) : SCL_GAMMA_OF(T, v, inv_gamma))
 

@@ -14,7 +14,7 @@
  * | GaussianNoise(sigma)         | device | sigma >= 0      | AWGN: v + sigma z, per pixel and component               |
  * | PixelDependentNoise(s1, s2)  | device | s1, s2 >= 0     | eq. 3.5: v + z sqrt(max(v, 0) s1^2 + s2^2)               |
  * | Gamma(g)                     | device | g > 0           | clamp(v, 0, 1)^(1/g) (display encoding, g = 2.2 typical) |
- * | SrgbEncode()                 | device | -               | sRGB transfer function on clamp(v, 0, 1); a 4th (alpha) component only clamped |
+ * | SrgbEncode()                 | device | -               | sRGB transfer function on clamp(v, 0, 1), v^(1/2.4) as sqrt(sqrt v) cbrt(sqrt v) (within 2e-7 of the exact curve); a 4th (alpha) component only clamped |
  * | Grayscale()                  | device | -               | Rec. 709 weights 0.2126 R + 0.7152 G + 0.0722 B; 3 or 4 components in, 1 out |
  * | JpegArtifacts(q)             | host   | q in 1..100     | libjpeg-turbo encode + decode (4:2:0) of round(255 clamp(v, 0, 1)); back as k / 255 |
  * | ToRgba8()                    | host   | -               | adds channel "rgba8": uint8, 4 components, round(255 clamp(v, 0, 1)) |

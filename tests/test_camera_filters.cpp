@@ -300,6 +300,30 @@ TEST_CASE("camera filters: gamma and sRGB encodings follow their formulas") {
     const double srgb = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
     CHECK(s.floats()[i] == doctest::Approx(srgb).epsilon(1e-5).scale(1e-6));
   }
+  // The device's curve (kernels/image.cl: pow-free) against the exact one
+  // on 2^20 values over [0, 1]: within a few float ulps, and its 8-bit
+  // level is the exact curve's wherever the exact value is not within 1e-4
+  // of a rounding boundary (k + 1/2) / 255; there it is at most one level off.
+  const Frame dense = image(1024, 1024, 1, [](uint32_t x, uint32_t y, uint32_t) {
+    return float(y * 1024 + x) / float(1024 * 1024 - 1);
+  });
+  const Channel ds = run(dense, {std::make_shared<SrgbEncode>()});
+  const auto& dv = dense.channels[0].floats();
+  double worst = 0;
+  size_t off_by_one = 0;
+  for (size_t i = 0; i < dv.size(); ++i) {
+    const double x = dv[i], exact = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
+    worst = std::max(worst, std::abs(double(ds.floats()[i]) - exact));
+    const long level = std::lround(255.0 * double(ds.floats()[i])), exact_level = std::lround(255.0 * exact);
+    const double to_boundary = std::abs(std::abs(255.0 * exact - std::floor(255.0 * exact)) - 0.5);
+    if (level != exact_level) {
+      ++off_by_one;
+      CHECK(std::abs(level - exact_level) == 1);
+      CHECK(to_boundary < 1e-4);
+    }
+  }
+  CHECK(worst < 5e-7);
+  CHECK(off_by_one < 50);
   // RGBA: alpha stays linear.
   const Frame rgba = image(4, 1, 4, [](uint32_t x, uint32_t, uint32_t) { return 0.25f * float(x); });
   const Channel sa = run(rgba, {std::make_shared<SrgbEncode>()});
