@@ -92,8 +92,8 @@ typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
 #define SCL_MULHI_P(a, b) mul_hi((a), (b))
 #define SCL_MUL_P(a, b) ((a) * (b))
 
-/* The display encodings of clamp(v, 0, 1) (image_gamma, image_srgb, and
- * image_noise when a noise filter takes the encoding after it), for v of
+/* The display encodings of clamp(v, 0, 1) (image_encode, and image_noise
+ * when a noise filter takes the encoding after it), for v of
  * type T: float or floatP. One expression for every kernel that encodes. */
 #define SCL_ENCODE_NONE 0u
 #define SCL_ENCODE_GAMMA 1u /* v^inv_gamma */
@@ -106,9 +106,9 @@ typedef SCL_IMG_CAT(float, SCL_PACKET) floatP;
 #define SCL_ENCODED(T, v, encoding, inv_gamma) \
   ((encoding) == SCL_ENCODE_SRGB ? SCL_SRGB_OF(T, v) : SCL_GAMMA_OF(T, v, inv_gamma))
 
-/* image_noise's values i .. i + SCL_PACKET - 1 after the noise, encoded;
+/* Values i .. i + SCL_PACKET - 1 encoded (image_encode, image_noise);
  * values whose component (index % comps) is >= colour_comps (alpha) are
- * only clamped, as image_srgb does. */
+ * only clamped. */
 inline floatP scl_encode_packet(floatP x, size_t i, uint encoding, float inv_gamma, uint comps, uint colour_comps) {
   const floatP c = clamp(x, 0.0f, 1.0f);
   const floatP e = SCL_ENCODED(floatP, c, encoding, inv_gamma);
@@ -124,7 +124,7 @@ inline float scl_encode_value(float x, size_t i, uint encoding, float inv_gamma,
 
 /* encoding: SCL_ENCODE_NONE, or the encoding that follows the noise in the
  * chain, applied in the same pass (the values are read and written once);
- * inv_gamma, comps and colour_comps as image_gamma and image_srgb take them. */
+ * inv_gamma, comps and colour_comps as image_encode takes them. */
 kernel void image_noise(global float* image, uint count, float sigma1_sq, float sigma2_sq, ulong stream,
                         ulong frame, uint draw_base, uint encoding, float inv_gamma, uint comps, uint colour_comps) {
   const uint e0 = (uint)get_global_id(0) * SCL_PACKET; /* first element */
@@ -158,19 +158,21 @@ kernel void image_noise(global float* image, uint count, float sigma1_sq, float 
   }
 }
 
-/* Power-law encoding in place: v = clamp(v, 0, 1)^inv_gamma. */
-kernel void image_gamma(global float* image, uint count, float inv_gamma) {
-  const uint i = (uint)get_global_id(0);
+/* Gamma (SCL_ENCODE_GAMMA: clamp(v, 0, 1)^inv_gamma, every value) or the
+ * sRGB curve (SCL_ENCODE_SRGB on clamp(v, 0, 1); components >= colour_comps,
+ * alpha, only clamped), in place. A work-item encodes SCL_PACKET contiguous
+ * values as one vector: one value per work-item is not vectorised by PoCL
+ * and cost 20 ns a value. */
+kernel void image_encode(global float* image, uint count, uint encoding, float inv_gamma, uint comps,
+                         uint colour_comps) {
+  const size_t i = (size_t)get_global_id(0) * SCL_PACKET;
   if (i >= count) return;
-  image[i] = scl_encode_value(image[i], i, SCL_ENCODE_GAMMA, inv_gamma, 1, 1);
-}
-
-/* sRGB transfer function (IEC 61966-2-1) in place, on clamp(v, 0, 1);
- * components >= colour_comps (alpha) are only clamped. */
-kernel void image_srgb(global float* image, uint count, uint comps, uint colour_comps) {
-  const uint i = (uint)get_global_id(0);
-  if (i >= count) return;
-  image[i] = scl_encode_value(image[i], i, SCL_ENCODE_SRGB, 0.0f, comps, colour_comps);
+  global float* v = image + i;
+  if (i + SCL_PACKET <= count) {
+    SCL_STOREP(scl_encode_packet(SCL_LOADP(v), i, encoding, inv_gamma, comps, colour_comps), v);
+    return;
+  }
+  for (uint l = 0; i + l < count; ++l) v[l] = scl_encode_value(v[l], i + l, encoding, inv_gamma, comps, colour_comps);
 }
 
 /* Weighted sum of the first three components into one. */

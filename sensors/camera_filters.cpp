@@ -160,12 +160,24 @@ struct EncodePass {
   float inv_gamma = 1.0f;
 };
 
+// The components an encoding treats as colour (kernels/image.cl): Gamma
+// every value, sRGB all but a 4th (alpha) component.
+std::pair<cl_uint, cl_uint> encoded_components(const DeviceChannel& c, const EncodePass& encode) {
+  if (encode.encoding != Encoding::Srgb) return {1, 1};
+  return {c.components, c.components == 4 ? 3 : c.components};
+}
+
+void enqueue_encode(Device& dev, cl::Kernel& k, DeviceChannel& c, const EncodePass& encode, const char* label) {
+  const auto [comps, colour_comps] = encoded_components(c, encode);
+  set_kernel_args(k, 0, c.buffer, cl_uint(c.size()), cl_uint(encode.encoding), encode.inv_gamma, comps, colour_comps);
+  const size_t width = dev.packet_width();  // values per work-item
+  dev.launch(label, k, global_for((c.size() + width - 1) / width), cl::NDRange(kGroup));
+}
+
 void enqueue_noise(Device& dev, cl::Kernel& k, DeviceChannel& c, const NoisePass& noise, const EncodePass& encode,
                    const FilterContext& ctx, const char* label) {
   const size_t count = c.size();
-  // As image_gamma (every value) and image_srgb (a 4th component only clamped) take them.
-  const bool srgb = encode.encoding == Encoding::Srgb;
-  const cl_uint comps = srgb ? c.components : 1, colour_comps = srgb && c.components == 4 ? 3 : comps;
+  const auto [comps, colour_comps] = encoded_components(c, encode);
   set_kernel_args(k, 0, c.buffer, cl_uint(count), noise.s1sq, noise.s2sq, cl_ulong(ctx.stream), cl_ulong(ctx.frame),
                   cl_uint(noise.draw_base), cl_uint(encode.encoding), encode.inv_gamma, comps, colour_comps);
   // 16 Philox elements per 64 values (kernels/image.cl), packet_width of them per work-item.
@@ -271,23 +283,18 @@ std::string Gamma::name() const { return "gamma " + num(gamma_); }
 
 void Gamma::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
-  Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = device_->kernel(dev, "image_gamma");
-  set_kernel_args(k, 0, c.buffer, cl_uint(c.size()), 1.0f / gamma_);
-  dev.launch("gamma", k, global_for(c.size()), cl::NDRange(kGroup));
+  enqueue_encode(*ctx.device, device_->kernel(*ctx.device, "image_encode"), c, {Encoding::Gamma, 1.0f / gamma_},
+                 "gamma");
 }
 
 SrgbEncode::SrgbEncode(std::string channel) : ImageDeviceFilter(std::move(channel)) {}
 
 void SrgbEncode::enqueue(DeviceFrame& frame, const FilterContext& ctx) {
   DeviceChannel& c = target(frame);
-  Device& dev = *ctx.device;
   std::lock_guard lock(mutex_);
-  cl::Kernel& k = device_->kernel(dev, "image_srgb");
-  set_kernel_args(k, 0, c.buffer, cl_uint(c.size()), cl_uint(c.components),
-                  cl_uint(c.components == 4 ? 3 : c.components));
-  dev.launch("srgb encode", k, global_for(c.size()), cl::NDRange(kGroup));
+  enqueue_encode(*ctx.device, device_->kernel(*ctx.device, "image_encode"), c, {Encoding::Srgb, 1.0f},
+                 "srgb encode");
 }
 
 Grayscale::Grayscale(std::string channel) : ImageDeviceFilter(std::move(channel)) {}
