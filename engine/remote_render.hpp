@@ -57,6 +57,7 @@ FrameOutput decode_output(std::span<const uint8_t> bytes, const Sensor& sensor);
 class RemoteDevices {
 public:
   virtual ~RemoteDevices() = default;
+  // One per device, fixed for the manager's life (it reads them once, at construction).
   virtual std::vector<std::string> labels() const = 0;
   // A queue on remote device `index` (0 is the first after the local ones).
   virtual std::unique_ptr<RenderQueue> open(size_t index) = 0;

@@ -45,6 +45,7 @@ struct SensorManager::Pending {
 SensorManager::SensorManager(const Scene& scene, const WorldView& world, DeviceSet& devices, ManagerOptions options)
     : scene_(scene), world_(world), devices_(devices), options_(options),
       pending_(std::make_unique<std::deque<Pending>>()), last_time_(world.time()) {
+  if (options_.remote_devices) remote_labels_ = options_.remote_devices->labels();
   if (device_count() == 0) throw Error("the device set is empty", "SensorManager");
   if (options.max_frames_per_update == 0) throw Error("max_frames_per_update must be at least 1", "SensorManager");
   if (!(options.progress_interval >= 0) || !std::isfinite(options.progress_interval))
@@ -375,11 +376,11 @@ void SensorManager::report_progress(bool final) {
 }
 
 size_t SensorManager::device_count() const {
-  return devices_.size() + (options_.remote_devices ? options_.remote_devices->labels().size() : 0);
+  return devices_.size() + remote_labels_.size();
 }
 
 std::string SensorManager::device_label(size_t d) const {
-  return d < devices_.size() ? devices_[d].label() : options_.remote_devices->labels().at(d - devices_.size());
+  return d < devices_.size() ? devices_[d].label() : remote_labels_.at(d - devices_.size());
 }
 
 std::vector<DeviceReport> SensorManager::report() const {

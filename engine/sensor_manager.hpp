@@ -120,6 +120,7 @@ private:
   const WorldView& world_;
   DeviceSet& devices_;
   ManagerOptions options_;
+  std::vector<std::string> remote_labels_;  // options_.remote_devices->labels(), read once
   std::vector<std::shared_ptr<Sensor>> sensors_;
   std::vector<Attachment> attachments_;
   std::vector<BodyId> tracked_;  // bodies whose states are recorded
