@@ -69,37 +69,21 @@ EmbreeFrame embree_frame(const EmbreeScene& es, const std::vector<Ray>& rays, co
   std::vector<Ray> shadows(rays.size());
   std::vector<char> lit(rays.size(), 0);
   const auto t0 = Clock::now();
-  parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (size_t p = b; p < e; p += 16) {
-      alignas(64) RTCRayHit16 rh;
-      alignas(64) int valid[16];
-      for (int l = 0; l < 16; ++l) {
-        valid[l] = p + l < e ? -1 : 0;
-        put_lane(rh.ray, l, rays[std::min(p + l, e - 1)]);
-        rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
-      }
-      rtcIntersect16(valid, es.top, &ctx, &rh);
-      for (int l = 0; l < 16 && p + l < e; ++l) {
-        if (rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) continue;
-        const Ray& r = rays[p + l];
-        const Eigen::Vector3f dir(r.dir[0], r.dir[1], r.dir[2]);
-        Eigen::Vector3f n(rh.hit.Ng_x[l], rh.hit.Ng_y[l], rh.hit.Ng_z[l]);
-        n.normalize();
-        if (n.dot(dir) > 0) n = -n;
-        if (!(n.dot(to_sun) > 0)) {
-          lit[p + l] = 2;  // a hit that faces away: no shadow ray
-          continue;
-        }
-        const float t = rh.ray.tfar[l];
-        const Eigen::Vector3f o = Eigen::Vector3f(r.org[0], r.org[1], r.org[2]) + dir * t + n * (shadow_eps * (1 + t));
-        shadows[p + l] = Ray{{o.x(), o.y(), o.z()}, 0.0f, {to_sun.x(), to_sun.y(), to_sun.z()}, 1e30f};
-        lit[p + l] = 1;
-      }
+  for_each_packet16(es, rays, [&](size_t i, const RTCRayHit16& rh, int l) {
+    if (rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) return;
+    const Ray& r = rays[i];
+    const Eigen::Vector3f dir(r.dir[0], r.dir[1], r.dir[2]);
+    Eigen::Vector3f n(rh.hit.Ng_x[l], rh.hit.Ng_y[l], rh.hit.Ng_z[l]);
+    n.normalize();
+    if (n.dot(dir) > 0) n = -n;
+    if (!(n.dot(to_sun) > 0)) {
+      lit[i] = 2;  // a hit that faces away: no shadow ray
+      return;
     }
+    const float t = rh.ray.tfar[l];
+    const Eigen::Vector3f o = Eigen::Vector3f(r.org[0], r.org[1], r.org[2]) + dir * t + n * (shadow_eps * (1 + t));
+    shadows[i] = Ray{{o.x(), o.y(), o.z()}, 0.0f, {to_sun.x(), to_sun.y(), to_sun.z()}, 1e30f};
+    lit[i] = 1;
   });
   parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
     RTCIntersectContext ctx;

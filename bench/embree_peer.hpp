@@ -111,7 +111,11 @@ inline void embree_single(const EmbreeScene& es, const std::vector<Ray>& rays, s
   });
 }
 
-inline void embree_packet16(const EmbreeScene& es, const std::vector<Ray>& rays, std::vector<float>& t) {
+// The closest hits of `rays` in coherent 16-wide packets on every hardware
+// thread: after each packet, lane_done(i, hits, l) for each of its rays i
+// (lane l of `hits`; geomID RTC_INVALID_GEOMETRY_ID where it missed).
+template <class LaneDone>
+inline void for_each_packet16(const EmbreeScene& es, const std::vector<Ray>& rays, LaneDone lane_done) {
   parallel_chunks(rays.size(), 1024, [&](size_t b, size_t e) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -127,9 +131,14 @@ inline void embree_packet16(const EmbreeScene& es, const std::vector<Ray>& rays,
         rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, es.top, &ctx, &rh);
-      for (int l = 0; l < 16 && p + l < e; ++l)
-        t[p + l] = rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar[l];
+      for (int l = 0; l < 16 && p + l < e; ++l) lane_done(p + l, rh, l);
     }
+  });
+}
+
+inline void embree_packet16(const EmbreeScene& es, const std::vector<Ray>& rays, std::vector<float>& t) {
+  for_each_packet16(es, rays, [&](size_t i, const RTCRayHit16& rh, int l) {
+    t[i] = rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar[l];
   });
 }
 
