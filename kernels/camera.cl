@@ -29,9 +29,9 @@
 
 /* The supersampling factor s: SCL_CAMERA_SUPERSAMPLE where the program is
  * built for one (Camera builds one per factor), so every division and
- * remainder by s below is by a constant (at s = 1, none is left: they cost
- * the 1280x720 frame about a sixth of its time as run-time divisions);
- * else the parameter's. Both come from the same CameraParams. */
+ * remainder by s below is by a constant (at s = 1, none is left; as
+ * run-time divisions they cost a 1280x720 frame 3-5 %); else the
+ * parameter's. Both come from the same CameraParams. */
 #ifdef SCL_CAMERA_SUPERSAMPLE
 #define SCL_CAMERA_S(p) ((uint)(SCL_CAMERA_SUPERSAMPLE))
 #else
@@ -41,8 +41,8 @@
 /* The channels this build writes (SCL_CAMERA_OUT_* bits, camera_types.h);
  * the other outputs' buffers may be null. Without colour the kernel casts
  * no shadow rays and reads no albedo; with neither colour nor normal it
- * computes no normals. Writing all five channels is about 36 bytes a
- * pixel, a sixth of a 1280x720 frame's kernel time. */
+ * computes no normals. Writing all five channels is 36 bytes a pixel:
+ * colour alone takes about 13 % less kernel time at 1280x720. */
 #ifndef SCL_CAMERA_OUTPUTS
 #define SCL_CAMERA_OUTPUTS SCL_CAMERA_OUT_ALL
 #endif

@@ -13,7 +13,7 @@
 /* Philox draw index of the shutter-time rotation (kind 0xC3 in the draw
  * layout of sensors/camera_filters.hpp), element = output pixel index. */
 #define SCL_CAMERA_SHUTTER_DRAW 0xC3000000u
-/* The camera's output channels as bits (CameraParams::outputs); camera.cl is
+/* The camera's output channels as bits (CameraParams::channels); camera.cl is
  * built per set (-DSCL_CAMERA_OUTPUTS) and writes only those. */
 #define SCL_CAMERA_OUT_COLOR 1u
 #define SCL_CAMERA_OUT_DEPTH 2u

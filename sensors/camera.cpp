@@ -3,6 +3,7 @@
 #include "sensorcl/sensors/camera.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <memory>
 
 #include "sensorcl/engine/device_scene.hpp"
@@ -44,7 +45,8 @@ Camera::Camera(std::string name, Mount mount, SensorTiming timing, CameraParams 
   check();
   lens_ = make_lens(params_.lens, params_.width, params_.height);
   intrinsics_ = sensorcl::intrinsics(params_.lens, params_.width, params_.height);
-  if (params_.supersample > 1 && (params_.channels & kCameraColor)) add_filter(std::make_shared<BoxDownsample>(params_.supersample, "color"));
+  if (params_.supersample > 1 && (params_.channels & kCameraColor))
+    add_filter(std::make_shared<BoxDownsample>(params_.supersample, "color"));
 }
 
 void Camera::check() const {
@@ -147,13 +149,15 @@ void Camera::generate(DeviceFrame& out, const RenderContext& ctx) {
   // Output channels in kernel-argument order (1 .. 5); those not in
   // params_.channels get a null buffer argument and stay out of the frame.
   const uint32_t w = params_.width, h = params_.height;
-  const DeviceChannel channels[] = {{"color", sw, sh, 3, {}, ElementType::Float32, "1"},
-                                    {"depth", w, h, 1, {}, ElementType::Float32, "m"},
-                                    {"normal", w, h, 3, {}, ElementType::Float32, "1"},
-                                    {"instance", w, h, 1, {}, ElementType::UInt32, "1"},
-                                    {"class", w, h, 1, {}, ElementType::UInt32, "1"}};
+  const char* const* names = kCameraChannelNames;
+  const DeviceChannel channels[] = {{names[0], sw, sh, 3, {}, ElementType::Float32, "1"},
+                                    {names[1], w, h, 1, {}, ElementType::Float32, "m"},
+                                    {names[2], w, h, 3, {}, ElementType::Float32, "1"},
+                                    {names[3], w, h, 1, {}, ElementType::UInt32, "1"},
+                                    {names[4], w, h, 1, {}, ElementType::UInt32, "1"}};
+  static_assert(std::size(kCameraChannelNames) == std::size(channels));
   kernel.setArg(0, k);
-  for (cl_uint i = 0; i < 5; ++i) {
+  for (cl_uint i = 0; i < std::size(channels); ++i) {
     if (!(params_.channels & (1u << i))) {
       kernel.setArg(1 + i, sizeof(cl_mem), nullptr);
       continue;

@@ -147,6 +147,8 @@ enum CameraChannel : uint32_t {
   kCameraClass = 1u << 4,
 };
 constexpr uint32_t kCameraAllChannels = kCameraColor | kCameraDepth | kCameraNormal | kCameraInstance | kCameraClass;
+// The channels' names, channel i being bit 1 << i (also the scenario names).
+inline constexpr const char* kCameraChannelNames[] = {"color", "depth", "normal", "instance", "class"};
 
 struct SENSORCL_API CameraParams {
   uint32_t width = 640;

@@ -3,6 +3,7 @@
 // camera filters. Defaults are the C++ structs'; a preset's JSON is merged
 // under the entry's own keys first (schema/sensorcl-1.schema.json, $defs/sensor).
 #include <cmath>
+#include <iterator>
 
 #include "sensorcl/sensors/camera.hpp"
 #include "sensorcl/sensors/camera_filters.hpp"
@@ -168,20 +169,18 @@ std::shared_ptr<Sensor> make_lidar(EntryParts& e) {
 
 // "channels": a non-empty list of the camera's channel names, each once.
 uint32_t read_camera_channels(JsonObject& o) {
-  static const std::pair<const char*, uint32_t> kNames[] = {{"color", kCameraColor},
-                                                            {"depth", kCameraDepth},
-                                                            {"normal", kCameraNormal},
-                                                            {"instance", kCameraInstance},
-                                                            {"class", kCameraClass}};
-  const char* known = " (color, depth, normal, instance, class)";
+  std::string known;
+  for (const char* name : kCameraChannelNames) known.append(known.empty() ? " (" : ", ").append(name);
+  known += ")";
   const Json* list = o.raw("channels");
   if (!list) return kCameraAllChannels;
-  if (!list->is_array() || list->empty()) o.fail("channels", std::string("expected a non-empty list of channels").append(known));
+  if (!list->is_array() || list->empty())
+    o.fail("channels", std::string("expected a non-empty list of channels").append(known));
   uint32_t bits = 0;
   for (const Json& v : *list) {
     uint32_t bit = 0;
-    for (const auto& [name, b] : kNames)
-      if (v.is_string() && v.get<std::string>() == name) bit = b;
+    for (uint32_t i = 0; i < std::size(kCameraChannelNames); ++i)
+      if (v.is_string() && v.get<std::string>() == kCameraChannelNames[i]) bit = 1u << i;
     if (!bit) o.fail("channels", std::string("unknown channel ").append(v.dump()).append(known));
     if (bits & bit) o.fail("channels", std::string("channel ").append(v.dump()).append(" named twice"));
     bits |= bit;
