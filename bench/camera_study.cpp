@@ -200,12 +200,18 @@ DriveSpec drive_spec(const StudyOptions& opt, double speed, const Pose& start) {
   return spec;
 }
 
-// The reference scene and the vehicle's start for a drive of `spec`.
+// The reference scene, and the drive of the studies through it.
 struct Reference {
   Scene scene;
   ReferenceSceneInfo info;
   explicit Reference(uint64_t seed) { info = build_reference_scene(scene, seed); }
   size_t triangles() const { return info.terrain_triangles + info.tree_triangles; }
+  // The studies' drive here: 10 m/s from a start that keeps it on the terrain.
+  DriveSpec drive(const StudyOptions& opt) const {
+    DriveSpec spec = drive_spec(opt, 10.0, Pose{});
+    spec.start = reference_start(info, spec.warmup_seconds + spec.sim_seconds);
+    return spec;
+  }
 };
 
 // Log-log slope of y against x between two rows (1 = linear).
@@ -334,8 +340,7 @@ int run_camera_size(const StudyOptions& opt) {
   const Reference ref(opt.seed);
   DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
-  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
-  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  DriveSpec spec = ref.drive(opt);
   const int rounds = opt.quick ? 1 : 2;
 
   // Figure 3.7's question (noise on/off) on the heavy scene.
@@ -406,8 +411,7 @@ int run_camera_chain(const StudyOptions& opt) {
   const Reference ref(opt.seed);
   DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
-  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
-  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  DriveSpec spec = ref.drive(opt);
   const int rounds = opt.quick ? 1 : 3;
   const Pose mount = yawed(0, 5 * kPi / 180);
   // best[fused]: the round with the least device time in the chain's kernels.
@@ -475,8 +479,7 @@ int run_camera_supersample(const StudyOptions& opt) {
   const Reference ref(opt.seed);
   DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
-  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
-  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  DriveSpec spec = ref.drive(opt);
   const int rounds = opt.quick ? 1 : 2;
 
   std::vector<Timed> best(factors.size());
@@ -540,8 +543,7 @@ int run_camera_count(const StudyOptions& opt) {
   const Reference ref(opt.seed);
   DeviceSet devices = open_one_device(opt);
   Device& dev = devices[0];
-  DriveSpec spec = drive_spec(opt, 10.0, Pose{});
-  spec.start = reference_start(ref.info, spec.warmup_seconds + spec.sim_seconds);
+  DriveSpec spec = ref.drive(opt);
 
   StudyReport report("camera-count", {"cameras", "run", "width", "height", "frames", "wall_per_camera_sim_second",
                                       "rays_per_second_per_camera", "cpu_seconds", "cpu_per_camera_sim_second",
