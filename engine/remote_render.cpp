@@ -121,8 +121,11 @@ Frame get_frame(Reader& r) {
     if (static_cast<unsigned>(type) > static_cast<unsigned>(ElementType::Float64))
       throw Error("channel '" + name + "' has an unknown element type", kWhere);
     const auto values = r.get_bytes();
-    const size_t count = size_t(width) * height * components;
-    if (values.size() != count * element_size(type))
+    // The shape's byte count, checked for wrapping: a wrapped product could
+    // match a short message and then allocate the unwrapped shape.
+    size_t count = 0, bytes = 0;
+    if (__builtin_mul_overflow(size_t(width) * height, size_t(components), &count) ||
+        __builtin_mul_overflow(count, element_size(type), &bytes) || bytes != values.size())
       throw Error("channel '" + name + "' holds " + std::to_string(values.size()) + " bytes for its shape", kWhere);
     Channel c(std::move(name), type, width, height, components, std::move(unit));
     if (!values.empty()) std::memcpy(c.data(), values.data(), values.size());

@@ -5,6 +5,9 @@
 // bytes of a run on local devices only.
 #include <doctest/doctest.h>
 
+#include <cstring>
+#include <string_view>
+
 #include <set>
 
 #include "sensorcl/engine/base/error.hpp"
@@ -172,6 +175,18 @@ TEST_CASE("remote render: a malformed message throws sensorcl::Error, never read
   CHECK_THROWS_AS(decode_output(longer, *side.cameras[1]), Error);
   // A tap index that is not a tap of the receiving sensor.
   CHECK_THROWS_AS(decode_output(bytes, *side.cameras[0]), Error);
+  // A shape whose byte count wraps to the message's (2^31 x 2^31 floats:
+  // 2^64 bytes, 0 mod 2^64) is refused, not allocated (fuzz_remote's find).
+  FrameOutput empty;
+  empty.frame.channels.emplace_back("void", ElementType::Float32, 0, 1, 1, "m");
+  auto wrapped = encode_output(empty, *side.cameras[1]);
+  const std::string_view text(reinterpret_cast<const char*>(wrapped.data()), wrapped.size());
+  const size_t name_at = text.find("void");
+  REQUIRE(name_at != std::string_view::npos);
+  const size_t width_at = name_at + 4 + sizeof(uint64_t) + 1;  // after the name and the unit "m"
+  const uint32_t shape[2] = {1u << 31, 1u << 31};
+  std::memcpy(wrapped.data() + width_at, shape, sizeof shape);
+  CHECK_THROWS_WITH_AS(decode_output(wrapped, *side.cameras[1]), doctest::Contains("bytes for its shape"), Error);
 
   SceneSnapshot snap;
   snap.key = 3;
