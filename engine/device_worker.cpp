@@ -138,6 +138,7 @@ void DeviceWorker::complete(InFlight& f) {
     f.downloaded.wait();
     for (auto& d : f.downloads) f.out.frame.channels.push_back(finish_download(std::move(d)));
     f.downloads.clear();
+    f.task.sensor->assemble(f.out.frame, f.ctx);
     for (auto& filter : f.task.sensor->host_filters()) {
       filter->apply(f.out.frame, f.ctx);
       if (auto tap = std::dynamic_pointer_cast<Tap>(filter)) f.out.taps.emplace_back(tap->point(), f.out.frame);

@@ -106,6 +106,11 @@ public:
   // Enqueues the generating kernel(s); fills `out` with device channels.
   // Called on the worker thread of the one device this sensor runs on.
   virtual void generate(DeviceFrame& out, const RenderContext& ctx) = 0;
+  // Turns the downloaded channels into the ones the frame publishes, on the
+  // host, before the host filters: what follows from other channels or from
+  // an element's index need not cross from the device (the lidar completes
+  // its 8-float "points" from 3 device floats). The default keeps the frame.
+  virtual void assemble(Frame& /*frame*/, const FilterContext& /*ctx*/) const {}
 };
 
 // A sensor fed in lockstep with the dynamics (GPS, IMU): host code, no device.

@@ -91,8 +91,10 @@ SCL_NAMESPACE_END
 /* Ids of a sample ray's surface: uints per sample of the stage-1 id buffer
  * (Scene instance index, class_id). */
 #define SCL_LIDAR_SAMPLE_IDS 2
-/* Floats per point of the dense point channel. */
+/* Floats per point of the dense point channel ("points", sensors/lidar.hpp),
+ * and of the device's "xyz" that the host completes into it. */
 #define SCL_LIDAR_POINT_FLOATS 8
+#define SCL_LIDAR_DEVICE_POINT_FLOATS 3
 #define SCL_LIDAR_MAX_SAMPLES 121
 
 #define SCL_LIDAR_LAYOUT_FIELDS(X)                                                          \

@@ -375,18 +375,56 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   const uint32_t R = returns_per_beam();
   DeviceChannel range{"range", p.columns, p.channels, R, {}, ElementType::Float32, "m"};
   DeviceChannel intensity{"intensity", p.columns, p.channels, R, {}, ElementType::Float32, "1"};
-  DeviceChannel points{"points", uint32_t(beams * R), 1, SCL_LIDAR_POINT_FLOATS, {},
-                       ElementType::Float32, kLidarPointUnits};
+  DeviceChannel xyz{"xyz", uint32_t(beams * R), 1, SCL_LIDAR_DEVICE_POINT_FLOATS, {}, ElementType::Float32, "m,m,m"};
   // Ids: -1 on the device ("no return") arrives as kNoId (engine/frame.hpp).
   DeviceChannel instance{"instance", p.columns, p.channels, R, {}, ElementType::UInt32, "1"};
   DeviceChannel class_id{"class", p.columns, p.channels, R, {}, ElementType::UInt32, "1"};
-  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points})
+  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &xyz})
     c->buffer = cl::Buffer(dev.context(), CL_MEM_READ_WRITE, c->size() * sizeof(float));
   cl::Kernel& k2 = st.reduce_kernel;
   set_kernel_args(k2, 0, d, st.fog, st.precipitation, st.elevations, st.column_angles, st.channel_angles, st.sample_range, st.sample_power,
-                  st.sample_ids, range.buffer, intensity.buffer, instance.buffer, class_id.buffer, points.buffer);
+                  st.sample_ids, range.buffer, intensity.buffer, instance.buffer, class_id.buffer, xyz.buffer);
   dev.launch("lidar reduce", k2, packet_global_range(beams, 1), packet_local_range(1));
-  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &points}) out.channels.push_back(std::move(*c));
+  for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &xyz}) out.channels.push_back(std::move(*c));
+}
+
+const Channel& Lidar::assembly_input(const Frame& frame, const char* name, size_t values) const {
+  const Channel* c = frame.find(name);
+  const std::string where = "lidar '" + this->name() + "' frame " + std::to_string(frame.sequence);
+  if (!c) throw Error(std::string("the downloaded frame has no '") + name + "' channel (a device filter removed it?)", where);
+  if (c->type() != ElementType::Float32 || c->size() != values)
+    throw Error(std::string("the downloaded '") + name + "' channel is not " + std::to_string(values) + " floats", where);
+  return *c;
+}
+
+void Lidar::assemble(Frame& frame, const FilterContext& ctx) const {
+  const uint32_t R = returns_per_beam(), columns = params_.columns;
+  const size_t n = size_t(columns) * params_.channels * R;
+  const std::span<const float> xyz = assembly_input(frame, "xyz", n * SCL_LIDAR_DEVICE_POINT_FLOATS).floats();
+  const std::span<const float> range = assembly_input(frame, "range", n).floats();
+  const std::span<const float> intensity = assembly_input(frame, "intensity", n).floats();
+  Channel points("points", ElementType::Float32, uint32_t(n), 1, SCL_LIDAR_POINT_FLOATS, kLidarPointUnits);
+  std::span<float> out = points.floats();
+  // The column's time offset in float, as the kernels' window (d.window).
+  const float window = float(ctx.end - ctx.start);
+  size_t o = 0;
+  for (uint32_t ch = 0; ch < params_.channels; ++ch)
+    for (uint32_t c = 0; c < columns; ++c) {
+      const float time = window * float(c) / float(columns);
+      for (uint32_t k = 0; k < R; ++k, ++o) {
+        float* pt = out.data() + o * SCL_LIDAR_POINT_FLOATS;
+        const float* p = xyz.data() + o * SCL_LIDAR_DEVICE_POINT_FLOATS;
+        const bool valid = !std::isnan(range[o]);  // the kernel writes NaN exactly where a return is invalid
+        pt[0] = p[0], pt[1] = p[1], pt[2] = p[2];
+        pt[3] = intensity[o];
+        pt[4] = float(ch);
+        pt[5] = time;
+        pt[6] = float(k);
+        pt[7] = valid ? 1.0f : 0.0f;
+      }
+    }
+  std::erase_if(frame.channels, [](const Channel& c) { return c.name == "xyz"; });
+  frame.channels.push_back(std::move(points));
 }
 
 }  // namespace sensorcl

@@ -98,7 +98,9 @@
  *   "points"     a list of columns * channels * returns elements of 8 floats,
  *                same order: x, y, z in the sensor frame at the column's
  *                time, intensity, ring, time offset, return index, valid
- *                (float32, unit "m,m,m,1,1,s,1,1").
+ *                (float32, unit "m,m,m,1,1,s,1,1"). On the device, where
+ *                a DeviceFilter sees the frame, it is "xyz", the first 3
+ *                floats: assemble() adds the other 5 after the read-back.
  * An echo's ids are those of its strongest sample ray (the nearer of equals).
  * lidar_points() extracts the valid points; Frame::pose_at (engine/frame.hpp)
  * puts them in the world.
@@ -198,6 +200,10 @@ public:
   uint64_t rays_per_frame() const override;
   bool samples_window() const override { return true; }
   void generate(DeviceFrame& out, const RenderContext& ctx) override;
+  // "points" from the device's "xyz" (3 floats a point, SCL_LIDAR_DEVICE_POINT_FLOATS)
+  // and "range" and "intensity": the other five floats follow from them and
+  // from the point's index. Device filters see "xyz", host filters "points".
+  void assemble(Frame& frame, const FilterContext& ctx) const override;
 
   const LidarParams& params() const { return params_; }
   std::vector<double> channel_elevations() const;
@@ -210,6 +216,7 @@ private:
   struct DeviceState;
   void build_sample_table();
   void check_frame_size(const std::string& where) const;
+  const Channel& assembly_input(const Frame& frame, const char* name, size_t values) const;
 
   LidarParams params_;
   std::vector<LidarSample> table_;  // the beam's sample rays (kernels/lidar_types.h)

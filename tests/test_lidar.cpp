@@ -244,6 +244,60 @@ TEST_CASE("lidar: lidar_points rejects frames that are not lidar frames") {
   CHECK_THROWS_AS(lidar_points(typed), Error);
 }
 
+TEST_CASE("lidar: each point's intensity, ring, time, return index and valid flag follow the documented layout") {
+  // Dual returns over a wall that the back half of the scan misses, with a
+  // window: the five floats the host adds to the device's x, y, z.
+  Scene scene = wall_at(25.0f);
+  World world;
+  const BodyId body = world.add_kinematic(Pose{}, ConstantVelocity{});
+  LidarParams p = narrow(24, 3, 2 * M_PI, -0.1, 0.1);
+  p.return_mode = ReturnMode::Dual;
+  const double w = 0.06;
+  auto lidar = std::make_shared<Lidar>("l", Mount{body, Pose{}}, SensorTiming{.rate = 10, .window = w}, p);
+  const Frame f = scan(scene, world, lidar, 1).at(0);
+  std::vector<std::string> names;
+  for (const Channel& c : f.channels) names.push_back(c.name);
+  CHECK(names == std::vector<std::string>{"range", "intensity", "instance", "class", "points"});
+  const Channel& points = *f.find("points");
+  const Channel& range = *f.find("range");
+  const Channel& intensity = *f.find("intensity");
+  REQUIRE(points.width == 24 * 3 * 2);
+  REQUIRE(points.components == SCL_LIDAR_POINT_FLOATS);
+  size_t valid = 0, o = 0;
+  for (uint32_t ch = 0; ch < 3; ++ch)
+    for (uint32_t c = 0; c < 24; ++c)
+      for (uint32_t k = 0; k < 2; ++k, ++o) {
+        const float* pt = points.floats().data() + o * SCL_LIDAR_POINT_FLOATS;
+        const bool has = !std::isnan(range.floats()[o]);
+        valid += has;
+        CHECK(pt[3] == intensity.floats()[o]);
+        CHECK(pt[4] == float(ch));
+        CHECK(pt[5] == doctest::Approx(w * c / 24).epsilon(1e-6));
+        CHECK(pt[6] == float(k));
+        CHECK(pt[7] == (has ? 1.0f : 0.0f));
+        CHECK(std::isnan(pt[0]) == !has);
+        if (has) CHECK(std::sqrt(pt[0] * pt[0] + pt[1] * pt[1] + pt[2] * pt[2]) == doctest::Approx(range.floats()[o]).epsilon(1e-5));
+      }
+  CHECK(valid > 0);
+  CHECK(valid < 24 * 3);  // the back half misses, and one wall gives no second return
+  CHECK(lidar_points(f).size() == valid);
+}
+
+TEST_CASE("lidar: a downloaded frame without the device's x, y, z is refused by name") {
+  Lidar lidar("roof", Mount{}, SensorTiming{}, narrow(4, 1, 0.1, 0, 0));
+  Frame f;
+  f.sequence = 7;
+  f.channels.push_back(Channel("range", 4, 1, 1, std::vector<float>(4, 1.0f)));
+  f.channels.push_back(Channel("intensity", 4, 1, 1, std::vector<float>(4, 1.0f)));
+  CHECK_THROWS_WITH_AS(lidar.assemble(f, FilterContext{}), doctest::Contains("lidar 'roof' frame 7"), Error);
+  f.channels.push_back(Channel("xyz", 4, 1, 2, std::vector<float>(8, 1.0f)));  // 2, not 3, floats a point
+  CHECK_THROWS_WITH_AS(lidar.assemble(f, FilterContext{}), doctest::Contains("'xyz' channel is not 12 floats"), Error);
+  f.channels.back() = Channel("xyz", 4, 1, 3, std::vector<float>(12, 1.0f));
+  lidar.assemble(f, FilterContext{});
+  CHECK(f.find("xyz") == nullptr);
+  CHECK(f.find("points")->size() == 4 * SCL_LIDAR_POINT_FLOATS);
+}
+
 TEST_CASE("lidar: a rolling scan moving at v sees the wall shift by v w i / W across columns") {
   const float d = 20.0f;
   Scene scene = wall_at(d);
