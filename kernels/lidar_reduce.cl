@@ -15,8 +15,10 @@
  * (sensor frame at the column's time; NaN: no return). The rest of a
  * published point (intensity, ring, time offset, return index, valid) is
  * the intensity again or follows from the index and the range, so the host
- * adds it after the read-back (Lidar::assemble): 7 floats a return instead
- * of 12 made this kernel 1.65x faster on 1.6 M one-sample beams. */
+ * adds it after the read-back (Lidar::assemble). 7 floats a return instead
+ * of 12 made this kernel about 2x faster on 1.6 M one-sample beams: fewer
+ * bytes, and fresh pages - no output buffer now passes glibc's 32 MB mmap
+ * ceiling, so the heap reuses its pages (bench/README.md, lidar). */
 #include "lidar_types.h"
 #include "philox.h"
 
