@@ -19,6 +19,7 @@
 #include "sensorcl/sensors/scenario/json_reader.hpp"
 #include "sensorcl/sensors/scenario/scenario.hpp"
 #include "sensorcl/sensors/scenario/scenario_run.hpp"
+#include "tests/mcap_support.hpp"
 #include "tests/process.hpp"
 #include "tests/support.hpp"
 
@@ -439,6 +440,45 @@ std::map<std::string, std::string> files_under(const fs::path& dir) {
 }
 
 }  // namespace
+
+TEST_CASE("scenario: sensorcl run stopped by SIGTERM ends at a step with complete files, those of a run that long") {
+  TempDir dir;
+  write_text(dir / "s.json", small_scenario(R"([
+    {"name": "lidar", "type": "lidar", "mount": {"body": "car"}, "timing": {"rate_hz": 10},
+     "params": {"columns": 90, "channels": 4}},
+    {"name": "gps", "type": "gps", "mount": {"body": "car"}, "timing": {"rate_hz": 10}}])"));
+  const std::string cli = test::quote(test::tool("sensorcl"));
+  // A run far longer than the test, stopped once its fourth scan is on disk.
+  const auto r = test::run_process(
+      dir, "(" + cli + " run s.json --seconds 1000000 --out long --format mcap,files --no-progress & pid=$!; i=0; "
+                 "while [ ! -s long/lidar/000003.pcd ] && [ $i -lt 1200 ]; do sleep 0.05; i=$((i+1)); done; "
+                 "kill -TERM $pid; wait $pid; echo \"exit $?\" >&2)");
+  CAPTURE(r.err);
+  REQUIRE(r.err.find("exit 143") != std::string::npos);  // 128 + SIGTERM
+  CHECK(r.err.find("sensorcl: stopped by signal 15 at ") == 0);
+  const std::string marker = "stopped early, at ";
+  const size_t at = r.out.find(marker);
+  REQUIRE(at != std::string::npos);
+  const std::string reached = r.out.substr(at + marker.size(), r.out.find(' ', at + marker.size()) - at - marker.size());
+  CAPTURE(reached);
+  CHECK(std::stod(reached) >= 0.3);
+  // The MCAP has its summary and footer (the test reader checks every CRC).
+  const mcap_test::File mcap = mcap_test::read(dir / "long/run.mcap");
+  CHECK(!mcap.messages.empty());
+  // Everything is what a run of exactly that length writes.
+  const auto same = test::run_process(dir, cli + " run s.json --seconds " + reached +
+                                               " --out short --format mcap,files --no-progress");
+  REQUIRE(same.code == 0);
+  CHECK(same.out.find(marker) == std::string::npos);
+  const auto stopped_files = files_under(dir / "long"), full_files = files_under(dir / "short");
+  CHECK(stopped_files.size() == full_files.size());
+  for (const auto& entry : full_files) {
+    const std::string& name = entry.first;  // not a structured binding: Clang 14's CAPTURE
+    CAPTURE(name);
+    REQUIRE(stopped_files.count(name) == 1);
+    CHECK(stopped_files.at(name) == entry.second);
+  }
+}
 
 TEST_SUITE("multi-device") {
   TEST_CASE("scenario: the same scenario and seed give byte-identical MCAP and files on 1 and 3 devices") {

@@ -232,6 +232,9 @@ std::string body_name(const Scenario& s, BodyId id) {
 std::string ScenarioRunSummary::describe() const {
   std::string s = format("sensorcl: %.2f s simulated in %.2f s wall, real-time factor %.3g, seed %llu\n",
                          simulated_s, wall_s, real_time_factor, static_cast<unsigned long long>(seed));
+  if (stopped)
+    s += format("stopped early, at %g of %g simulated s: the frames due until then are all written\n", simulated_s,
+                duration_s);
   s += "frames per sensor:\n";
   for (const SensorRunSummary& r : sensors)
     s += format("  %-16s %-13s %7.2f Hz %8llu frames\n", r.name.c_str(), r.type.c_str(), r.rate_hz,
@@ -368,6 +371,8 @@ ScenarioRunSummary ScenarioRun::Impl::finish() {
   summary.out = run.out;
   summary.seed = run.seed;
   summary.simulated_s = scenario.world.time();
+  summary.duration_s = duration();
+  summary.stopped = taken < steps;
   summary.real_time_factor = sim_wall > 0 ? summary.simulated_s / sim_wall : 0.0;
   for (const ScenarioSensor& s : scenario.sensors)
     summary.sensors.push_back({s.sensor->name(), s.type, s.sensor->timing().rate, s.sensor->output().delivered()});
@@ -415,7 +420,7 @@ ScenarioRunSummary ScenarioRun::finish() { return impl_->finish(); }
 
 ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& options) {
   ScenarioRun run(scenario, options);
-  while (!run.done()) run.step();
+  while (!run.done() && !(options.stop && options.stop())) run.step();
   return run.finish();
 }
 

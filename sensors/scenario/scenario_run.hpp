@@ -50,6 +50,10 @@ struct SENSORCL_API ScenarioRunOptions {
   std::function<void(const std::shared_ptr<const Frame>&)> on_shared_frame;
   // Devices of other processes, planned after this one's (ManagerOptions).
   std::shared_ptr<RemoteDevices> remote_devices;
+  // Polled by run_scenario before every step: true ends the run there, as
+  // its duration would (the frames due until then are delivered, every file
+  // closes complete). `sensorcl run` sets it from SIGINT and SIGTERM.
+  std::function<bool()> stop;
 };
 
 struct SENSORCL_API SensorRunSummary {
@@ -63,6 +67,8 @@ struct SENSORCL_API ScenarioRunSummary {
   uint64_t seed = 0;
   double simulated_s = 0, wall_s = 0;
   double real_time_factor = 0;  // simulated / wall seconds of the stepping loop
+  double duration_s = 0;        // simulated seconds the run was to take
+  bool stopped = false;         // it finished before duration_s (ScenarioRunOptions::stop, or finish() early)
   std::vector<SensorRunSummary> sensors;
   std::string plan;  // SensorManager::plan().describe()
   std::vector<DeviceReport> devices;
@@ -71,8 +77,8 @@ struct SENSORCL_API ScenarioRunSummary {
   std::string describe() const;
 };
 
-// Runs `scenario` once (it is consumed: its world has advanced afterwards).
-// Errors in the run (a device failing, a disk full) throw sensorcl::Error
+// Runs `scenario` once (it is consumed: its world has advanced afterwards),
+// for its duration or until options.stop says so. Errors in the run (a device failing, a disk full) throw sensorcl::Error
 // after the frames delivered so far were written.
 SENSORCL_API ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioRunOptions& options = {});
 
@@ -82,7 +88,7 @@ SENSORCL_API ScenarioRunSummary run_scenario(Scenario& scenario, const ScenarioR
 // world by one step and updates; finish() flushes, closes the outputs and
 // writes plan.txt. run_scenario is exactly
 //   ScenarioRun run(scenario, options);
-//   while (!run.done()) run.step();
+//   while (!run.done() && !(options.stop && options.stop())) run.step();
 //   return run.finish();
 // so both give the same bytes. Destroyed unfinished (an error, a caller that
 // stops early), it closes what was written so far, as run_scenario does on

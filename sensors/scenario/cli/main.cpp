@@ -20,7 +20,9 @@
 //
 // Exit status: 0 done; 2 a usage error or a bad file (one line on stderr
 // naming the file and JSON path); 1 a failure while running (one line; for
-// sweep, any variant's run failed).
+// sweep, any variant's run failed); 128 + N when signal N (SIGINT, SIGTERM)
+// stopped a run: it ends at its next step with every file complete and the
+// summary printed (a second signal kills at once).
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +32,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <csignal>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -72,6 +76,37 @@ int mpirun_world_size() {
   return 0;
 }
 
+// The signal that asked the run to stop (0: none). The handler only stores
+// it; the run polls it between steps (ScenarioRunOptions::stop).
+volatile std::sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
+
+// SIGINT and SIGTERM end the run at its next step instead of killing it
+// mid-file (an MCAP without its summary and footer, a frame half written).
+// SA_RESETHAND: a second signal kills as usual. A signal ignored when we
+// start (nohup, a background job of a shell) stays ignored.
+void stop_on_signals() {
+  for (int sig : {SIGINT, SIGTERM}) {
+    struct sigaction old_action {};
+    if (sigaction(sig, nullptr, &old_action) != 0 || old_action.sa_handler == SIG_IGN) continue;
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(sig, &action, nullptr);
+  }
+}
+
+// 0 for a run that took its whole duration, else 128 + the signal that
+// stopped it, with a line on stderr.
+int run_status(const ScenarioRunSummary& summary) {
+  if (!summary.stopped) return 0;
+  std::fprintf(stderr, "sensorcl: stopped by signal %d at %.2f s; the outputs so far are complete\n",
+               int(stop_signal), summary.simulated_s);
+  return 128 + int(stop_signal);
+}
+
 // `mpirun -np N sensorcl run ...` (sensors/scenario/cli/mpi_ranks.hpp).
 int run_ranks(const RunArgs& a, Scenario& scenario, ScenarioRunOptions options) {
 #ifdef SENSORCL_HAVE_MPI
@@ -91,7 +126,7 @@ int run_ranks(const RunArgs& a, Scenario& scenario, ScenarioRunOptions options) 
     const ScenarioRunSummary summary = run_scenario(scenario, options);
     const mpi::Traffic traffic = mpi::stop_ranks(*ranks);
     std::fputs((summary.describe() + traffic.describe()).c_str(), stdout);
-    return 0;
+    return run_status(summary);
   } catch (const Error& e) {
     std::fprintf(stderr, "sensorcl: %s\n", e.what());
     session.abort(1);  // other ranks may wait on this one
@@ -104,6 +139,8 @@ int run_ranks(const RunArgs& a, Scenario& scenario, ScenarioRunOptions options) 
 
 int run_command(const RunArgs& a) {
   ScenarioRunOptions options;
+  stop_on_signals();
+  options.stop = [] { return stop_signal != 0; };
   if (a.given("--out")) options.out = a.out;
   if (a.given("--seconds")) options.seconds = a.seconds;
   if (a.given("--seed")) options.seed = a.seed;
@@ -129,7 +166,7 @@ int run_command(const RunArgs& a) {
   try {
     const ScenarioRunSummary summary = run_scenario(*scenario, options);
     std::fputs(summary.describe().c_str(), stdout);
-    return 0;
+    return run_status(summary);
   } catch (const Error& e) {
     std::fprintf(stderr, "sensorcl: %s\n", e.what());
     return 1;
