@@ -11,6 +11,7 @@
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/engine/base/plot.hpp"
+#include "sensorcl/version.hpp"
 
 namespace sensorcl::bench {
 
@@ -138,7 +139,8 @@ void StudyReport::write_markdown(const std::filesystem::path& dir, const std::st
   for (size_t i = 0; i < h.size(); ++i) md += "---|";
   md += "\n";
   for (const auto& r : rows_) line(r);
-  md += "\nPlot: `" + study_ + ".png`; data: `" + study_ + ".csv`.\n";
+  md += "\nPlot: `" + study_ + ".png`; data: `" + study_ + ".csv`. SensorCL " + version() + ", commit " +
+        source_commit() + ".\n";
   if (!findings.empty()) md += "\n" + findings + "\n";
   plot::write_file(dir / (study_ + ".md"), md);
 }

@@ -21,6 +21,17 @@ add_custom_command(
   DEPENDS ${SENSORCL_KERNEL_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernel sources" VERBATIM)
 
+# --- The git commit built, for sweeps and benchmark reports ------------------
+# A target, not a command with an OUTPUT: it runs at every build (the commit
+# moves without any file CMake knows of changing) and rewrites the file only
+# when the commit does (cmake/source_commit.cmake).
+set(SENSORCL_COMMIT_SOURCE ${SENSORCL_GENERATED}/source_commit.cpp)
+add_custom_target(sensorcl_source_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${SENSORCL_COMMIT_SOURCE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/source_commit.cmake
+  BYPRODUCTS ${SENSORCL_COMMIT_SOURCE}
+  COMMENT "Recording the source commit" VERBATIM)
+
 # --- <sensorcl/...> in the build tree ----------------------------------------
 file(MAKE_DIRECTORY ${SENSORCL_GENERATED}/include)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SENSORCL_GENERATED}/include/sensorcl SYMBOLIC)
@@ -44,7 +55,8 @@ file(GLOB SENSORCL_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
      ${PROJECT_SOURCE_DIR}/scene/*.cpp ${PROJECT_SOURCE_DIR}/sensors/*.cpp
      ${PROJECT_SOURCE_DIR}/sensors/scenario/*.cpp)
-add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED})
+add_library(sensorcl_objects OBJECT ${SENSORCL_SOURCES} ${SENSORCL_EMBEDDED} ${SENSORCL_COMMIT_SOURCE})
+add_dependencies(sensorcl_objects sensorcl_source_commit)
 set_target_properties(sensorcl_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(sensorcl_objects PRIVATE ${SENSORCL_WARNINGS})

@@ -11,6 +11,7 @@
 
 #include "sensorcl/engine/base/error.hpp"
 #include "sensorcl/sensors/scenario/scenario_sweep.hpp"
+#include "sensorcl/version.hpp"
 #include "tests/process.hpp"
 
 namespace fs = std::filesystem;
@@ -58,6 +59,18 @@ std::set<std::string> outputs(const fs::path& dir) {
 
 }  // namespace
 
+TEST_CASE("sweep: the library names the git commit it was built from") {
+  // This checkout is a git repository, so the commit is known (only a build
+  // outside git says "unknown"): 40 hex digits, "-dirty" with local changes.
+  const std::string commit = sensorcl::source_commit();
+  CAPTURE(commit);
+  if (!fs::exists(fs::path(SENSORCL_SOURCE_DIR) / ".git")) return;
+  const std::string head = commit.substr(0, commit.find('-'));
+  CHECK(head.size() == 40);
+  CHECK(head.find_first_not_of("0123456789abcdef") == std::string::npos);
+  CHECK((commit.size() == 40 || commit.substr(40) == "-dirty"));
+}
+
 TEST_CASE("sweep: four seeds give four folders, and each reruns byte for byte from its own scenario.json") {
   TempDir dir;
   write_scenario(dir.path);
@@ -80,6 +93,8 @@ TEST_CASE("sweep: four seeds give four folders, and each reruns byte for byte fr
     CHECK(scenario.find("\"file\": \"../../meshes/wall.obj\"") != std::string::npos);  // rebased
     CHECK(scenario.find("elsewhere") == std::string::npos);                           // the folder is the output
     CHECK(slurp(folder / "variant.json").find("\"sensorcl_version\"") != std::string::npos);
+    CHECK(slurp(folder / "variant.json").find("\"sensorcl_commit\": \"" + std::string(sensorcl::source_commit()) + "\"") !=
+          std::string::npos);
     const std::set<std::string> files = outputs(folder);
     REQUIRE(files.count("run.mcap") == 1);
     REQUIRE(files.count("imu.csv") == 1);

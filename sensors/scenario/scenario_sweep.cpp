@@ -172,6 +172,7 @@ fs::path write_sweep_variant(const fs::path& scenario_file, const SweepRunOption
   record["settings"] = settings;
   record["scenario"] = fs::absolute(scenario_file).lexically_normal().generic_string();
   record["sensorcl_version"] = version();
+  record["sensorcl_commit"] = source_commit();
   record["rerun"] = "sensorcl run scenario.json --out .";
   write_text(folder / "variant.json", record.dump(1) + "\n");
   return folder;
