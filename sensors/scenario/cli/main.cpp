@@ -84,8 +84,10 @@ extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
 
 // SIGINT and SIGTERM end the run at its next step instead of killing it
 // mid-file (an MCAP without its summary and footer, a frame half written).
-// SA_RESETHAND: a second signal kills as usual. A signal ignored when we
-// start (nohup, a background job of a shell) stays ignored.
+// SA_RESETHAND: a second signal kills as usual; SA_RESTART: a system call
+// the signal lands in, on any thread, resumes rather than failing with
+// EINTR. A signal ignored when we start (nohup, a background job of a
+// shell) stays ignored.
 void stop_on_signals() {
   for (int sig : {SIGINT, SIGTERM}) {
     struct sigaction old_action {};
@@ -93,7 +95,7 @@ void stop_on_signals() {
     struct sigaction action {};
     action.sa_handler = on_stop_signal;
     sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
+    action.sa_flags = SA_RESETHAND | SA_RESTART;
     sigaction(sig, &action, nullptr);
   }
 }
