@@ -234,7 +234,8 @@ class Simulation:
     def __init__(self, scenario: "_sensorcl._Scenario"):
         self._scenario = scenario
         #: After a run: seed, simulated and wall seconds, frames per sensor,
-        #: the device plan, and the summary text ``sensorcl run`` prints.
+        #: the device plan, and the summary text ``sensorcl run`` prints;
+        #: ``stopped`` is True when the loop ended before ``duration_s``.
         self.summary: Optional[dict] = None
 
     @property

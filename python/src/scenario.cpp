@@ -35,6 +35,8 @@ nb::dict summary_dict(const ScenarioRunSummary& s) {
   d["simulated_s"] = s.simulated_s;
   d["wall_s"] = s.wall_s;
   d["real_time_factor"] = s.real_time_factor;
+  d["duration_s"] = s.duration_s;
+  d["stopped"] = s.stopped;
   nb::dict frames;
   for (const SensorRunSummary& r : s.sensors) frames[r.name.c_str()] = r.frames;
   d["frames"] = frames;

@@ -81,6 +81,7 @@ def test_a_run_gives_the_command_lines_bytes(scenario_file, cli_run, tmp_path):
     manifest = (cli_run / "manifest.csv").read_text().splitlines()[1:]
     assert [f"{f.sensor},{f.sequence}" for f in frames] == [",".join(row.split(",")[:2]) for row in manifest]
     assert sim.summary["seed"] == 11 and sim.summary["frames"]["imu"] == 61
+    assert not sim.summary["stopped"]
 
 
 def test_frame_arrays_are_the_bytes_in_the_command_lines_files(scenario_file, cli_run, tmp_path):
@@ -116,6 +117,8 @@ def test_stopping_early_closes_the_outputs(scenario_file, tmp_path):
         if frame.start >= 0.2:
             break
     assert sim.summary is not None and sim.summary["simulated_s"] < 0.3
+    assert sim.summary["stopped"] and sim.summary["duration_s"] > sim.summary["simulated_s"]
+    assert "stopped early" in sim.summary["text"]
     manifest = (tmp_path / "manifest.csv").read_text().splitlines()
     assert len(manifest) > 5
     assert (tmp_path / "run.mcap").read_bytes()[-8:] == b"\x89MCAP0\r\n"  # the footer magic: a complete file
