@@ -28,7 +28,6 @@ typedef struct LidarDeviceParams {
   float sigma_elevation;
   float intensity_threshold;
   float falloff_range;    /* > 0: intensity *= min(1, (falloff_range / range)^2) */
-  float window;           /* collection window, s */
   uint stream_lo;         /* the sensor's noise stream (kernels/philox.h) */
   uint stream_hi;
   uint frame_lo;
@@ -40,7 +39,7 @@ typedef struct LidarDeviceParams {
   float fog_threshold;    /* weaker fog and precipitation returns are noise */
   uint precip_entries;    /* precipitation table (same grid as the fog's); 0: none */
   float precip_lambda;    /* its particles' size scale: N(D) ~ e^(-lambda D), 1/mm */
-  uint pad[2];
+  uint pad[3];
 } LidarDeviceParams;
 
 /* One sample ray of a beam, relative to the beam axis: cosine and sine of
@@ -100,16 +99,16 @@ SCL_NAMESPACE_END
 #define SCL_LIDAR_LAYOUT_FIELDS(X)                                                          \
   X(LidarDeviceParams, pose) X(LidarDeviceParams, columns)       \
   X(LidarDeviceParams, return_mode) X(LidarDeviceParams, hfov) X(LidarDeviceParams, range_resolution)         \
-  X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, window) X(LidarDeviceParams, frame_hi)           \
+  X(LidarDeviceParams, sigma_elevation) X(LidarDeviceParams, falloff_range) X(LidarDeviceParams, frame_hi)           \
   X(LidarDeviceParams, clockwise) X(LidarDeviceParams, extinction) X(LidarDeviceParams, fog_threshold)         \
   X(LidarDeviceParams, precip_lambda) X(LidarPrecipEntry, beam_area) X(LidarPrecipEntry, full_intensity)         \
   X(LidarSample, cos_d_azimuth) X(LidarSample, power) X(CosSin, s) X(LidarFogPeak, range)
 #define SCL_LIDAR_LAYOUT_STRUCTS(X) X(LidarDeviceParams) X(LidarSample) X(CosSin) X(LidarFogPeak) X(LidarPrecipEntry)
 
 #ifndef __OPENCL_C_VERSION__
-static_assert(sizeof(sensorcl::LidarDeviceParams) == 176 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 136 &&
-              offsetof(sensorcl::LidarDeviceParams, clockwise) == 140 &&
-              offsetof(sensorcl::LidarDeviceParams, fog_threshold) == 156);
+static_assert(sizeof(sensorcl::LidarDeviceParams) == 176 && offsetof(sensorcl::LidarDeviceParams, frame_hi) == 132 &&
+              offsetof(sensorcl::LidarDeviceParams, clockwise) == 136 &&
+              offsetof(sensorcl::LidarDeviceParams, fog_threshold) == 152);
 static_assert(sizeof(sensorcl::LidarFogPeak) == 8 && sizeof(sensorcl::LidarPrecipEntry) == 16);
 static_assert(sizeof(sensorcl::LidarSample) == 32 && sizeof(sensorcl::CosSin) == 8);
 #endif

@@ -54,18 +54,28 @@ double column_azimuth(const LidarParams& p, uint32_t c) {
   return sign * (-0.5 * p.hfov + p.hfov * (c + 0.5) / p.columns);
 }
 
-// A uint32 channel of `count` ids beside "points", or null when the frame
-// has none; another type or size throws.
-const Channel* id_channel(const Frame& frame, const char* name, size_t count, const std::string& where) {
+// The frame's channel `name` of `count` values of `type`, or null when the
+// frame has none; another type or size throws.
+const Channel* checked_channel(const Frame& frame, const char* name, ElementType type, size_t count,
+                               const std::string& where) {
   const Channel* c = frame.find(name);
   if (!c) return nullptr;
-  if (c->type() != ElementType::UInt32)
-    throw Error(std::string("the '") + name + "' channel is " + element_type_name(c->type()) + ", not uint32", where);
-  if (c->size() != count)
-    throw Error(std::string("the '") + name + "' channel has " + std::to_string(c->size()) + " values for " +
-                    std::to_string(count) + " points",
+  if (c->type() != type)
+    throw Error(std::string("the '") + name + "' channel is " + element_type_name(c->type()) + ", not " +
+                    element_type_name(type),
                 where);
+  if (c->size() != count) {
+    const std::string values = type == ElementType::Float32 ? "floats" : element_type_name(type) + std::string(" values");
+    throw Error(std::string("the '") + name + "' channel is not " + std::to_string(count) + " " + values + " (it has " +
+                    std::to_string(c->size()) + ")",
+                where);
+  }
   return c;
+}
+
+// A uint32 channel of `count` ids beside "points", or null when the frame has none.
+const Channel* id_channel(const Frame& frame, const char* name, size_t count, const std::string& where) {
+  return checked_channel(frame, name, ElementType::UInt32, count, where);
 }
 
 uint32_t id_at(const Channel* c, size_t i) { return c ? c->values<uint32_t>()[i] : kNoLidarId; }
@@ -354,7 +364,6 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   d.sigma_elevation = float(p.noise.elevation);
   d.intensity_threshold = float(p.intensity_threshold);
   d.falloff_range = float(p.falloff_range);
-  d.window = float(ctx.end - ctx.start);
   d.stream_lo = uint32_t(ctx.stream), d.stream_hi = uint32_t(ctx.stream >> 32);
   d.frame_lo = uint32_t(ctx.frame), d.frame_hi = uint32_t(ctx.frame >> 32);
   d.clockwise = p.scan_direction == ScanDirection::Clockwise ? 1u : 0u;
@@ -388,24 +397,23 @@ void Lidar::generate(DeviceFrame& out, const RenderContext& ctx) {
   for (DeviceChannel* c : {&range, &intensity, &instance, &class_id, &xyz}) out.channels.push_back(std::move(*c));
 }
 
-const Channel& Lidar::assembly_input(const Frame& frame, const char* name, size_t values) const {
-  const Channel* c = frame.find(name);
-  const std::string where = "lidar '" + this->name() + "' frame " + std::to_string(frame.sequence);
-  if (!c) throw Error(std::string("the downloaded frame has no '") + name + "' channel (a device filter removed it?)", where);
-  if (c->type() != ElementType::Float32 || c->size() != values)
-    throw Error(std::string("the downloaded '") + name + "' channel is not " + std::to_string(values) + " floats", where);
-  return *c;
-}
-
 void Lidar::assemble(Frame& frame, const FilterContext& ctx) const {
   const uint32_t R = returns_per_beam(), columns = params_.columns;
   const size_t n = size_t(columns) * params_.channels * R;
-  const std::span<const float> xyz = assembly_input(frame, "xyz", n * SCL_LIDAR_DEVICE_POINT_FLOATS).floats();
-  const std::span<const float> range = assembly_input(frame, "range", n).floats();
-  const std::span<const float> intensity = assembly_input(frame, "intensity", n).floats();
+  const std::string where = "lidar '" + name() + "' frame " + std::to_string(frame.sequence);
+  const auto input = [&](const char* channel, size_t values) {
+    const Channel* c = checked_channel(frame, channel, ElementType::Float32, values, where);
+    if (!c)
+      throw Error(std::string("the downloaded frame has no '") + channel + "' channel (a device filter removed it?)",
+                  where);
+    return c->floats();
+  };
+  const std::span<const float> xyz = input("xyz", n * SCL_LIDAR_DEVICE_POINT_FLOATS);
+  const std::span<const float> range = input("range", n);
+  const std::span<const float> intensity = input("intensity", n);
   Channel points("points", ElementType::Float32, uint32_t(n), 1, SCL_LIDAR_POINT_FLOATS, kLidarPointUnits);
   std::span<float> out = points.floats();
-  // The column's time offset in float, as the kernels' window (d.window).
+  // The column's time offset, in float as the points have always carried it.
   const float window = float(ctx.end - ctx.start);
   size_t o = 0;
   for (uint32_t ch = 0; ch < params_.channels; ++ch)

@@ -216,7 +216,6 @@ private:
   struct DeviceState;
   void build_sample_table();
   void check_frame_size(const std::string& where) const;
-  const Channel& assembly_input(const Frame& frame, const char* name, size_t values) const;
 
   LidarParams params_;
   std::vector<LidarSample> table_;  // the beam's sample rays (kernels/lidar_types.h)
